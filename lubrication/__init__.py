@@ -1,0 +1,1 @@
+"""lubrication package."""
