@@ -1,0 +1,178 @@
+"""Peskin 4-point regularised delta: interpolation of fluid fields to sheet nodes
+and spreading of node quantities (forces, reaction rates) back to the lattice.
+
+Geometry convention (shared with the lattice-Boltzmann engine): lattice units, cell
+(i, j, k) has its centre at (i + 0.5, j + 0.5, k + 0.5); the walls lie at 0 and nx
+(ny, nz) (halfway bounce-back); z is vertical, gravity along -z.
+
+The 1D weight of a cell whose centre is at distance r from the node is Peskin's
+4-point function phi(r) (support |r| < 2).  On the unbounded lattice its weights sum
+to 1 and have zero first moment, so constant and linear fields are interpolated
+exactly.  Walls: a cell centre outside the box does not exist; its weight is dropped
+and the remaining 1D weights are renormalised to sum to 1 (per direction, so the 3D
+weight is still a tensor product).  Consequences, all tested:
+
+* spreading conserves the total exactly (the weights of every node sum to 1), so the
+  total force and the total reaction rate given to the fluid equal the node totals;
+* interpolation and spreading use the same weights, so they are adjoint:
+  sum_cells f . u = sum_nodes F . u(X);
+* near a wall (node within 1.5 dx of it) linear fields are no longer interpolated
+  exactly; constants still are.  The sheet is kept at ~r0 = 1.3 dx from the walls by
+  the Morse repulsion, so only the outermost kernel column is ever dropped.
+"""
+import math
+
+import numba
+import numpy as np
+
+SUPPORT = 4  # cells per direction
+
+
+def phi(r):
+    """Peskin's 4-point kernel (numpy reference, vectorised)."""
+    r = np.abs(np.asarray(r, dtype=float))
+    out = np.zeros_like(r)
+    inner = r < 1.0
+    outer = (r >= 1.0) & (r < 2.0)
+    ri = r[inner]
+    out[inner] = (3.0 - 2.0 * ri + np.sqrt(1.0 + 4.0 * ri - 4.0 * ri * ri)) / 8.0
+    ro = r[outer]
+    out[outer] = (5.0 - 2.0 * ro - np.sqrt(np.maximum(-7.0 + 12.0 * ro - 4.0 * ro * ro, 0.0))) / 8.0
+    return out
+
+
+def weights_1d(x, n):
+    """First cell index and the 4 renormalised weights of a node at coordinate x."""
+    i0 = int(math.floor(x - 0.5)) - 1
+    idx = i0 + np.arange(SUPPORT)
+    w = phi(x - (idx + 0.5))
+    w[(idx < 0) | (idx >= n)] = 0.0
+    return i0, w / w.sum()
+
+
+def interpolate_reference(field, positions):
+    """field[k, nx, ny, nz] at positions[n, 3] -> values[n, k] (numpy reference)."""
+    ncomp, nx, ny, nz = field.shape
+    out = np.zeros((len(positions), ncomp))
+    for p, (x, y, z) in enumerate(positions):
+        i0, wx = weights_1d(x, nx)
+        j0, wy = weights_1d(y, ny)
+        k0, wz = weights_1d(z, nz)
+        for a in range(SUPPORT):
+            for b in range(SUPPORT):
+                for c in range(SUPPORT):
+                    w = wx[a] * wy[b] * wz[c]
+                    if w != 0.0:
+                        out[p] += w * field[:, i0 + a, j0 + b, k0 + c]
+    return out
+
+
+def spread_reference(values, positions, out):
+    """Add values[n, k] at positions[n, 3] into out[k, nx, ny, nz] (numpy reference)."""
+    ncomp, nx, ny, nz = out.shape
+    for p, (x, y, z) in enumerate(positions):
+        i0, wx = weights_1d(x, nx)
+        j0, wy = weights_1d(y, ny)
+        k0, wz = weights_1d(z, nz)
+        for a in range(SUPPORT):
+            for b in range(SUPPORT):
+                for c in range(SUPPORT):
+                    w = wx[a] * wy[b] * wz[c]
+                    if w != 0.0:
+                        out[:, i0 + a, j0 + b, k0 + c] += w * values[p]
+    return out
+
+
+@numba.njit(cache=True, inline="always")
+def _phi1(r):
+    r = abs(r)
+    if r < 1.0:
+        return (3.0 - 2.0 * r + math.sqrt(1.0 + 4.0 * r - 4.0 * r * r)) / 8.0
+    if r < 2.0:
+        return (5.0 - 2.0 * r - math.sqrt(max(-7.0 + 12.0 * r - 4.0 * r * r, 0.0))) / 8.0
+    return 0.0
+
+
+@numba.njit(cache=True)
+def _weights(x, n, w):
+    i0 = int(math.floor(x - 0.5)) - 1
+    s = 0.0
+    for a in range(SUPPORT):
+        i = i0 + a
+        if 0 <= i < n:
+            w[a] = _phi1(x - (i + 0.5))
+        else:
+            w[a] = 0.0
+        s += w[a]
+    for a in range(SUPPORT):
+        w[a] /= s
+    return i0
+
+
+@numba.njit(cache=True)
+def interpolate(field, positions):
+    """field[k, nx, ny, nz] at positions[n, 3] -> values[n, k]."""
+    ncomp, nx, ny, nz = field.shape
+    n = positions.shape[0]
+    out = np.zeros((n, ncomp))
+    wx = np.empty(SUPPORT)
+    wy = np.empty(SUPPORT)
+    wz = np.empty(SUPPORT)
+    for p in range(n):
+        i0 = _weights(positions[p, 0], nx, wx)
+        j0 = _weights(positions[p, 1], ny, wy)
+        k0 = _weights(positions[p, 2], nz, wz)
+        for a in range(SUPPORT):
+            if wx[a] == 0.0:
+                continue
+            for b in range(SUPPORT):
+                wab = wx[a] * wy[b]
+                if wab == 0.0:
+                    continue
+                for c in range(SUPPORT):
+                    w = wab * wz[c]
+                    if w == 0.0:
+                        continue
+                    for q in range(ncomp):
+                        out[p, q] += w * field[q, i0 + a, j0 + b, k0 + c]
+    return out
+
+
+@numba.njit(cache=True)
+def spread(values, positions, out):
+    """Add values[n, k] at positions[n, 3] into out[k, nx, ny, nz]; returns out."""
+    ncomp, nx, ny, nz = out.shape
+    n = positions.shape[0]
+    wx = np.empty(SUPPORT)
+    wy = np.empty(SUPPORT)
+    wz = np.empty(SUPPORT)
+    for p in range(n):
+        i0 = _weights(positions[p, 0], nx, wx)
+        j0 = _weights(positions[p, 1], ny, wy)
+        k0 = _weights(positions[p, 2], nz, wz)
+        for a in range(SUPPORT):
+            if wx[a] == 0.0:
+                continue
+            for b in range(SUPPORT):
+                wab = wx[a] * wy[b]
+                if wab == 0.0:
+                    continue
+                for c in range(SUPPORT):
+                    w = wab * wz[c]
+                    if w == 0.0:
+                        continue
+                    for q in range(ncomp):
+                        out[q, i0 + a, j0 + b, k0 + c] += w * values[p, q]
+    return out
+
+
+def check_inside(positions, shape):
+    """Raise ValueError if a node lies outside the box (0, n) in any direction."""
+    positions = np.asarray(positions)
+    for d, (name, n) in enumerate(zip("xyz", shape)):
+        bad = (positions[:, d] <= 0.0) | (positions[:, d] >= n) | ~np.isfinite(positions[:, d])
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise ValueError(
+                f"sheet node {k} has {name} = {positions[k, d]:.4g} (lattice units), outside the box: "
+                f"allowed 0 < {name} < {n}")

@@ -1,0 +1,83 @@
+import numpy as np
+import pytest
+
+from fullsim.sheet import kernel
+
+
+def _random_positions(rng, n, shape, margin):
+    lo = np.full(3, margin)
+    hi = np.array(shape, float) - margin
+    return lo + rng.random((n, 3)) * (hi - lo)
+
+
+def test_phi_partition_of_unity_and_first_moment():
+    for x in np.linspace(0.0, 1.0, 17):
+        r = x - (np.arange(-3, 4) + 0.5)
+        w = kernel.phi(r)
+        assert abs(w.sum() - 1.0) < 1e-14
+        assert abs((w * r).sum()) < 1e-14
+        # Peskin's extra condition: even and odd sums both 1/2
+        assert abs(w[::2].sum() - 0.5) < 1e-14
+
+
+def test_constant_and_linear_fields_interpolated_exactly():
+    rng = np.random.default_rng(1)
+    shape = (12, 10, 9)
+    grid = np.meshgrid(*[np.arange(n) + 0.5 for n in shape], indexing="ij")
+    a, b = rng.normal(size=3), rng.normal()
+    field = np.stack([np.full(shape, 2.5), a[0] * grid[0] + a[1] * grid[1] + a[2] * grid[2] + b])
+    # linear exact away from walls (support inside the box)
+    pos = _random_positions(rng, 50, shape, 2.0)
+    got = kernel.interpolate(field, pos)
+    assert np.allclose(got[:, 0], 2.5, rtol=0, atol=1e-13)
+    assert np.allclose(got[:, 1], pos @ a + b, rtol=0, atol=1e-12)
+    # constants exact everywhere, also where the support is cut by a wall
+    pos = _random_positions(rng, 50, shape, 0.05)
+    assert np.allclose(kernel.interpolate(field, pos)[:, 0], 2.5, rtol=0, atol=1e-13)
+
+
+def test_linear_field_not_exact_at_wall_documented():
+    # the renormalisation near a wall shifts the effective centre: this must show
+    shape = (8, 8, 8)
+    z = np.broadcast_to(np.arange(8) + 0.5, shape)
+    field = np.ascontiguousarray(z[None])
+    got = kernel.interpolate(field, np.array([[4.0, 4.0, 0.6]]))[0, 0]
+    assert abs(got - 0.6) > 1e-3
+
+
+def test_spread_conserves_total_exactly():
+    rng = np.random.default_rng(2)
+    shape = (11, 9, 7)
+    pos = _random_positions(rng, 40, shape, 0.01)
+    vals = rng.normal(size=(40, 3))
+    out = kernel.spread(vals, pos, np.zeros((3,) + shape))
+    assert np.allclose(out.sum(axis=(1, 2, 3)), vals.sum(axis=0), rtol=1e-13, atol=1e-13)
+
+
+def test_adjointness():
+    rng = np.random.default_rng(3)
+    shape = (10, 8, 9)
+    pos = _random_positions(rng, 30, shape, 0.01)
+    force = rng.normal(size=(30, 3))
+    u = rng.normal(size=(3,) + shape)
+    f = kernel.spread(force, pos, np.zeros_like(u))
+    lhs = (f * u).sum()
+    rhs = (force * kernel.interpolate(u, pos)).sum()
+    assert abs(lhs - rhs) < 1e-12 * abs(lhs) + 1e-12
+
+
+def test_numba_agrees_with_reference():
+    rng = np.random.default_rng(4)
+    shape = (9, 8, 7)
+    pos = _random_positions(rng, 15, shape, 0.01)
+    u = rng.normal(size=(2,) + shape)
+    assert np.allclose(kernel.interpolate(u, pos), kernel.interpolate_reference(u, pos), atol=1e-14)
+    vals = rng.normal(size=(15, 2))
+    a = kernel.spread(vals, pos, np.zeros((2,) + shape))
+    b = kernel.spread_reference(vals, pos, np.zeros((2,) + shape))
+    assert np.allclose(a, b, atol=1e-14)
+
+
+def test_node_outside_box_refused():
+    with pytest.raises(ValueError, match="outside the box"):
+        kernel.check_inside(np.array([[1.0, 2.0, 9.5]]), (10, 10, 9))
