@@ -1,0 +1,252 @@
+r"""The sheet as a network of nodes joined by elastic rods (Manna et al. 2020, Methods).
+
+Nodes sit on a square lattice of spacing b0 (1.5 dx in the paper), n_i x n_j nodes,
+node index k = i * n_j + j (i along x, j along y in the flat reference state).
+
+Discrete elastic energy (lattice units; the paper only says "linear constitutive
+relations for a Kirchhoff rod" with stretching modulus kappa_s and bending modulus
+kappa_b, so this is our discretisation):
+
+    E_s = sum_bonds  kappa_s / (2 L0) (L - L0)^2          (rod: EA/2 int strain^2 ds)
+    E_b = sum_triplets kappa_b / (2 b0) |t1 - t2|^2          (rod: kappa_b/2 int curvature^2 ds)
+
+Bonds are the rods between nearest neighbours along rows and columns (L0 = b0) and,
+optionally (``shear_bonds``), the two diagonals of every square (L0 = sqrt(2) b0,
+same kappa_s): a square network of straight rods has no in-plane shear stiffness,
+and the paper does not say how its network resists shear.  Triplets are three
+consecutive nodes (a, b, c) along a row or a column; t1 and t2 are the unit vectors
+of the bonds a->b and b->c.  |t1 - t2|^2 = 2 (1 - cos theta) = theta^2 + O(theta^4),
+theta being the turning angle at the joint b, so E_b is the rod energy
+kappa_b/2 * (theta/b0)^2 * b0 per joint.
+
+F = kappa_b / b0.  Bend the sheet onto a cylinder of radius R with its rows along the
+curved direction and every row bond a chord of length b0.  Then the turning angle
+satisfies |t1 - t2| = 2 sin(theta/2) = b0 / R exactly, so every interior row joint
+stores kappa_b/(2 b0) * b0^2/R^2 = kappa_b b0 / (2 R^2), the columns are straight (no
+energy), no bond is stretched (diagonal chords stay sqrt(2) b0), and there is one row
+joint per area b0^2.  The energy per area is kappa_b / (2 b0 R^2) = F/2 * h''^2 with
+
+    F = kappa_b / b0,
+
+the plate energy whose first variation gives the F h_xxxx of the paper's beam
+equation (11).  tests/fullsim/sheet/test_network.py checks this on discrete sheets
+(exact per joint; per sheet area with an O(1/n^2) edge correction that vanishes).
+Twisting (h ~ x y) keeps rows and columns straight and costs no bending energy at
+linear order in this network: the paper gives no torsion modulus.
+
+Steric repulsion, eqn (1): U(r) = eps (1 - exp(-omega (r - r0)))^2 for r < r0, else
+0, between every pair of nodes and between each node and each of the six walls
+(distance to the closest point of the wall).  Gravity: F_g = -V (rho_s - rho_0) g z^.
+"""
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Network:
+    """Topology of a rectangular sheet of n_i x n_j nodes at spacing b0."""
+
+    n_i: int
+    n_j: int
+    b0: float
+    bonds: np.ndarray      # (m, 2) int64 node pairs
+    rest: np.ndarray       # (m,) rest lengths
+    triplets: np.ndarray   # (t, 3) int64 consecutive nodes along rows/columns
+
+    @property
+    def n_nodes(self):
+        return self.n_i * self.n_j
+
+    def index(self, i, j):
+        return i * self.n_j + j
+
+
+def square_network(n_i, n_j, b0, shear_bonds=True):
+    """Bonds and bending triplets of an n_i x n_j square sheet."""
+    if n_i < 3 or n_j < 3:
+        raise ValueError(f"sheet needs at least 3 x 3 nodes, got n_i={n_i}, n_j={n_j}")
+    if not b0 > 0:
+        raise ValueError(f"node spacing b0 must be > 0, got {b0}")
+    idx = np.arange(n_i * n_j).reshape(n_i, n_j)
+    bonds = [np.stack([idx[:-1, :].ravel(), idx[1:, :].ravel()], 1),
+             np.stack([idx[:, :-1].ravel(), idx[:, 1:].ravel()], 1)]
+    rest = [np.full(len(b), b0) for b in bonds]
+    if shear_bonds:
+        diag = [np.stack([idx[:-1, :-1].ravel(), idx[1:, 1:].ravel()], 1),
+                np.stack([idx[:-1, 1:].ravel(), idx[1:, :-1].ravel()], 1)]
+        bonds += diag
+        rest += [np.full(len(b), np.sqrt(2.0) * b0) for b in diag]
+    triplets = np.concatenate([
+        np.stack([idx[:-2, :].ravel(), idx[1:-1, :].ravel(), idx[2:, :].ravel()], 1),
+        np.stack([idx[:, :-2].ravel(), idx[:, 1:-1].ravel(), idx[:, 2:].ravel()], 1)])
+    return Network(n_i, n_j, float(b0), np.concatenate(bonds).astype(np.int64),
+                   np.concatenate(rest), triplets.astype(np.int64))
+
+
+def flat_positions(network, origin):
+    """Node positions of the flat sheet with node (0, 0) at origin, lying in z = origin[2]."""
+    i, j = np.meshgrid(np.arange(network.n_i), np.arange(network.n_j), indexing="ij")
+    pos = np.zeros((network.n_nodes, 3))
+    pos[:, 0] = origin[0] + network.b0 * i.ravel()
+    pos[:, 1] = origin[1] + network.b0 * j.ravel()
+    pos[:, 2] = origin[2]
+    return pos
+
+
+# ---------------------------------------------------------------- numpy references
+def stretching_energy_reference(pos, network, kappa_s):
+    d = pos[network.bonds[:, 1]] - pos[network.bonds[:, 0]]
+    L = np.linalg.norm(d, axis=1)
+    return float(np.sum(kappa_s / (2.0 * network.rest) * (L - network.rest) ** 2))
+
+
+def bending_energy_reference(pos, network, kappa_b):
+    a, b, c = network.triplets.T
+    t1 = pos[b] - pos[a]
+    t2 = pos[c] - pos[b]
+    t1 /= np.linalg.norm(t1, axis=1)[:, None]
+    t2 /= np.linalg.norm(t2, axis=1)[:, None]
+    return float(kappa_b / (2.0 * network.b0) * np.sum((t1 - t2) ** 2))
+
+
+def morse_energy(r, eps, omega, r0):
+    """Eqn (1), vectorised; zero at and beyond r0."""
+    r = np.asarray(r, float)
+    e = 1.0 - np.exp(-omega * (np.minimum(r, r0) - r0))
+    return np.where(r < r0, eps * e * e, 0.0)
+
+
+def steric_energy_reference(pos, box, eps, omega, r0):
+    """Node-node (all pairs) plus node-wall (six walls) Morse energy."""
+    d = pos[:, None, :] - pos[None, :, :]
+    r = np.sqrt((d ** 2).sum(-1))
+    iu = np.triu_indices(len(pos), 1)
+    e_nn = morse_energy(r[iu], eps, omega, r0).sum()
+    dist = np.concatenate([pos, np.asarray(box, float) - pos], axis=1)
+    return float(e_nn + morse_energy(dist, eps, omega, r0).sum())
+
+
+# ---------------------------------------------------------------- numba kernels
+@numba.njit(cache=True)
+def _stretch(pos, bonds, rest, kappa_s, force, e_node):
+    etot = 0.0
+    for m in range(bonds.shape[0]):
+        a, b = bonds[m, 0], bonds[m, 1]
+        dx = pos[b, 0] - pos[a, 0]
+        dy = pos[b, 1] - pos[a, 1]
+        dz = pos[b, 2] - pos[a, 2]
+        L = np.sqrt(dx * dx + dy * dy + dz * dz)
+        k = kappa_s / rest[m]
+        e = 0.5 * k * (L - rest[m]) ** 2
+        etot += e
+        e_node[a] += 0.5 * e
+        e_node[b] += 0.5 * e
+        f = k * (L - rest[m]) / L  # pulls a towards b when stretched
+        force[a, 0] += f * dx
+        force[a, 1] += f * dy
+        force[a, 2] += f * dz
+        force[b, 0] -= f * dx
+        force[b, 1] -= f * dy
+        force[b, 2] -= f * dz
+    return etot
+
+
+@numba.njit(cache=True)
+def _bend(pos, triplets, c, force, e_node):
+    """E = c |t1 - t2|^2 per triplet; c = kappa_b / (2 b0)."""
+    etot = 0.0
+    t1 = np.empty(3)
+    t2 = np.empty(3)
+    for m in range(triplets.shape[0]):
+        a, b, cc = triplets[m, 0], triplets[m, 1], triplets[m, 2]
+        L1 = 0.0
+        L2 = 0.0
+        for q in range(3):
+            t1[q] = pos[b, q] - pos[a, q]
+            t2[q] = pos[cc, q] - pos[b, q]
+            L1 += t1[q] * t1[q]
+            L2 += t2[q] * t2[q]
+        L1 = np.sqrt(L1)
+        L2 = np.sqrt(L2)
+        dot = 0.0
+        for q in range(3):
+            t1[q] /= L1
+            t2[q] /= L2
+            dot += t1[q] * t2[q]
+        e = c * 2.0 * (1.0 - dot)
+        etot += e
+        e_node[b] += e
+        # dE/dd1 = -2c (I - t1 t1) t2 / L1 ; dE/dd2 = -2c (I - t2 t2) t1 / L2
+        for q in range(3):
+            g1 = -2.0 * c * (t2[q] - dot * t1[q]) / L1
+            g2 = -2.0 * c * (t1[q] - dot * t2[q]) / L2
+            force[a, q] += g1          # d1 = r_b - r_a: -dE/dr_a = +dE/dd1
+            force[b, q] += -g1 + g2
+            force[cc, q] -= g2
+    return etot
+
+
+@numba.njit(cache=True, inline="always")
+def _morse_dudr(r, eps, omega, r0):
+    e = np.exp(-omega * (r - r0))
+    return 2.0 * eps * omega * (1.0 - e) * e
+
+
+@numba.njit(cache=True)
+def _steric(pos, box, eps, omega, r0, force):
+    """Morse node-node (all pairs, brute force) and node-wall; returns the energy."""
+    n = pos.shape[0]
+    etot = 0.0
+    r0sq = r0 * r0
+    for a in range(n):
+        for b in range(a + 1, n):
+            dx = pos[a, 0] - pos[b, 0]
+            dy = pos[a, 1] - pos[b, 1]
+            dz = pos[a, 2] - pos[b, 2]
+            rsq = dx * dx + dy * dy + dz * dz
+            if rsq < r0sq:
+                r = np.sqrt(rsq)
+                x = 1.0 - np.exp(-omega * (r - r0))
+                etot += eps * x * x
+                f = -_morse_dudr(r, eps, omega, r0) / r  # > 0: pushes a away from b
+                force[a, 0] += f * dx
+                force[a, 1] += f * dy
+                force[a, 2] += f * dz
+                force[b, 0] -= f * dx
+                force[b, 1] -= f * dy
+                force[b, 2] -= f * dz
+        for q in range(3):
+            for side in range(2):
+                d = pos[a, q] if side == 0 else box[q] - pos[a, q]
+                if d < r0:
+                    x = 1.0 - np.exp(-omega * (d - r0))
+                    etot += eps * x * x
+                    f = -_morse_dudr(d, eps, omega, r0)
+                    force[a, q] += f if side == 0 else -f
+    return etot
+
+
+def make_sheet_forces(network, kappa_s, kappa_b, eps, omega, r0, box, weight):
+    """Build force(pos) -> (force[n,3], energies dict, per-node stretch, per-node bend).
+
+    All arguments in lattice units; weight = V (rho_s - rho_0) g per node (>= 0),
+    acting along -z.
+    """
+    bonds, rest, triplets = network.bonds, network.rest, network.triplets
+    c = kappa_b / (2.0 * network.b0)
+    box = np.asarray(box, float)
+
+    def forces(pos):
+        n = pos.shape[0]
+        f = np.zeros((n, 3))
+        es_node = np.zeros(n)
+        eb_node = np.zeros(n)
+        es = _stretch(pos, bonds, rest, kappa_s, f, es_node)
+        eb = _bend(pos, triplets, c, f, eb_node)
+        est = _steric(pos, box, eps, omega, r0, f)
+        f[:, 2] -= weight
+        return f, {"stretch": es, "bend": eb, "steric": est}, es_node, eb_node
+
+    return forces

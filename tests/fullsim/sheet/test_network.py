@@ -1,0 +1,93 @@
+import numpy as np
+import pytest
+
+from fullsim.sheet import network as nw
+
+
+def _cylinder(n_i, n_j, b0, R):
+    net = nw.square_network(n_i, n_j, b0)
+    theta = 2.0 * np.arcsin(b0 / (2.0 * R))
+    i, j = np.meshgrid(np.arange(n_i), np.arange(n_j), indexing="ij")
+    phi = theta * i.ravel()
+    pos = np.stack([R * np.sin(phi), b0 * j.ravel(), R * (1.0 - np.cos(phi))], 1)
+    return net, pos
+
+
+def test_cylinder_energy_per_joint_is_exact():
+    b0, R, kb = 1.5, 7.0, 0.3
+    net, pos = _cylinder(8, 6, b0, R)
+    F = kb / b0
+    eb = nw.bending_energy_reference(pos, net, kb)
+    joints = (net.n_i - 2) * net.n_j
+    # each interior row joint carries F/(2 R^2) times its area b0^2
+    assert abs(eb / (joints * b0 ** 2) - F / (2 * R ** 2)) < 1e-14 * F / R ** 2
+    assert nw.stretching_energy_reference(pos, net, 1.0) < 1e-25
+
+
+def test_cylinder_energy_per_area_converges_to_F_over_2R2():
+    b0, kb = 1.5, 0.3
+    F = kb / b0
+    errs = []
+    for n in (8, 16, 32, 64):
+        R = 0.5 * n * b0  # bend a sheet of fixed shape: R proportional to its size
+        net, pos = _cylinder(n, n, b0, R)
+        area = ((n - 1) * b0) ** 2
+        e = nw.bending_energy_reference(pos, net, kb) / area
+        errs.append(abs(e / (F / (2 * R ** 2)) - 1.0))
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    # the edge rows lose one joint each but the area loses one row too: O(1/n^2)
+    assert np.all(np.abs(orders - 2.0) < 0.25), (errs, orders)
+    assert errs[-1] < 1e-3
+
+
+def _random_sheet(seed):
+    rng = np.random.default_rng(seed)
+    net = nw.square_network(5, 4, 1.5)
+    pos = nw.flat_positions(net, (2.0, 2.0, 1.1)) + 0.25 * rng.normal(size=(20, 3))
+    pos[7] = pos[3] + np.array([0.6, 0.5, 0.3])  # a non-bonded pair inside r0
+    return net, pos
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_forces_are_minus_energy_gradient(seed):
+    net, pos = _random_sheet(seed)
+    ks, kb, eps, om, r0, w = 0.7, 0.3, 0.05, 1.8, 1.3, 0.01
+    box = (12.0, 10.0, 9.0)
+    forces = nw.make_sheet_forces(net, ks, kb, eps, om, r0, box, w)
+
+    def energy(p):
+        return (nw.stretching_energy_reference(p, net, ks) + nw.bending_energy_reference(p, net, kb)
+                + nw.steric_energy_reference(p, box, eps, om, r0) + w * p[:, 2].sum())
+
+    f = forces(pos)[0]
+    h = 1e-6
+    fd = np.zeros_like(pos)
+    for k in range(len(pos)):
+        for q in range(3):
+            p1, p2 = pos.copy(), pos.copy()
+            p1[k, q] += h
+            p2[k, q] -= h
+            fd[k, q] = -(energy(p1) - energy(p2)) / (2 * h)
+    assert np.max(np.abs(f - fd)) < 1e-7 * max(1.0, np.max(np.abs(f)))
+    # the steric part is really exercised
+    assert nw.steric_energy_reference(pos, box, eps, om, r0) > 1e-4
+
+
+def test_numba_energies_match_reference_and_total_force_balance():
+    net, pos = _random_sheet(3)
+    box = (12.0, 10.0, 9.0)
+    f, e, es_node, eb_node = nw.make_sheet_forces(net, 0.7, 0.3, 0.05, 1.8, 1.3, box, 0.0)(pos)
+    assert abs(e["stretch"] - nw.stretching_energy_reference(pos, net, 0.7)) < 1e-13
+    assert abs(e["bend"] - nw.bending_energy_reference(pos, net, 0.3)) < 1e-13
+    assert abs(e["steric"] - nw.steric_energy_reference(pos, box, 0.05, 1.8, 1.3)) < 1e-13
+    assert abs(es_node.sum() - e["stretch"]) < 1e-13 and abs(eb_node.sum() - e["bend"]) < 1e-13
+    # internal forces (away from all walls) sum to zero
+    f_int, *_ = nw.make_sheet_forces(net, 0.7, 0.3, 0.05, 1.8, 1.3, (1e3, 1e3, 1e3), 0.0)(pos + 10.0)
+    assert np.max(np.abs(f_int.sum(axis=0))) < 1e-13
+
+
+def test_bad_sheet_refused():
+    with pytest.raises(ValueError, match="at least 3 x 3"):
+        nw.square_network(2, 5, 1.5)
+    with pytest.raises(ValueError, match="b0"):
+        nw.square_network(4, 4, 0.0)
