@@ -1,0 +1,132 @@
+"""Chemistry on the sheet: eqns (4) and (6) at the catalytic nodes.
+
+Node k carrying enzyme e consumes its substrate at S K_d = S r_m C / (K_M + C) mol/s
+(S: enzyme-coated area per node, r_m = r_m,sheet of the scene's caption, C the
+substrate concentration interpolated to the node with the IB kernel) and makes each
+tracked product at yield x that rate (fullsim.chemistry: moles of product per mole of
+substrate).  The rates are spread onto the lattice with the same kernel, so the
+lattice receives exactly what the nodes react: the total substrate taken out equals
+the node total, and the products equal yield x that, to round-off.
+
+Only what the scene needs: an enzyme whose substrate is not a lattice species does
+no work (its nodes are dropped when the reaction is built), and its products need
+no field.
+"""
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from .. import chemistry
+from . import kernel
+
+
+@dataclass(frozen=True)
+class NodeReaction:
+    """One enzyme on a set of nodes, with the lattice species it touches."""
+
+    enzyme: str
+    nodes: np.ndarray        # (m,) node indices carrying this enzyme
+    r_max: float             # mol / (m^2 s), r_m,sheet
+    K_M: float               # mol / m^3
+    substrate: int           # species index on the lattice
+    species: np.ndarray      # (k,) species indices: substrate first, then products
+    coeffs: np.ndarray       # (k,) -1 for the substrate, + yield for each product
+
+
+def build_reactions(enzyme_of_node, r_max, species):
+    """enzyme_of_node: sequence of enzyme names or '' per node; r_max: {enzyme: mol/(m^2 s)};
+    species: lattice species names in order.  Returns the list of active NodeReaction."""
+    enzyme_of_node = np.asarray(enzyme_of_node, dtype=object)
+    species = [chemistry.ALIASES.get(s, s) for s in species]
+    out = []
+    for name in sorted({e for e in enzyme_of_node if e}):
+        enz = chemistry.enzyme(name)  # raises on an unknown enzyme
+        if name not in r_max:
+            raise ValueError(f"sheet enzyme {name!r} has no rate: give r_max[{name!r}] in mol/(m^2 s)")
+        if not r_max[name] >= 0:
+            raise ValueError(f"r_max[{name!r}] = {r_max[name]}; must be >= 0 mol/(m^2 s)")
+        if enz.substrate not in species:
+            continue  # substrate absent: no reaction work, no product fields
+        idx, coef = [species.index(enz.substrate)], [-1.0]
+        for prod, y in enz.product_yield().items():
+            if prod not in species:
+                raise ValueError(f"enzyme {name!r} makes {prod!r} but it is not a lattice species "
+                                 f"(species: {species})")
+            idx.append(species.index(prod))
+            coef.append(y)
+        out.append(NodeReaction(name, np.flatnonzero(enzyme_of_node == name).astype(np.int64),
+                                float(r_max[name]), enz.K_M_si, idx[0],
+                                np.array(idx, np.int64), np.array(coef)))
+    return out
+
+
+def node_rates_reference(conc_at_nodes, area, r_max, K_M):
+    """mol/s of substrate consumed at each node; negative concentrations count as zero."""
+    c = np.maximum(conc_at_nodes, 0.0)
+    return area * r_max * c / (K_M + c)
+
+
+@numba.njit(cache=True)
+def _react(conc, positions, nodes, sub, species, coeffs, area, r_max, K_M, to_conc, source):
+    """Sample substrate, Michaelis-Menten rate, spread -rate / +yield*rate; returns mol/s total."""
+    nx, ny, nz = conc.shape[1], conc.shape[2], conc.shape[3]
+    wx = np.empty(kernel.SUPPORT)
+    wy = np.empty(kernel.SUPPORT)
+    wz = np.empty(kernel.SUPPORT)
+    total = 0.0
+    for m in range(nodes.shape[0]):
+        p = nodes[m]
+        i0 = kernel._weights(positions[p, 0], nx, wx)
+        j0 = kernel._weights(positions[p, 1], ny, wy)
+        k0 = kernel._weights(positions[p, 2], nz, wz)
+        c = 0.0
+        for a in range(kernel.SUPPORT):
+            for b in range(kernel.SUPPORT):
+                for d in range(kernel.SUPPORT):
+                    w = wx[a] * wy[b] * wz[d]
+                    if w != 0.0:
+                        c += w * conc[sub, i0 + a, j0 + b, k0 + d]
+        c = max(c, 0.0)
+        rate = area * r_max * c / (K_M + c)
+        total += rate
+        amount = rate * to_conc
+        for a in range(kernel.SUPPORT):
+            for b in range(kernel.SUPPORT):
+                for d in range(kernel.SUPPORT):
+                    w = wx[a] * wy[b] * wz[d]
+                    if w != 0.0:
+                        for q in range(species.shape[0]):
+                            source[species[q], i0 + a, j0 + b, k0 + d] += coeffs[q] * w * amount
+    return total
+
+
+def make_sheet_chemistry(reactions, area, to_conc):
+    """Factory: react(conc, positions, source) adds each reaction's concentration change into
+    source[species, nx, ny, nz] and returns {enzyme: mol/s}.
+
+    area: enzyme-coated area per node (m^2); to_conc: factor turning mol/s at a node into the
+    source's units (e.g. dt / dx^3 for a concentration change per step in mol/m^3)."""
+    if not area > 0:
+        raise ValueError(f"coated area per node = {area}; must be > 0 m^2")
+
+    def react(conc, positions, source):
+        return {r.enzyme: _react(conc, positions, r.nodes, r.substrate, r.species, r.coeffs,
+                                 area, r.r_max, r.K_M, to_conc, source) for r in reactions}
+
+    return react
+
+
+def react_reference(reactions, conc, positions, source, area, to_conc):
+    """Numpy reference of make_sheet_chemistry(...)(conc, positions, source)."""
+    out = {}
+    for r in reactions:
+        p = positions[r.nodes]
+        c = kernel.interpolate_reference(conc[[r.substrate]], p)[:, 0]
+        rate = node_rates_reference(c, area, r.r_max, r.K_M)
+        vals = (rate * to_conc)[:, None] * r.coeffs[None, :]
+        tmp = kernel.spread_reference(vals, p, np.zeros((len(r.species),) + conc.shape[1:]))
+        for q, s in enumerate(r.species):
+            source[s] += tmp[q]
+        out[r.enzyme] = float(rate.sum())
+    return out
