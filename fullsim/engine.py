@@ -1,0 +1,208 @@
+"""The 3D fluid + chemistry engine: a Simulation advanced by `step(n)`.
+
+Order of one step (time n -> n+1), all in lattice units:
+  1. body_force and source are zeroed;
+  2. every coupler's apply(sim) runs: it reads rho, u (the half-force-corrected
+     velocity of time n), conc (time n) and adds into body_force / source;
+  3. enzyme-coated walls add their eqn (7) flux into source (only if a wall is coated);
+  4. Boussinesq buoyancy  F_z += -g rho0 sum_i beta_i (C_i - C_i0)  and the constant
+     external force are added into body_force;
+  5. ADR (FTCS) update conc(n) -> conc(n+1) with u(n) and source;
+  6. LBM: stream, collide with body_force (Guo), giving f(n+1), rho(n+1), u(n+1);
+  7. time_step += 1.
+The force of a step is thus computed from the fields of the previous time level
+(explicit coupling, as in immersed-boundary LBM practice).
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import adr, lbm
+from .units import CS, SetupError, Units
+
+
+@dataclass
+class SpeciesSpec:
+    name: str
+    D_lu: float
+    beta: float  # m^3/mol (rho = rho0 (1 + sum beta C))
+    C_init: float  # mol/m^3, uniform initial value
+    C_ref: float  # mol/m^3, reference of the buoyancy term
+    advection: str = "central"
+    walls: dict = field(default_factory=dict)  # face name -> fixed value (mol/m^3)
+
+
+@dataclass
+class WallReaction:
+    face: str
+    enzyme: str
+    substrate: str
+    products: dict  # product name -> moles per mole substrate
+    r_max_lu: float  # concentration per step in the adjacent cell
+    K_M: float  # mol/m^3
+    first_order: bool = False
+
+
+class Simulation:
+    """Arrays in lattice units; see the module docstring for the order of a step."""
+
+    def __init__(self, shape, units, tau, collision="trt", precision="double", periodic=(False, False, False),
+                 gravity_lu=0.0, external_force=(0.0, 0.0, 0.0), species=(), wall_reactions=(),
+                 magic=lbm.MAGIC_TRT, check_every=500):
+        self.shape = tuple(int(n) for n in shape)
+        if len(self.shape) != 3 or min(self.shape) < 1:
+            raise SetupError(f"domain shape = {shape}; need three positive integers")
+        self.units = units
+        self.tau = float(tau)
+        self.collision = collision
+        self.precision = precision
+        self.periodic = tuple(bool(p) for p in periodic)
+        self.omega_plus, self.omega_minus = lbm.relaxation_rates(self.tau, collision, magic)
+        self._step_fluid = lbm.make_fused_step(self.shape, precision, self.periodic)
+        dt = self._step_fluid.dtype
+        self.dtype = dt
+        self._f = np.zeros(lbm.padded_shape(self.shape), dt)
+        self._f_new = np.zeros_like(self._f)
+        self.rho = np.ones(self.shape, dt)
+        self.u = np.zeros((3,) + self.shape, dt)
+        self.body_force = np.zeros((3,) + self.shape, dt)
+        self.gravity_lu = float(gravity_lu)
+        self.external_force = np.asarray(external_force, dtype=float)
+        self.time_step = 0
+        self.couplers = []
+        self.check_every = int(check_every)
+        # species: only those listed get arrays
+        self.species_specs = list(species)
+        self.species = {s.name: k for k, s in enumerate(self.species_specs)}
+        self.wall_reactions = list(wall_reactions)
+        ns = len(self.species_specs)
+        if ns:
+            self.conc = np.empty((ns,) + self.shape)
+            for k, s in enumerate(self.species_specs):
+                self.conc[k] = s.C_init
+            self._conc_new = np.empty_like(self.conc)
+            self.source = np.zeros_like(self.conc)
+            self._beta = np.array([s.beta for s in self.species_specs])
+            self._C_ref = np.array([s.C_ref for s in self.species_specs])
+            self._face_kinds, self._face_values = self._species_walls()
+        else:
+            self.conc = None
+            self.source = None
+        for wr in self.wall_reactions:
+            for nm in [wr.substrate, *wr.products]:
+                if nm not in self.species:
+                    raise SetupError(f"wall reaction on {wr.face}: species {nm!r} has no field")
+        self._buoyant = ns > 0 and self.gravity_lu != 0.0 and bool(np.any(self._beta != 0.0))
+
+    # ------------------------------------------------------------ setup helpers
+    def _species_walls(self):
+        ns = len(self.species_specs)
+        kinds = np.zeros((ns, 6), np.int64)
+        vals = np.zeros((ns, 6))
+        for k, s in enumerate(self.species_specs):
+            for a in range(3):
+                if self.periodic[a]:
+                    kinds[k, 2 * a: 2 * a + 2] = adr.PERIODIC
+            for face, value in s.walls.items():
+                j = adr.FACES.index(face)
+                if self.periodic[j // 2]:
+                    raise SetupError(f"species {s.name!r}: fixed value on {face}, but that axis is periodic")
+                kinds[k, j] = adr.FIXED
+                vals[k, j] = value
+        return kinds, vals
+
+    def set_equilibrium(self, rho=None, u=None):
+        """Initialise populations to equilibrium (post-collision state) at rho, u (lattice units)."""
+        rho = np.ones(self.shape) if rho is None else np.broadcast_to(rho, self.shape)
+        u = np.zeros((3,) + self.shape) if u is None else np.broadcast_to(u, (3,) + self.shape)
+        lbm.interior(self._f)[:] = lbm.equilibrium(np.asarray(rho, float), np.asarray(u, float))
+        self.rho[:] = rho
+        self.u[:] = u
+
+    @property
+    def f(self):
+        """Post-collision populations minus weights, fluid cells only (view)."""
+        return lbm.interior(self._f)
+
+    # ------------------------------------------------------------ time stepping
+    def step(self, n=1):
+        for _ in range(int(n)):
+            self._one_step()
+            if self.check_every and self.time_step % self.check_every == 0:
+                self.check()
+
+    def _one_step(self):
+        F = self.body_force
+        F.fill(0.0)
+        if self.conc is not None:
+            self.source.fill(0.0)
+        for cp in self.couplers:
+            cp.apply(self)
+        for wr in self.wall_reactions:
+            sp = self.species
+            adr.wall_reaction(self.conc, self.source, adr.FACES.index(wr.face), sp[wr.substrate],
+                              np.array([sp[p] for p in wr.products], np.int64),
+                              np.array(list(wr.products.values()), float), wr.r_max_lu, wr.K_M, wr.first_order)
+        if self._buoyant:
+            # F = rho0 g sum beta_i (C_i - C_i0), g = (0, 0, -g)
+            drho = np.tensordot(self._beta, self.conc, axes=1) - float(self._beta @ self._C_ref)
+            F[2] -= self.gravity_lu * drho
+        if self.external_force.any():
+            F += self.external_force.reshape(3, 1, 1, 1)
+        if self.conc is not None:
+            for k, s in enumerate(self.species_specs):
+                adr.adr_update(self.conc[k], self._conc_new[k], self.u, self.source[k], s.D_lu,
+                               s.advection == "upwind", self._face_kinds[k], self._face_values[k])
+            self.conc, self._conc_new = self._conc_new, self.conc
+        self._step_fluid(self._f, self._f_new, self.rho, self.u, F, self.omega_plus, self.omega_minus)
+        self._f, self._f_new = self._f_new, self._f
+        self.time_step += 1
+
+    def check(self):
+        """Stop with a clear message when the run has become unstable or left the scheme's range."""
+        umax = float(np.sqrt((self.u.astype(float) ** 2).sum(axis=0)).max())
+        if not np.isfinite(umax):
+            raise FloatingPointError(f"non-finite velocity at time step {self.time_step}")
+        if umax / CS > 0.3:
+            raise FloatingPointError(f"lattice Mach number {umax / CS:.3g} > 0.3 at time step {self.time_step}")
+        if self.conc is not None:
+            if not np.isfinite(self.conc).all():
+                raise FloatingPointError(f"non-finite concentration at time step {self.time_step}")
+            for s in self.species_specs:
+                if s.advection == "central" and s.D_lu > 0 and umax / s.D_lu > 2.0 * 1.5:
+                    raise FloatingPointError(
+                        f"species {s.name!r}: cell Peclet number {umax / s.D_lu:.3g} reached at step "
+                        f"{self.time_step} (central advection needs <= 2); use advection = \"upwind\"")
+
+    # ------------------------------------------------------------ checkpoint
+    def state(self):
+        d = {"f": self._f.copy(), "rho": self.rho.copy(), "u": self.u.copy(), "time_step": self.time_step}
+        if self.conc is not None:
+            d["conc"] = self.conc.copy()
+        for k, cp in enumerate(self.couplers):
+            if hasattr(cp, "state"):
+                for key, v in cp.state().items():
+                    d[f"coupler{k}.{key}"] = v
+        return d
+
+    def load_state(self, d):
+        if d["f"].shape != self._f.shape:
+            raise ValueError(f"state f has shape {d['f'].shape}, simulation needs {self._f.shape}")
+        self._f[:] = d["f"]
+        self.rho[:] = d["rho"]
+        self.u[:] = d["u"]
+        self.time_step = int(d["time_step"])
+        if self.conc is not None:
+            self.conc[:] = d["conc"]
+        for k, cp in enumerate(self.couplers):
+            if hasattr(cp, "load_state"):
+                pre = f"coupler{k}."
+                cp.load_state({key[len(pre):]: v for key, v in d.items() if key.startswith(pre)})
+
+    # ------------------------------------------------------------ diagnostics
+    def total_mass(self):
+        return float(self.rho.astype(float).sum())
+
+    def momentum(self):
+        """Total physical momentum sum rho u (lattice units)."""
+        return (self.rho.astype(float) * self.u.astype(float)).sum(axis=(1, 2, 3))

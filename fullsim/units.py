@@ -1,0 +1,106 @@
+"""SI <-> lattice units, and the checks that refuse unstable or inaccurate setups.
+
+Lattice units: length dx, time dt, density rho0 (so rho_lu = 1), concentration
+in mol/m^3 unchanged (1 lattice concentration unit = 1 mol/m^3).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+CS = 1.0 / np.sqrt(3.0)
+TAU_MIN, TAU_MAX = 0.5 + 1e-3, 3.0
+MACH_MAX = 0.1
+D_FTCS_MAX = 1.0 / 6.0  # 3D FTCS diffusion limit: 6 D dt/dx^2 <= 1
+PECLET_CENTRAL_MAX = 2.0  # cell Peclet limit for central advection (no spurious oscillation)
+
+
+class SetupError(ValueError):
+    """A scene that would be unstable or inaccurate; the message names the number."""
+
+
+@dataclass(frozen=True)
+class Units:
+    dx: float  # m
+    dt: float  # s
+    rho0: float = 1000.0  # kg/m^3
+
+    # --- conversions SI -> lattice
+    def length(self, L):
+        return L / self.dx
+
+    def time(self, t):
+        return t / self.dt
+
+    def velocity(self, v):
+        return v * self.dt / self.dx
+
+    def viscosity(self, nu):
+        return nu * self.dt / self.dx**2
+
+    diffusivity = viscosity
+
+    def acceleration(self, a):
+        return a * self.dt**2 / self.dx
+
+    def force_density(self, F):
+        """N/m^3 -> lattice force density (rho0 = 1)."""
+        return F * self.dt**2 / (self.rho0 * self.dx)
+
+    def force(self, F):
+        """N (force on a point) -> lattice force."""
+        return F * self.dt**2 / (self.rho0 * self.dx**4)
+
+    def conc_rate(self, r):
+        """Volumetric rate mol/(m^3 s) -> concentration change per time step."""
+        return r * self.dt
+
+    def areal_rate(self, r):
+        """Areal rate mol/(m^2 s) on one lattice face -> concentration change per step in the adjacent cell."""
+        return r * self.dt / self.dx
+
+    # --- lattice -> SI
+    def velocity_si(self, v):
+        return v * self.dx / self.dt
+
+    def time_si(self, n):
+        return n * self.dt
+
+    def force_density_si(self, F):
+        return F * self.rho0 * self.dx / self.dt**2
+
+    def as_dict(self):
+        return {"dx": self.dx, "dt": self.dt, "rho0": self.rho0}
+
+
+def tau_from_viscosity(nu_lu):
+    return 3.0 * nu_lu + 0.5
+
+
+def check_tau(tau):
+    if not (TAU_MIN <= tau <= TAU_MAX):
+        raise SetupError(f"relaxation time tau = {tau:.4g} out of range [{TAU_MIN}, {TAU_MAX}] "
+                         f"(tau = 3 nu dt/dx^2 + 1/2); change dt, dx or the viscosity")
+
+
+def check_mach(u_lu, what="characteristic velocity"):
+    ma = abs(u_lu) / CS
+    if ma > MACH_MAX:
+        raise SetupError(f"lattice Mach number {ma:.3g} of the {what} exceeds {MACH_MAX} "
+                         f"(u dt/dx = {u_lu:.3g}); reduce dt or the velocity")
+
+
+def check_species(name, D_lu, u_lu, advection):
+    if not (0.0 <= D_lu <= D_FTCS_MAX):
+        raise SetupError(f"species {name!r}: D_lu = D dt/dx^2 = {D_lu:.4g} above the FTCS limit {D_FTCS_MAX:.4g} "
+                         f"(or negative); reduce dt")
+    if advection == "central":
+        if u_lu > 0 and (D_lu == 0 or u_lu / D_lu > PECLET_CENTRAL_MAX):
+            pe = np.inf if D_lu == 0 else u_lu / D_lu
+            raise SetupError(f"species {name!r}: cell Peclet number u dx/D = {pe:.3g} too high for central "
+                             f"advection (limit {PECLET_CENTRAL_MAX}); use advection = \"upwind\" or refine dx")
+    elif advection == "upwind":
+        s = 6.0 * D_lu + 3.0 * u_lu
+        if s > 1.0:
+            raise SetupError(f"species {name!r}: 6 D_lu + 3 |u|_lu = {s:.3g} > 1, upwind FTCS not positive; reduce dt")
+    else:
+        raise SetupError(f"species {name!r}: advection = {advection!r}; allowed 'central', 'upwind'")
