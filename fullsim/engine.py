@@ -17,8 +17,24 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from numba import njit, prange
+
 from . import adr, lbm
 from .units import CS, SetupError, Units
+
+
+@njit(parallel=True, cache=True)
+def add_buoyancy(F, conc, beta, C_ref, g):
+    """Boussinesq solutal buoyancy F_z += -g rho0 sum_i beta_i (C_i - C_i0), rho0 = 1 (no BLAS:
+    its threads fight numba's on a small machine)."""
+    ns, nx, ny, nz = conc.shape
+    for x in prange(nx):
+        for y in range(ny):
+            for z in range(nz):
+                d = 0.0
+                for k in range(ns):
+                    d += beta[k] * (conc[k, x, y, z] - C_ref[k])
+                F[2, x, y, z] -= g * d
 
 
 @dataclass
@@ -145,8 +161,7 @@ class Simulation:
                               np.array(list(wr.products.values()), float), wr.r_max_lu, wr.K_M, wr.first_order)
         if self._buoyant:
             # F = rho0 g sum beta_i (C_i - C_i0), g = (0, 0, -g)
-            drho = np.tensordot(self._beta, self.conc, axes=1) - float(self._beta @ self._C_ref)
-            F[2] -= self.gravity_lu * drho
+            add_buoyancy(F, self.conc, self._beta, self._C_ref, self.gravity_lu)
         if self.external_force.any():
             F += self.external_force.reshape(3, 1, 1, 1)
         if self.conc is not None:

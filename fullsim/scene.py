@@ -1,0 +1,354 @@
+"""Scene files (TOML, SI units) -> a built Simulation, plus the run loop.
+
+A scene is a set of tables. Each table is handled by a `Section`:
+  keys        allowed keys and defaults (REQUIRED marks a key without default);
+              unknown keys are rejected before anything is built;
+  named       True for tables of named subtables ([species.H2O2], [walls.x_lo]);
+  prepare     prepare(cfg) may edit the resolved config before the build
+              (e.g. derive fluid values, declare species or reactions);
+  attach      attach(sim, table, ctx) after the build: add couplers / monitors;
+  finish      finish(sim, table, ctx) -> dict merged into meta.json at the end.
+Built-in tables: scene, domain, fluid, species, walls, output, cavity.
+Extension point: a table [NAME] that is not built in is looked up as the
+attribute SCENE_SECTION of the module fullsim.NAME (e.g. [sheet] ->
+fullsim.sheet.SCENE_SECTION). Nothing is registered at import time.
+"""
+import importlib
+import json
+import math
+import time
+import tomllib
+from pathlib import Path
+import numpy as np
+
+from . import chemistry, units as U
+from .adr import FACES
+from .engine import Simulation, SpeciesSpec, WallReaction
+from .sections import REQUIRED, RunContext, Section
+from .units import SetupError, Units
+
+SCENE_DIR = Path(__file__).with_name("scenes")
+
+
+# ---------------------------------------------------------------- built-in tables
+SCENE_KEYS = {"name": "", "description": "", "steps": None, "duration": None, "threads": 1, "progress": True}
+DOMAIN_KEYS = {"shape": REQUIRED, "dx": REQUIRED, "dt": REQUIRED, "periodic": [False, False, False]}
+FLUID_KEYS = {"nu": 1e-6, "rho0": 1000.0, "collision": "bgk", "magic": 3.0 / 16.0, "precision": "double",
+              "gravity": 9.81, "u_char": 1e-5, "force": [0.0, 0.0, 0.0], "check_every": 500}
+SPECIES_KEYS = {"D": None, "beta": None, "C_init": 0.0, "C_ref": None, "advection": "central", "fixed": {}}
+WALL_KEYS = {"enzyme": REQUIRED, "r_max": REQUIRED, "K_M": None, "kinetics": "michaelis-menten"}
+OUTPUT_KEYS = {"fields": [], "every": 0}
+OUTPUT_FIELDS = ("rho", "u", "conc")
+
+
+def builtin_sections():
+    from . import cavity  # local import: keeps the scene module free of scene-specific code
+    return {
+        "scene": Section("scene", SCENE_KEYS),
+        "domain": Section("domain", DOMAIN_KEYS),
+        "fluid": Section("fluid", FLUID_KEYS),
+        "species": Section("species", SPECIES_KEYS, named=True),
+        "walls": Section("walls", WALL_KEYS, named=True),
+        "output": Section("output", OUTPUT_KEYS, attach=_attach_output, finish=_finish_output),
+        "cavity": cavity.SCENE_SECTION,
+    }
+
+
+def section_for(name, builtins):
+    if name in builtins:
+        return builtins[name]
+    try:
+        mod = importlib.import_module(f"fullsim.{name}")
+    except ModuleNotFoundError:
+        mod = None
+    sec = getattr(mod, "SCENE_SECTION", None)
+    if sec is None:
+        raise SetupError(f"unknown scene table [{name}]; known: {sorted(builtins)} "
+                         f"(or a module fullsim.{name} with SCENE_SECTION)")
+    return sec
+
+
+# ---------------------------------------------------------------- loading
+def resolve_path(scene):
+    p = Path(scene)
+    if p.suffix == ".toml" and p.exists():
+        return p
+    q = SCENE_DIR / f"{scene}.toml"
+    if q.exists():
+        return q
+    known = sorted(s.stem for s in SCENE_DIR.glob("*.toml"))
+    raise SetupError(f"scene {scene!r} is neither a .toml file nor a built-in scene; built-ins: {known}")
+
+
+def parse_value(text):
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def apply_sets(cfg, sets):
+    """--set KEY=VALUE: KEY is table.key (table.sub.key for named tables) or a bare key found in one table."""
+    for item in sets or ():
+        if "=" not in item:
+            raise SetupError(f"--set {item!r}: expected KEY=VALUE")
+        key, val = item.split("=", 1)
+        parts = key.strip().split(".")
+        if len(parts) == 1:
+            owners = [t for t, tab in cfg.items() if isinstance(tab, dict) and parts[0] in tab]
+            if len(owners) != 1:
+                raise SetupError(f"--set {key}: bare key found in tables {owners}; write TABLE.{key}")
+            parts = [owners[0], parts[0]]
+        d = cfg
+        for p in parts[:-1]:
+            d = d.setdefault(p, {})
+        d[parts[-1]] = parse_value(val.strip())
+    return cfg
+
+
+def load_scene(scene, sets=()):
+    """Read a scene (built-in name or path), apply --set overrides, validate, fill defaults."""
+    path = resolve_path(scene)
+    with open(path, "rb") as fh:
+        cfg = tomllib.load(fh)
+    cfg.setdefault("scene", {}).setdefault("name", path.stem)
+    apply_sets(cfg, sets)
+    return validate(cfg)
+
+
+def _fill(table, keys, where):
+    if not isinstance(table, dict):
+        raise SetupError(f"[{where}] must be a table")
+    unknown = sorted(set(table) - set(keys))
+    if unknown:
+        raise SetupError(f"[{where}]: unknown keys {unknown}; allowed {sorted(keys)}")
+    out = {}
+    for k, default in keys.items():
+        if k in table:
+            out[k] = table[k]
+        elif default is REQUIRED:
+            raise SetupError(f"[{where}]: missing required key {k!r}")
+        else:
+            out[k] = default
+    return out
+
+
+def validate(cfg):
+    builtins = builtin_sections()
+    out = {}
+    for name in ("scene", "domain", "fluid"):
+        cfg.setdefault(name, {})
+    for name, table in cfg.items():
+        sec = section_for(name, builtins)
+        if sec.named:
+            out[name] = {sub: _fill(t, sec.keys, f"{name}.{sub}") for sub, t in table.items()}
+        else:
+            out[name] = _fill(table, sec.keys, name)
+    return out
+
+
+# ---------------------------------------------------------------- building
+def declare_reaction(cfg, enzyme_name):
+    """For sections with off-lattice reactions (the sheet): make substrate and products candidates."""
+    cfg.setdefault("_reactions", []).append(enzyme_name)
+
+
+def _needed_species(cfg):
+    """Closure: species given an initial value or a fixed wall value, plus the products of every
+    reaction whose substrate can be present. Explicitly listed species are always kept."""
+    listed = cfg.get("species", {})
+    present = {chemistry.ALIASES.get(n, n) for n in listed}
+    enzymes = [w["enzyme"] for w in cfg.get("walls", {}).values()] + cfg.get("_reactions", [])
+    active = set()
+    changed = True
+    while changed:
+        changed = False
+        for e in enzymes:
+            enz = chemistry.enzyme(e)
+            if enz.substrate in present and e not in active:
+                active.add(e)
+                for p, _ in enz.products:
+                    present.add(p)
+                changed = True
+    order = [chemistry.ALIASES.get(n, n) for n in listed] + sorted(present - set(listed))
+    return list(dict.fromkeys(order)), active
+
+
+def build_units(cfg):
+    d, f = cfg["domain"], cfg["fluid"]
+    return Units(dx=float(d["dx"]), dt=float(d["dt"]), rho0=float(f["rho0"]))
+
+
+def build_simulation(cfg):
+    """Validated config -> Simulation; every stability / accuracy check runs here, before any step."""
+    for sec in _sections(cfg):
+        if sec.prepare:
+            sec.prepare(cfg)
+    d, f = cfg["domain"], cfg["fluid"]
+    shape = tuple(int(n) for n in d["shape"])
+    if len(shape) != 3 or min(shape) < 2:
+        raise SetupError(f"domain.shape = {d['shape']}; need three integers >= 2")
+    un = build_units(cfg)
+    if un.dx <= 0 or un.dt <= 0:
+        raise SetupError(f"domain.dx = {un.dx}, domain.dt = {un.dt}; both must be > 0")
+    nu_lu = un.viscosity(float(f["nu"]))
+    tau = U.tau_from_viscosity(nu_lu)
+    U.check_tau(tau)
+    u_char = un.velocity(float(f["u_char"]))
+    U.check_mach(u_char, "characteristic velocity fluid.u_char")
+    names, active = _needed_species(cfg)
+    listed = {chemistry.ALIASES.get(n, n): t for n, t in cfg.get("species", {}).items()}
+    specs = []
+    for n in names:
+        t = listed.get(n, dict(SPECIES_KEYS))
+        chem = chemistry.CHEMICALS.get(n)
+        D = t["D"] if t["D"] is not None else (chem.diffusivity if chem else None)
+        beta = t["beta"] if t["beta"] is not None else (chem.beta_si if chem else None)
+        if D is None or beta is None:
+            raise SetupError(f"species {n!r}: give D (m^2/s) and beta (m^3/mol); not in the paper's Table 1")
+        D_lu = un.diffusivity(float(D))
+        U.check_species(n, D_lu, u_char, t["advection"])
+        for face in t["fixed"]:
+            if face not in FACES:
+                raise SetupError(f"species {n!r}: fixed wall {face!r}; allowed {FACES}")
+        C0 = float(t["C_init"])
+        specs.append(SpeciesSpec(n, D_lu, float(beta), C0, float(t["C_ref"]) if t["C_ref"] is not None else C0,
+                                 t["advection"], {k: float(v) for k, v in t["fixed"].items()}))
+    reactions = []
+    for face, w in cfg.get("walls", {}).items():
+        if face not in FACES:
+            raise SetupError(f"[walls.{face}]: unknown face; allowed {FACES}")
+        if w["enzyme"] not in active:
+            continue  # substrate never present: no wall kernel
+        enz = chemistry.enzyme(w["enzyme"])
+        if w["kinetics"] not in ("michaelis-menten", "first-order"):
+            raise SetupError(f"[walls.{face}] kinetics = {w['kinetics']!r}; allowed 'michaelis-menten', 'first-order'")
+        K_M = float(w["K_M"]) if w["K_M"] is not None else enz.K_M_si
+        reactions.append(WallReaction(face, enz.name, enz.substrate, enz.product_yield(),
+                                      un.areal_rate(float(w["r_max"])), K_M, w["kinetics"] == "first-order"))
+    sim = Simulation(shape, un, tau, collision=f["collision"], precision=f["precision"],
+                     periodic=tuple(d["periodic"]), gravity_lu=un.acceleration(float(f["gravity"])),
+                     external_force=[un.force_density(float(x)) for x in f["force"]], species=specs,
+                     wall_reactions=reactions, magic=float(f["magic"]), check_every=int(f["check_every"]))
+    sim.set_equilibrium()
+    return sim
+
+
+def _sections(cfg):
+    b = builtin_sections()
+    return [section_for(n, b) for n in cfg if not n.startswith("_")]
+
+
+def lattice_summary(sim):
+    s = {"shape": list(sim.shape), "tau": sim.tau, "omega_plus": sim.omega_plus, "omega_minus": sim.omega_minus,
+         "collision": sim.collision, "precision": sim.precision, "gravity_lu": sim.gravity_lu,
+         "species": {sp.name: {"D_lu": sp.D_lu, "beta": sp.beta, "C_init": sp.C_init} for sp in sim.species_specs},
+         "wall_reactions": [{"face": w.face, "enzyme": w.enzyme, "r_max_lu": w.r_max_lu} for w in sim.wall_reactions]}
+    return s
+
+
+# ---------------------------------------------------------------- output section
+def _attach_output(sim, table, ctx):
+    bad = sorted(set(table["fields"]) - set(OUTPUT_FIELDS))
+    if bad:
+        raise SetupError(f"[output] fields {bad} unknown; allowed {OUTPUT_FIELDS}")
+    if "conc" in table["fields"] and sim.conc is None:
+        raise SetupError("[output] asks for conc, but the scene has no species")
+    every = int(table["every"])
+    if table["fields"] and every > 0 and ctx.outdir is not None:
+        ctx.monitors.append((every, lambda s: _write_fields(s, table["fields"], ctx.outdir, s.time_step) and False))
+
+
+def _write_fields(sim, fields, outdir, tag=None):
+    name = "fields.npz" if tag is None else f"fields_{tag:09d}.npz"
+    arrays = {k: getattr(sim, k) for k in fields}
+    np.savez_compressed(Path(outdir) / name, time_step=sim.time_step, **arrays)
+    return True
+
+
+def _finish_output(sim, table, ctx):
+    if table["fields"] and ctx.outdir is not None:
+        _write_fields(sim, table["fields"], ctx.outdir)
+        return {"fields_file": "fields.npz"}
+    return {}
+
+
+# ---------------------------------------------------------------- running
+def total_steps(cfg, units):
+    sc = cfg["scene"]
+    if sc["steps"] is not None:
+        n = int(sc["steps"])
+    elif sc["duration"] is not None:
+        n = int(math.ceil(float(sc["duration"]) / units.dt))
+    else:
+        raise SetupError("[scene]: give steps or duration (s)")
+    if n < 0:
+        raise SetupError(f"[scene] steps = {n}; must be >= 0")
+    return n
+
+
+def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
+    """Build, run with a progress bar, write meta.json (and requested outputs) into outdir."""
+    import numba
+    from tqdm import tqdm
+
+    t0 = time.perf_counter()
+    sim = build_simulation(cfg)
+    n_total = total_steps(cfg, sim.units)
+    numba.set_num_threads(max(1, min(int(cfg["scene"]["threads"]), numba.config.NUMBA_NUM_THREADS)))
+    ctx = RunContext(Path(outdir) if outdir else None)
+    if ctx.outdir:
+        ctx.outdir.mkdir(parents=True, exist_ok=True)
+    sections = [(section_for(n, builtin_sections()), n) for n in cfg if not n.startswith("_")]
+    for sec, name in sections:
+        if sec.attach:
+            sec.attach(sim, cfg[name], ctx)
+    if resume:
+        with np.load(Path(resume) / "checkpoint.npz") as z:
+            sim.load_state({k: z[k] for k in z.files})
+    t_build = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    sim.step(1) if sim.time_step < n_total else None  # first step compiles / loads cached kernels
+    t_first = time.perf_counter() - t1
+    show = cfg["scene"]["progress"] if progress is None else progress
+    deadline = None if until_minutes is None else time.perf_counter() + 60.0 * float(until_minutes)
+    stopped_by = "steps"
+    chunk = 1 if not ctx.monitors else math.gcd(*[e for e, _ in ctx.monitors])
+    chunk = max(1, min(chunk, 1000))
+    t2 = time.perf_counter()
+    s_start = sim.time_step
+    with tqdm(total=n_total, initial=sim.time_step, disable=not show, unit="step") as bar:
+        while sim.time_step < n_total:
+            k = min(chunk - sim.time_step % chunk, n_total - sim.time_step)
+            sim.step(k)
+            bar.update(k)
+            if any(sim.time_step % e == 0 and fn(sim) for e, fn in ctx.monitors):
+                stopped_by = "monitor"
+                break
+            if deadline is not None and time.perf_counter() > deadline:
+                stopped_by = "until"
+                break
+    t_run = time.perf_counter() - t2
+    meta = {"scene": cfg.get("scene", {}).get("name"), "config": {k: v for k, v in cfg.items() if not k.startswith("_")},
+            "units": sim.units.as_dict(), "lattice": lattice_summary(sim), "time_step": sim.time_step,
+            "time_s": sim.units.time_si(sim.time_step), "stopped_by": stopped_by,
+            "timing": {"build_s": t_build, "first_step_s": t_first, "run_s": t_run,
+                       "mlups": np.prod(sim.shape) * (sim.time_step - s_start) / max(t_run, 1e-12) / 1e6}}
+    for sec, name in sections:
+        if sec.finish:
+            meta.update(sec.finish(sim, cfg[name], ctx) or {})
+    meta.update(ctx.meta)
+    if ctx.outdir:
+        if stopped_by == "until":
+            np.savez(ctx.outdir / "checkpoint.npz", **sim.state())
+            meta["checkpoint"] = "checkpoint.npz"
+        (ctx.outdir / "meta.json").write_text(json.dumps(meta, indent=2, default=_json_default))
+    return sim, meta
+
+
+def _json_default(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    return str(o)
