@@ -1,0 +1,106 @@
+"""Immersed-boundary coupling of the sheet to the lattice-Boltzmann engine.
+
+Per time step n (the engine calls ``apply(sim)`` before its chemistry and fluid update):
+
+1. eqn (5), dr/dt = u: every node moves with the fluid velocity interpolated to it,
+   X^n = X^{n-1} + u^n(X^{n-1}) dt (skipped on the very first step, X^0 is the initial
+   sheet).  u^n is the engine's half-force-corrected velocity, i.e. the fluid's answer
+   to the force of step n-1: the usual explicit IB-LBM order (Feng & Michaelides 2004).
+2. Node forces at X^n: elastic (stretch + bend), Morse node-node and node-wall (eqn 1),
+   gravity V (rho_s - rho0) g.  They are spread with the same kernel into
+   sim.body_force, the "sheet" part of the force density F of eqn (3) (the kernel
+   weights are per cell volume dx^3 = 1, so a node force becomes a force density).
+   No separate node mobility: the paper's mu = 1/(6 pi eta a) is the drag of a node
+   moving through the fluid, which the IB kernel supplies (its hydrodynamic radius is
+   set by the kernel width, ~1 dx for Peskin's 4-point function).
+3. Node reactions (eqns 4, 6) at X^n, added into sim.source as concentration change
+   per step.  Only enzymes whose substrate is a lattice species do any work.
+
+The coupler's state (node positions, the first-step flag) goes into the engine's
+checkpoint, so a resumed run continues bit for bit.
+"""
+import time
+
+import numpy as np
+
+from . import diagnostics, kernel, network, reactions
+from .spec import enzyme_map, to_lattice
+
+
+class SheetCoupler:
+    """Sheet nodes coupled to a Simulation through the IB kernel."""
+
+    def __init__(self, spec, sim):
+        self.spec = spec
+        self.lat = to_lattice(spec, sim.units, sim.shape)
+        self.network = network.square_network(*spec.nodes, self.lat.b0, spec.shear_bonds)
+        self.positions = network.flat_positions(self.network, self.lat.origin)
+        kernel.check_inside(self.positions, sim.shape)
+        lat = self.lat
+        self._forces = network.make_sheet_forces(self.network, lat.kappa_s, lat.kappa_b, lat.epsilon,
+                                                 lat.omega, lat.r0, sim.shape, lat.weight)
+        self.enzymes = enzyme_map(spec)
+        species = list(sim.species) if sim.species else []
+        self.reactions = reactions.build_reactions(self.enzymes, spec.rates, species)
+        self._react = (reactions.make_sheet_chemistry(self.reactions, lat.area_per_node, lat.to_conc)
+                       if self.reactions else None)
+        self.started = False
+        self.last_rates = {}
+        self.last_energies = {}
+        self.timers = {"ibm": 0.0, "chemistry": 0.0}
+        self.shape = sim.shape
+
+    # ---------------------------------------------------------------- engine hook
+    def apply(self, sim):
+        t0 = time.perf_counter()
+        pos = self.positions
+        if self.started:
+            pos += kernel.interpolate(sim.u, pos)
+            if not np.isfinite(pos).all():
+                raise FloatingPointError(f"sheet node position not finite at step {sim.time_step}")
+        self.started = True
+        if sim.time_step % 500 == 0:
+            kernel.check_inside(pos, self.shape)
+        f, self.last_energies, _, _ = self._forces(pos)
+        kernel.spread(f, pos, sim.body_force)
+        t1 = time.perf_counter()
+        if self._react is not None:
+            self.last_rates = self._react(sim.conc, pos, sim.source)
+        self.timers["ibm"] += t1 - t0
+        self.timers["chemistry"] += time.perf_counter() - t1
+
+    def state(self):
+        return {"positions": self.positions.copy(), "started": np.array(self.started)}
+
+    def load_state(self, d):
+        if d["positions"].shape != self.positions.shape:
+            raise ValueError(f"checkpoint sheet has {d['positions'].shape[0]} nodes, scene has "
+                             f"{self.positions.shape[0]}")
+        self.positions[:] = d["positions"]
+        self.started = bool(d["started"])
+
+    # ---------------------------------------------------------------- diagnostics
+    def snapshot(self):
+        """Node positions and per-node diagnostics (lattice units; energies in lattice units)."""
+        n_i, n_j = self.spec.nodes
+        pos = self.positions.copy()
+        _, e, es, eb = self._forces(pos)
+        centre, corners = diagnostics.heights(pos, n_i, n_j)
+        return {
+            "positions": pos,
+            "gaussian_curvature": diagnostics.gaussian_curvature(pos, n_i, n_j),
+            "mean_curvature": diagnostics.mean_curvature(pos, n_i, n_j),
+            "stretching_energy": es,
+            "bending_energy": eb,
+            "centre_height": np.array(centre),
+            "corner_heights": corners,
+            "energies": np.array([e["stretch"], e["bend"], e["steric"]]),
+        }
+
+    def heights(self):
+        return diagnostics.heights(self.positions, *self.spec.nodes)
+
+    def metadata(self):
+        return {"sheet": self.spec.as_dict(), "sheet_lattice": self.lat.as_dict(),
+                "sheet_active_enzymes": [r.enzyme for r in self.reactions],
+                "sheet_node_enzymes": {e: int((self.enzymes == e).sum()) for e in set(self.enzymes) if e}}

@@ -1,0 +1,178 @@
+"""The `[sheet]` section of a scene: SI parameters, validation, conversion to lattice units.
+
+Everything the paper gives comes from its Methods and captions; everything it leaves
+open (model notes, section 2) has a default here, is a scene parameter, and goes into
+each run's metadata (`SheetSpec.as_dict`).
+
+Defaults chosen here (not in the paper):
+
+* ``excess_density`` = 0.05 kg/m^3 (rho_s - rho_0).  Estimate: the buoyancy pressure that
+  lifts the sheet is ~ (rho0 beta dC) g H with dC ~ r_m H / D ~ 3 mol/m^3 for catalase,
+  i.e. ~ 0.03 kg/m^3 x g H; a sheet of thickness t = 0.26 mm is lifted only if
+  dRho_s t < ~ 0.03 kg/m^3 H, so dRho_s << 0.2 kg/m^3.  The lubrication model takes the sheet
+  neutrally buoyant.  Not tuned.
+* Morse ``epsilon`` = 4e-15 J, ``omega`` = 2e4 1/m (2/dx): the node-wall spring 2 eps omega^2
+  = 3.2e-6 N/m holds a node's weight (2.5e-12 N) within 1e-3 r0 of r0 (the paper tuned eps,
+  omega "to ensure that the equilibrium distance ... is approximately r0") and its
+  relaxation time 6 pi eta dx / (2 eps omega^2) ~ 0.6 s is resolved by the time steps used.
+* ``coated_faces`` = 2 (both faces carry enzyme; the paper says so for catalase sheets);
+  the coated area per node is S = coated_faces x (sheet area) / (number of nodes).
+* ``shear_bonds`` = true: diagonal rods (same kappa_s) give the square network in-plane
+  shear stiffness (see fullsim.sheet.network).
+* Patch layouts of Figs 2-4 (the paper shows them only in schematics): in the scene files.
+"""
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .. import chemistry
+
+G = 9.81  # m/s^2
+
+
+@dataclass(frozen=True)
+class Patch:
+    enzyme: str
+    i: tuple  # inclusive node-index range along x
+    j: tuple  # inclusive node-index range along y
+
+
+@dataclass(frozen=True)
+class SheetSpec:
+    nodes: tuple = (16, 16)                 # n_i x n_j (2.25 mm = 15 b0 -> 16 nodes)
+    spacing_dx: float = 1.5                 # b0 / dx
+    thickness: float = 0.26e-3              # m
+    kappa_s: float = 20e-12                 # N (20 pN)
+    kappa_b: float = 0.22e-18               # N m^2 (0.22 pN mm^2)
+    excess_density: float = 0.05            # kg/m^3, rho_s - rho_0 (chosen)
+    r0_dx: float = 1.3                      # Morse r0 / dx
+    epsilon: float = 4e-15                  # J (chosen)
+    omega: float = 2e4                      # 1/m (chosen)
+    initial_height_r0: float = 1.2          # node height above the bottom wall / r0
+    centre_xy: tuple | None = None          # m; default: the box centre
+    coated_faces: int = 2
+    shear_bonds: bool = True
+    rates: dict = field(default_factory=dict)   # enzyme -> r_m,sheet (mol m^-2 s^-1)
+    patches: tuple = ()
+
+    def as_dict(self):
+        d = asdict(self)
+        d["patches"] = [asdict(p) for p in self.patches]
+        return d
+
+
+_KEYS = {f for f in SheetSpec.__dataclass_fields__}
+
+
+def _positive(name, v):
+    if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
+        raise ValueError(f"[sheet] {name} = {v!r}; must be a positive number")
+
+
+def parse_sheet(table):
+    """SheetSpec from the scene's [sheet] table (dict from tomllib); refuses bad input."""
+    table = dict(table)
+    allowed = (_KEYS - {"patches"}) | {"patch"}
+    unknown = set(table) - allowed
+    if unknown:
+        raise ValueError(f"[sheet]: unknown key(s) {sorted(unknown)}; allowed {sorted(allowed)}")
+    patches = tuple(_parse_patch(k, p) for k, p in enumerate(table.pop("patch", [])))
+    if "nodes" in table:
+        table["nodes"] = tuple(table["nodes"])
+    if "centre_xy" in table:
+        table["centre_xy"] = tuple(table["centre_xy"])
+    spec = SheetSpec(**table, patches=patches)
+    validate(spec)
+    return spec
+
+
+def _parse_patch(k, p):
+    missing = {"enzyme", "i", "j"} - set(p)
+    if missing:
+        raise ValueError(f"[[sheet.patch]] #{k}: missing {sorted(missing)} (need enzyme, i = [first, last], j = [first, last])")
+    return Patch(p["enzyme"], tuple(p["i"]), tuple(p["j"]))
+
+
+def validate(spec):
+    n = spec.nodes
+    if len(n) != 2 or any(not isinstance(m, int) or m < 3 for m in n):
+        raise ValueError(f"[sheet] nodes = {n!r}; need two integers >= 3")
+    for name in ("spacing_dx", "thickness", "kappa_s", "kappa_b", "r0_dx", "epsilon", "omega",
+                 "initial_height_r0"):
+        _positive(name, getattr(spec, name))
+    if not (np.isfinite(spec.excess_density) and spec.excess_density >= 0):
+        raise ValueError(f"[sheet] excess_density = {spec.excess_density}; must be >= 0 kg/m^3 "
+                         "(the sheet is denser than the solvent)")
+    if spec.coated_faces not in (1, 2):
+        raise ValueError(f"[sheet] coated_faces = {spec.coated_faces}; allowed 1 or 2")
+    for name, r in spec.rates.items():
+        chemistry.enzyme(name)
+        if not (np.isfinite(r) and r >= 0):
+            raise ValueError(f"[sheet.rates] {name} = {r}; must be >= 0 mol m^-2 s^-1")
+    for k, p in enumerate(spec.patches):
+        chemistry.enzyme(p.enzyme)  # KeyError naming the known enzymes
+        if p.enzyme not in spec.rates:
+            raise ValueError(f"[[sheet.patch]] #{k}: enzyme {p.enzyme!r} has no rate in [sheet.rates]")
+        for ax, rng, m in (("i", p.i, n[0]), ("j", p.j, n[1])):
+            if len(rng) != 2 or not (0 <= rng[0] <= rng[1] <= m - 1):
+                raise ValueError(f"[[sheet.patch]] #{k} ({p.enzyme}): {ax} = {list(rng)} outside the sheet; "
+                                 f"need 0 <= first <= last <= {m - 1}")
+
+
+def enzyme_map(spec):
+    """Enzyme name ('' for none) per node; later patches override earlier ones."""
+    n_i, n_j = spec.nodes
+    out = np.full((n_i, n_j), "", dtype=object)
+    for p in spec.patches:
+        out[p.i[0]:p.i[1] + 1, p.j[0]:p.j[1] + 1] = p.enzyme
+    return out.ravel()
+
+
+@dataclass(frozen=True)
+class SheetLattice:
+    """The sheet's numbers in lattice units (length dx, time dt, mass rho0 dx^3)."""
+
+    b0: float
+    r0: float
+    kappa_s: float
+    kappa_b: float
+    epsilon: float
+    omega: float
+    weight: float          # V (rho_s - rho0) g per node
+    origin: tuple          # position of node (0, 0)
+    area_per_node: float   # coated area per node, m^2 (chemistry stays in SI)
+    to_conc: float         # mol/s at a node -> mol/m^3 per step in one cell: dt / dx^3
+
+    def as_dict(self):
+        return asdict(self)
+
+
+def to_lattice(spec, units, shape):
+    """Convert to lattice units for a box of `shape` cells; refuses a sheet that does not fit."""
+    dx, dt, rho0 = units.dx, units.dt, units.rho0
+    force = dt ** 2 / (rho0 * dx ** 4)       # N -> lattice force
+    n_i, n_j = spec.nodes
+    b0 = spec.spacing_dx
+    r0 = spec.r0_dx
+    L = ((n_i - 1) * b0 * dx, (n_j - 1) * b0 * dx)
+    area = L[0] * L[1]
+    V = area * spec.thickness / (n_i * n_j)
+    cx, cy = (spec.centre_xy if spec.centre_xy is not None else (0.5 * shape[0] * dx, 0.5 * shape[1] * dx))
+    origin = (cx / dx - 0.5 * (n_i - 1) * b0, cy / dx - 0.5 * (n_j - 1) * b0, spec.initial_height_r0 * r0)
+    for ax, o, ext, m in (("x", origin[0], (n_i - 1) * b0, shape[0]), ("y", origin[1], (n_j - 1) * b0, shape[1])):
+        if o <= 0 or o + ext >= m:
+            raise ValueError(f"[sheet] the sheet spans {ax} = {o:.3g} .. {o + ext:.3g} dx, outside the box "
+                             f"(0, {m}); make it smaller or move centre_xy")
+    if origin[2] >= shape[2]:
+        raise ValueError(f"[sheet] initial height {origin[2]:.3g} dx is outside the box height {shape[2]}")
+    return SheetLattice(
+        b0=b0, r0=r0,
+        kappa_s=spec.kappa_s * force,
+        kappa_b=spec.kappa_b * force / dx ** 2,
+        epsilon=spec.epsilon * force / dx,
+        omega=spec.omega * dx,
+        weight=V * spec.excess_density * G * force,
+        origin=origin,
+        area_per_node=spec.coated_faces * area / (n_i * n_j),
+        to_conc=dt / dx ** 3,
+    )
