@@ -1,0 +1,25 @@
+import numpy as np
+
+from fullsim import codegen
+from fullsim.lattice import CS2, d3q19
+
+
+def test_d3q19_generated_properties():
+    vs = d3q19()
+    assert vs.q == 19
+    c, w = vs.c.astype(float), vs.w
+    assert np.all(vs.c[vs.opp] == -vs.c)
+    assert np.isclose(w.sum(), 1.0)
+    assert np.allclose(np.einsum("q,qa->a", w, c), 0.0)
+    assert np.allclose(np.einsum("q,qa,qb->ab", w, c, c), CS2 * np.eye(3))
+    assert np.allclose(np.einsum("q,qa,qb,qc->abc", w, c, c, c), 0.0)
+    # fourth moment isotropic: cs^4 (d_ab d_cd + d_ac d_bd + d_ad d_bc)
+    I = np.eye(3)
+    iso = CS2**2 * (np.einsum("ab,cd->abcd", I, I) + np.einsum("ac,bd->abcd", I, I) + np.einsum("ad,bc->abcd", I, I))
+    assert np.allclose(np.einsum("q,qa,qb,qc,qd->abcd", w, c, c, c, c), iso)
+    # TRT pairs are neighbours in the ordering
+    assert all(vs.opp[i] == i + 1 for i in range(1, 19, 2))
+
+
+def test_committed_kernel_is_what_the_generator_writes():
+    assert codegen.TARGET.read_text() == codegen.generate()
