@@ -49,6 +49,7 @@ class SheetCoupler:
         self.last_energies = {}
         self.timers = {"ibm": 0.0, "chemistry": 0.0}
         self.shape = sim.shape
+        self.series = []   # rows: step, centre height, 4 corner heights, stretch, bend, steric
 
     # ---------------------------------------------------------------- engine hook
     def apply(self, sim):
@@ -69,8 +70,20 @@ class SheetCoupler:
         self.timers["ibm"] += t1 - t0
         self.timers["chemistry"] += time.perf_counter() - t1
 
+    def record(self, step):
+        c, corners = self.heights()
+        e = self.last_energies or self._forces(self.positions)[1]
+        self.series.append([step, c, *corners, e["stretch"], e["bend"], e["steric"]])
+
+    def series_arrays(self, dt):
+        s = np.array(self.series, float).reshape(-1, 9)
+        return {"time_s": s[:, 0] * dt, "time_step": s[:, 0], "centre_height": s[:, 1],
+                "corner_heights": s[:, 2:6], "stretch_energy": s[:, 6], "bend_energy": s[:, 7],
+                "steric_energy": s[:, 8]}
+
     def state(self):
-        return {"positions": self.positions.copy(), "started": np.array(self.started)}
+        return {"positions": self.positions.copy(), "started": np.array(self.started),
+                "series": np.array(self.series, float).reshape(-1, 9)}
 
     def load_state(self, d):
         if d["positions"].shape != self.positions.shape:
@@ -78,6 +91,7 @@ class SheetCoupler:
                              f"{self.positions.shape[0]}")
         self.positions[:] = d["positions"]
         self.started = bool(d["started"])
+        self.series = [list(r) for r in d.get("series", np.zeros((0, 9)))]
 
     # ---------------------------------------------------------------- diagnostics
     def snapshot(self):

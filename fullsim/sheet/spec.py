@@ -79,7 +79,7 @@ def parse_sheet(table):
     patches = tuple(_parse_patch(k, p) for k, p in enumerate(table.pop("patch", [])))
     if "nodes" in table:
         table["nodes"] = tuple(table["nodes"])
-    if "centre_xy" in table:
+    if table.get("centre_xy") is not None:
         table["centre_xy"] = tuple(table["centre_xy"])
     spec = SheetSpec(**table, patches=patches)
     validate(spec)
