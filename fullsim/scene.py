@@ -193,7 +193,7 @@ def build_simulation(cfg):
         raise SetupError(f"domain.dx = {un.dx}, domain.dt = {un.dt}; both must be > 0")
     nu_lu = un.viscosity(float(f["nu"]))
     tau = U.tau_from_viscosity(nu_lu)
-    U.check_tau(tau)
+    U.check_tau(tau, f["collision"])
     u_char = un.velocity(float(f["u_char"]))
     U.check_mach(u_char, "characteristic velocity fluid.u_char")
     names, active = _needed_species(cfg)

@@ -9,6 +9,10 @@ import numpy as np
 
 CS = 1.0 / np.sqrt(3.0)
 TAU_MIN, TAU_MAX = 0.5 + 1e-3, 3.0
+# TRT with the magic parameter 3/16 keeps the bounce-back walls at the same place for
+# every tau, so creeping (Stokes) flow stays accurate at large tau; the larger-dt study
+# of fullsim/sheet/README.md measures the error.  BGK keeps TAU_MAX.
+TAU_MAX_TRT = 60.0
 MACH_MAX = 0.1
 D_FTCS_MAX = 1.0 / 6.0  # 3D FTCS diffusion limit: 6 D dt/dx^2 <= 1
 PECLET_CENTRAL_MAX = 2.0  # cell Peclet limit for central advection (no spurious oscillation)
@@ -76,9 +80,10 @@ def tau_from_viscosity(nu_lu):
     return 3.0 * nu_lu + 0.5
 
 
-def check_tau(tau):
-    if not (TAU_MIN <= tau <= TAU_MAX):
-        raise SetupError(f"relaxation time tau = {tau:.4g} out of range [{TAU_MIN}, {TAU_MAX}] "
+def check_tau(tau, collision="bgk"):
+    tmax = TAU_MAX_TRT if collision == "trt" else TAU_MAX
+    if not (TAU_MIN <= tau <= tmax):
+        raise SetupError(f"relaxation time tau = {tau:.4g} out of range [{TAU_MIN}, {tmax}] for {collision} "
                          f"(tau = 3 nu dt/dx^2 + 1/2); change dt, dx or the viscosity")
 
 
