@@ -1,0 +1,83 @@
+"""Larger time step at the same physics: error against the paper's dt on a short run.
+
+python -m fullsim.sheet.dt_study [SCENE] [--seconds T] [--factors 1 5 10 20 40] [--out DIR]
+
+Runs SCENE for T simulated seconds with dt = factor x 1.67e-3 s (tau = 0.5 + 0.5 factor,
+TRT) and compares with factor 1 (the paper's dt, tau = 1) at the same physical time:
+  sheet:  RMS over nodes of (X(T) - X_1(T)) / RMS of the factor-1 displacement X_1(T) - X(0)
+  flow:   |u - u_1| / |u_1| (L2 over the box, SI velocities)
+  conc:   |dC - dC_1| / |dC_1| with dC = C(T) - C_init of every species (L2)
+and the wall time per simulated minute of each run.  Prints a table and writes DIR/dt_study.json.
+"""
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..scene import build_simulation, load_scene, section_for, builtin_sections
+from ..sections import RunContext
+
+PAPER_DT = 1.67e-3
+
+
+def run_one(scene, factor, seconds, sets=()):
+    dt = PAPER_DT * factor
+    cfg = load_scene(scene, [f"domain.dt={dt!r}", *sets])
+    sim = build_simulation(cfg)
+    ctx = RunContext(None)
+    sec = section_for("sheet", builtin_sections())
+    sec.attach(sim, cfg["sheet"], ctx)
+    cp = sim.couplers[0]
+    x0 = cp.positions.copy()
+    n = int(round(seconds / dt))
+    sim.step(1)
+    t0 = time.perf_counter()
+    sim.step(n - 1)
+    wall = time.perf_counter() - t0
+    u_si = sim.units.velocity_si(sim.u.astype(float))
+    dC = sim.conc - np.array([s.C_init for s in sim.species_specs]).reshape(-1, 1, 1, 1)
+    return {"factor": factor, "dt": dt, "tau": sim.tau, "steps": n, "x0": x0, "x": cp.positions.copy(),
+            "u": u_si, "dC": dC, "wall_per_sim_min": wall / ((n - 1) * dt / 60.0),
+            "umax_um_s": float(np.sqrt((u_si ** 2).sum(0)).max() * 1e6)}
+
+
+def compare(ref, r):
+    disp = ref["x"] - ref["x0"]
+    e_sheet = np.sqrt(((r["x"] - ref["x"]) ** 2).sum(1).mean()) / np.sqrt((disp ** 2).sum(1).mean())
+    e_u = np.linalg.norm(r["u"] - ref["u"]) / np.linalg.norm(ref["u"])
+    e_c = np.linalg.norm(r["dC"] - ref["dC"]) / np.linalg.norm(ref["dC"])
+    return {"sheet_error": float(e_sheet), "flow_error": float(e_u), "conc_error": float(e_c)}
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python -m fullsim.sheet.dt_study")
+    p.add_argument("scene", nargs="?", default="fig2b")
+    p.add_argument("--seconds", type=float, default=60.0)
+    p.add_argument("--factors", type=float, nargs="+", default=[1, 5, 10, 20, 40])
+    p.add_argument("--set", action="append", default=[])
+    p.add_argument("--out", default=None)
+    a = p.parse_args(argv)
+    runs = [run_one(a.scene, f, a.seconds, a.set) for f in a.factors]
+    ref = runs[0]
+    rows = []
+    print(f"{a.scene}: T = {a.seconds} s; errors relative to dt = {ref['dt']:.4g} s "
+          f"(RMS sheet displacement {np.sqrt(((ref['x'] - ref['x0']) ** 2).sum(1).mean()):.3g} dx, "
+          f"max |u| {ref['umax_um_s']:.3g} um/s)")
+    print(f"{'factor':>6} {'dt (s)':>9} {'tau':>6} {'steps':>7} {'sheet':>9} {'flow':>9} {'conc':>9} {'wall s/sim min':>14}")
+    for r in runs:
+        c = compare(ref, r)
+        row = {k: r[k] for k in ("factor", "dt", "tau", "steps", "wall_per_sim_min", "umax_um_s")} | c
+        rows.append(row)
+        print(f"{r['factor']:6g} {r['dt']:9.4g} {r['tau']:6.2f} {r['steps']:7d} {c['sheet_error']:9.2e} "
+              f"{c['flow_error']:9.2e} {c['conc_error']:9.2e} {r['wall_per_sim_min']:14.3g}")
+    if a.out:
+        Path(a.out).mkdir(parents=True, exist_ok=True)
+        (Path(a.out) / "dt_study.json").write_text(json.dumps({"scene": a.scene, "seconds": a.seconds,
+                                                              "rows": rows}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,69 @@
+"""The eleven paper scenes build and step from the scene loader; bad scenes are refused."""
+import json
+
+import numpy as np
+import pytest
+
+from fullsim.scene import load_scene, run
+from fullsim.units import SetupError
+
+SCENES = ["fig1c", "fig1d", "fig2b", "fig2c", "fig2d", "fig3b", "fig3c", "fig3d", "fig4b", "fig4c", "fig4d"]
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_scene_runs(name, tmp_path):
+    cfg = load_scene(name, ["scene.steps=3"])
+    sim, meta = run(cfg, tmp_path, progress=False)
+    assert sim.time_step == 3
+    cp = sim.couplers[0]
+    active = set(meta["sheet_active_enzymes"])
+    present = set(sim.species)
+    # only what the scene needs: an enzyme works iff its substrate is present; no idle wall kernels
+    from fullsim import chemistry
+    for e in meta["sheet_node_enzymes"]:
+        assert (e in active) == (chemistry.enzyme(e).substrate in present)
+    for w in sim.wall_reactions:
+        assert w.substrate in present
+    assert (tmp_path / "snapshot_final.png").stat().st_size < 300_000
+    assert json.loads((tmp_path / "meta.json").read_text())["sheet"]["kappa_s"] == 20e-12
+    assert np.isfinite(cp.positions).all()
+
+
+def test_fig2_reactants_select_the_patches():
+    want = {"fig2b": ({"CAT"}, []), "fig2c": ({"AP"}, []), "fig2d": (set(), ["UR", "UR"])}
+    for name, (enz, walls) in want.items():
+        cfg = load_scene(name, ["scene.steps=0"])
+        sim, meta = run(cfg, None, progress=False)
+        assert set(meta["sheet_active_enzymes"]) == enz
+        assert [w.enzyme for w in sim.wall_reactions] == walls
+    assert set(sim.species) == {"(NH2)2CO", "NH4HCO3"}    # no field for absent species
+
+
+def test_resume_through_the_run_loop_is_bit_identical(tmp_path):
+    small = ["domain.shape=[16, 16, 10]", "sheet.nodes=[6, 6]",
+             'sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [1, 4]}]', "sheet.sample_every=0.1"]
+    cfg = load_scene("fig1c", small + ["scene.steps=60"])
+    full, _ = run(cfg, tmp_path / "a", progress=False)
+    cfg = load_scene("fig1c", small + ["scene.steps=25"])
+    run(cfg, tmp_path / "b", progress=False)
+    cfg = load_scene("fig1c", small + ["scene.steps=60"])
+    resumed, _ = run(cfg, tmp_path / "b", resume=tmp_path / "b", progress=False)
+    assert np.array_equal(full.couplers[0].positions, resumed.couplers[0].positions)
+    assert np.array_equal(full.f, resumed.f) and np.array_equal(full.conc, resumed.conc)
+    sa, sb = np.load(tmp_path / "a" / "series.npz"), np.load(tmp_path / "b" / "series.npz")
+    assert np.array_equal(sa["centre_height"], sb["centre_height"]) and len(sa["time_s"]) == 11
+
+
+@pytest.mark.parametrize("sets, match", [
+    (["domain.shape=[20, 42, 17]"], "outside the box"),                         # sheet does not fit
+    (['sheet.patch=[{enzyme = "CAT", i = [0, 16], j = [0, 15]}]'], "outside the sheet"),
+    (['sheet.patch=[{enzyme = "GOX", i = [0, 15], j = [0, 15]}]'], "unknown enzyme"),
+    (["species.XYZ.C_init=1.0"], "XYZ"),                                          # unknown species
+    (["domain.dt=0.2"], "tau"),                                                  # unstable lattice numbers
+    (["fluid.u_char=1e-2"], "Mach"),
+    (["sheet.kappa_b=-1.0"], "kappa_b"),
+    (["sheet.initial_height_r0=20.0"], "outside the box"),
+])
+def test_bad_scenes_refused(sets, match):
+    with pytest.raises(SetupError, match=match):
+        run(load_scene("fig1c", sets + ["scene.steps=1"]), None, progress=False)
