@@ -1,0 +1,316 @@
+"""Finite-volume discretisation of eqns (23)-(24): grids, stencils and the state-vector layout.
+
+The chamber [0, 1] has ``n_chamber`` equal cells; the sheet's cells are the chamber
+cells it covers, so sheet faces lie on chamber faces and the c~ values beside every
+sheet face are at hand without interpolation.
+
+Sheet equation (23) in conservative form, h_t = (q_{i+1/2} - q_{i-1/2}) / dx, with the
+face flux q = M_face * Phi,  Phi = B h_xxxxx - Ra (2 e (ci - c) h_x + c_x (1 - e h)):
+
+* h_xxxxx at a face: the 6-point central difference (second order).
+* h_x, h at a face: two-point difference and average; c, c_x likewise from the chamber.
+* M_face: the exact average of 1/M = h^-3 + g^-3 over the segment between the two
+  neighbouring values (closed form, Zhornitskaya-Bertozzi style), so
+  1/M_face = (a + b) / (2 a^2 b^2) + (ga + gb) / (2 ga^2 gb^2). It vanishes as either
+  neighbour touches a wall and needs no cancelling differences.
+* Free ends (21): three ghost cells per end from the second-order conditions at the end
+  face: h_xx = h_xxx = 0 give linear extrapolation h_-1 = 2h_0 - h_1, h_-2 = 3h_0 - 2h_1,
+  and h_xxxx = 0 (average of the two neighbouring fourth differences) gives
+  h_-3 = 3h_0 - h_1 - h_2.  The ghosts are eliminated at set-up: each face flux becomes a
+  stencil over at most six interior cells.
+
+Chamber equation (24): second-order central diffusion with zero-flux walls, the reaction
+term weighted by the covered fraction f_j of each chamber cell.
+
+The state vector interleaves the fields cell by cell along the chamber (c_j, then h_i
+and, in the DAE form, p_i, for the sheet cell above chamber cell j), so that the
+Jacobian is banded with a small bandwidth (6 for the ODE form).  This class owns that
+layout: nothing else indexes the state vector.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from .model import SheetModel
+
+__all__ = ["Discretisation"]
+
+# Face stencils on the ghost-extended sheet vector (extended index = cell index + 3),
+# for the face between cells f-1 and f: offsets relative to cell f-3.
+_D5 = np.array([-1.0, 5.0, -10.0, 10.0, -5.0, 1.0])  # / dx^5, cells f-3..f+2
+_D4 = np.array([1.0, -4.0, 6.0, -4.0, 1.0])          # / dx^4, cells i-2..i+2
+N_GHOST = 3
+WINDOW = 6           # interior cells a face flux depends on, at most
+ROW_SLOTS = 12       # nonzeros per Jacobian row, at most
+
+
+def _covered_fraction(edges: np.ndarray, patches) -> np.ndarray:
+    """Fraction of each cell [edges[j], edges[j+1]] covered by the union of the patches."""
+    frac = np.zeros(edges.size - 1)
+    for p in patches:
+        lo = np.clip(edges[:-1], p.start, p.end)
+        hi = np.clip(edges[1:], p.start, p.end)
+        frac += (hi - lo) / np.diff(edges)
+    return np.minimum(frac, 1.0)
+
+
+@dataclass(frozen=True)
+class _Params:
+    Ra: float
+    B: float
+    D: float
+    Q: float
+    e: float
+    ci: float
+    km_ci: float
+    ceiling: float
+    dx: float
+
+    def as_array(self) -> np.ndarray:
+        return np.array([self.Ra, self.B, self.D, self.Q, self.e, self.ci, self.km_ci,
+                         self.ceiling, self.dx])
+
+
+class Discretisation:
+    """Grids, stencils and state layout of one model on ``n_chamber`` chamber cells.
+
+    ``form="ode"`` has unknowns (c, h); ``form="dae"`` adds the bending pressure
+    p = B h_xxxx on the sheet cells as algebraic unknowns (used with IDA).
+    """
+
+    def __init__(self, model: SheetModel, n_chamber: int, form: str = "ode"):
+        if not (isinstance(n_chamber, (int, np.integer)) and n_chamber >= 8):
+            raise ValueError(f"n_chamber = {n_chamber!r} is not allowed: it must be an integer >= 8")
+        if form not in ("ode", "dae"):
+            raise ValueError(f"form = {form!r} is not allowed: it must be 'ode' or 'dae'")
+        self.model = model
+        self.form = form
+        self.n_chamber = n_c = int(n_chamber)
+        self.dx = dx = 1.0 / n_c
+        self.periodic = model.sheet_ends == "periodic"
+
+        # Sheet ends must sit on chamber faces.
+        a, b = model.sheet_start * n_c, model.sheet_end * n_c
+        if abs(a - round(a)) > 1e-9 * n_c or abs(b - round(b)) > 1e-9 * n_c:
+            raise ValueError(
+                f"n_chamber = {n_c} does not put the sheet ends x/L = {model.sheet_start}, "
+                f"{model.sheet_end} on chamber faces: n_chamber * sheet_start and "
+                f"n_chamber * sheet_end must be integers")
+        self.j0 = int(round(a))
+        self.n_sheet = n_s = int(round(b)) - self.j0
+        if n_s < WINDOW:
+            raise ValueError(f"n_chamber = {n_c} gives {n_s} sheet cells: at least {WINDOW} needed")
+
+        self.xc = (np.arange(n_c) + 0.5) * dx
+        self.x = self.xc[self.j0:self.j0 + n_s]
+        self.edges = np.arange(n_c + 1) * dx
+        self.patch_fraction = _covered_fraction(self.edges, model.patches)
+        for p in model.patches:  # a patch must cover at least two cells
+            if (p.end - p.start) < 2 * dx:
+                raise ValueError(
+                    f"n_chamber = {n_c} is too coarse for the patch [{p.start}, {p.end}]: "
+                    f"its width {p.end - p.start:g} is under two cells (dx = {dx:g}); "
+                    f"use n_chamber >= {math.ceil(2 / (p.end - p.start))}")
+
+        m = model
+        self.params = _Params(m.Ra, m.B, m.D, m.Q, m.h0_over_H, m.cini_over_C0,
+                              m.KM_over_C0 + m.cini_over_C0, m.ceiling, dx)
+        self._build_face_stencils()
+        self._build_layout()
+        self._build_pattern()
+
+    # ------------------------------------------------------------------ stencils
+    def _extension(self) -> np.ndarray:
+        """Matrix E (n_s + 6, n_s): ghost-extended sheet vector from the interior one."""
+        n = self.n_sheet
+        E = np.zeros((n + 2 * N_GHOST, n))
+        E[N_GHOST:N_GHOST + n] = np.eye(n)
+        if self.periodic:
+            for g in range(N_GHOST):
+                E[g, (g - N_GHOST) % n] = 1.0
+                E[N_GHOST + n + g, g % n] = 1.0
+        else:
+            left = {1: [2, -1, 0], 2: [3, -2, 0], 3: [3, -1, -1]}  # ghost -k from h_0, h_1, h_2
+            for k, coef in left.items():
+                E[N_GHOST - k, 0:3] = coef
+                E[N_GHOST + n - 1 + k, n - 1:n - 4:-1] = coef
+        return E
+
+    def _build_face_stencils(self):
+        n, dx = self.n_sheet, self.dx
+        E = self._extension()
+        nf = n if self.periodic else n + 1
+        stencils = {k: np.zeros((nf, n + 2 * N_GHOST)) for k in ("D5", "Dx", "Av", "L", "R")}
+        for f in range(nf):
+            s = f  # extended index of cell f-3
+            stencils["D5"][f, s:s + 6] = _D5 / dx**5
+            stencils["Dx"][f, s + 2:s + 4] = [-1 / dx, 1 / dx]
+            stencils["Av"][f, s + 2:s + 4] = [0.5, 0.5]
+            stencils["L"][f, s + 2] = 1.0
+            stencils["R"][f, s + 3] = 1.0
+        onint = {k: v @ E for k, v in stencils.items()}
+        win = np.zeros((nf, WINDOW), dtype=np.int64)
+        coef = {k: np.zeros((nf, WINDOW)) for k in onint}
+        for f in range(nf):
+            cols = sorted(set(np.flatnonzero(np.any(
+                np.stack([np.abs(v[f]) > 0 for v in onint.values()]), axis=0))))
+            assert len(cols) <= WINDOW, (f, cols)
+            cols += [cols[-1]] * (WINDOW - len(cols))  # pad: repeated index, zero weight
+            win[f] = cols
+            for k, v in onint.items():
+                used = set()
+                for slot, col in enumerate(cols):
+                    if col not in used:
+                        coef[k][f, slot] = v[f, col]
+                        used.add(col)
+        self.n_faces = nf
+        self.face_window = win
+        self.face_coef = np.stack([coef[k] for k in ("D5", "Dx", "Av", "L", "R")])  # (5, nf, 6)
+        # chamber cells left/right of each sheet face (clamped at walls: zero c_x there)
+        j = self.j0 + np.arange(nf)
+        if self.periodic:
+            self.face_cl = (j - 1) % self.n_chamber
+            self.face_cr = j % self.n_chamber
+        else:
+            self.face_cl = np.clip(j - 1, 0, self.n_chamber - 1)
+            self.face_cr = np.clip(j, 0, self.n_chamber - 1)
+        self.cell_left_face = np.arange(n)
+        self.cell_right_face = (np.arange(n) + 1) % nf
+        # DAE form: p_i = B D4 h over cells i-2..i+2 (ghosts eliminated), and the
+        # pressure ghosts at a free end: p_-1 = -p_0 (h_xxxx = 0 on the end face).
+        P4 = np.zeros((n, n + 2 * N_GHOST))
+        for i in range(n):
+            P4[i, i + 1:i + 6] = self.model.B * _D4 / dx**4
+        P4 = P4 @ E
+        self.p_window = np.zeros((n, 5), dtype=np.int64)
+        self.p_coef = np.zeros((n, 5))
+        for i in range(n):
+            cols = list(np.flatnonzero(np.abs(P4[i]) > 0)) or [i]
+            cols += [cols[-1]] * (5 - len(cols))
+            self.p_window[i] = cols
+            seen = set()
+            for slot, col in enumerate(cols):
+                if col not in seen:
+                    self.p_coef[i, slot] = P4[i, col]
+                    seen.add(col)
+        # p at the two cells beside each face, and their signs (ghost mirror at free ends)
+        pl = np.arange(nf) - 1
+        pr = np.arange(nf).copy()
+        sl = np.ones(nf)
+        sr = np.ones(nf)
+        if self.periodic:
+            pl %= n
+        else:
+            pl[0], sl[0] = 0, -1.0          # p_-1 = -p_0
+            pr[n], sr[n] = n - 1, -1.0      # p_n = -p_{n-1}
+        self.face_pl, self.face_pr = pl, pr
+        self.face_psign = np.stack([sl, sr])
+
+    # ------------------------------------------------------------------ layout
+    def _build_layout(self):
+        n_c, n_s, j0 = self.n_chamber, self.n_sheet, self.j0
+        per_sheet = 3 if self.form == "dae" else 2
+        c_idx = np.empty(n_c, dtype=np.int64)
+        h_idx = np.empty(n_s, dtype=np.int64)
+        p_idx = np.empty(n_s if self.form == "dae" else 0, dtype=np.int64)
+        pos = 0
+        for j in range(n_c):
+            c_idx[j] = pos
+            pos += 1
+            i = j - j0
+            if 0 <= i < n_s:
+                h_idx[i] = pos
+                if self.form == "dae":
+                    p_idx[i] = pos + 1
+                pos += per_sheet - 1
+        self.size = pos
+        self.c_index, self.h_index, self.p_index = c_idx, h_idx, p_idx
+
+    def _build_pattern(self):
+        """Column slots of each Jacobian row (the exact sparsity of the discrete equations)."""
+        rows: list[set] = [set() for _ in range(self.size)]
+        ci, hi, pi = self.c_index, self.h_index, self.p_index
+        n_c = self.n_chamber
+        for j in range(n_c):
+            r = ci[j]
+            rows[r].add(r)
+            for jj in (j - 1, j + 1):
+                if self.periodic:
+                    rows[r].add(ci[jj % n_c])
+                elif 0 <= jj < n_c:
+                    rows[r].add(ci[jj])
+        for i in range(self.n_sheet):
+            r = hi[i]
+            rows[r].add(r)
+            for f in (self.cell_left_face[i], self.cell_right_face[i]):
+                rows[r].update(ci[[self.face_cl[f], self.face_cr[f]]])
+                if self.form == "ode":
+                    rows[r].update(hi[self.face_window[f]])
+                else:  # h enters only through mobility and buoyancy; bending through p
+                    used = np.any(self.face_coef[1:, f] != 0, axis=0)
+                    rows[r].update(hi[self.face_window[f][used]])
+                    rows[r].update(pi[[self.face_pl[f], self.face_pr[f]]])
+            if self.form == "dae":
+                rp = pi[i]
+                rows[rp].add(rp)
+                rows[rp].update(hi[self.p_window[i]])
+        width = max(len(s) for s in rows)
+        assert width <= ROW_SLOTS, width
+        cols = -np.ones((self.size, ROW_SLOTS), dtype=np.int64)
+        for r, s in enumerate(rows):
+            cols[r, :len(s)] = sorted(s)
+        self.jac_cols = cols
+        rr = np.repeat(np.arange(self.size), ROW_SLOTS)
+        cc = cols.ravel()
+        keep = cc >= 0
+        self.sparsity = sp.csc_matrix((np.ones(keep.sum()), (rr[keep], cc[keep])),
+                                      shape=(self.size, self.size))
+        self.sparsity.sort_indices()
+        off = cc[keep] - rr[keep]
+        self.uband = int(max(0, off.max()))
+        self.lband = int(max(0, -off.min()))
+        # position of each (row, slot) in the CSC data array
+        csc = self.sparsity
+        lookup = {}
+        for col in range(self.size):
+            for k in range(csc.indptr[col], csc.indptr[col + 1]):
+                lookup[(csc.indices[k], col)] = k
+        self.jac_csc_pos = -np.ones_like(cols)
+        for r in range(self.size):
+            for s in range(ROW_SLOTS):
+                if cols[r, s] >= 0:
+                    self.jac_csc_pos[r, s] = lookup[(r, cols[r, s])]
+
+    # ------------------------------------------------------------------ state
+    def initial_state(self) -> np.ndarray:
+        """h~ = 1 on the sheet, c~ = 0 everywhere (and p = 0 in the DAE form)."""
+        y = np.zeros(self.size)
+        y[self.h_index] = 1.0
+        return y
+
+    def pack(self, h: np.ndarray, c: np.ndarray) -> np.ndarray:
+        y = np.zeros(self.size)
+        y[self.h_index] = h
+        y[self.c_index] = c
+        if self.form == "dae":
+            y[self.p_index] = self.pressure(h)
+        return y
+
+    def unpack(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(h [.., n_sheet], c [.., n_chamber]) from states y [.., size]."""
+        return y[..., self.h_index], y[..., self.c_index]
+
+    def pressure(self, h: np.ndarray) -> np.ndarray:
+        """Bending pressure p = B h_xxxx at the sheet cells (ghost cells from the end conditions)."""
+        return np.einsum("ik,ik->i", self.p_coef, h[self.p_window])
+
+    def arrays(self) -> tuple:
+        """The stencil arrays the kernels take, in their argument order."""
+        return (self.params.as_array(), self.c_index, self.h_index, self.face_window,
+                self.face_coef, self.face_cl, self.face_cr, self.patch_fraction,
+                int(self.periodic))
