@@ -322,6 +322,7 @@ def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
             k = min(chunk - sim.time_step % chunk, n_total - sim.time_step)
             sim.step(k)
             bar.update(k)
+            bar.set_postfix_str(f"sim {sim.units.time_si(sim.time_step) / 60.0:.2f} min", refresh=False)
             if any(sim.time_step % e == 0 and fn(sim) for e, fn in ctx.monitors):
                 stopped_by = "monitor"
                 break
