@@ -1,0 +1,164 @@
+"""python -m fullsim bench [--out DIR] [--quick] [--lbmpy]
+
+MLUPS of the fluid step the engine runs (ghost-layer fill + fused stream-collide with
+Guo forcing, writing rho and u), for 42 x 42 x 17 and 128^3, double and single, 1 and 2
+threads, next to the memory roofline measured in the same run: a Numba stream copy
+over the same working set (the two population arrays), bandwidth = 2 x bytes / time,
+roofline = bandwidth / bytes moved per cell update, with
+bytes per cell = (19 read + 19 written populations + 3 force + 4 rho, u) x itemsize.
+Median of several timed runs after a warm-up; Numba compile time reported apart.
+"""
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+from numba import njit, prange
+
+from . import lbm
+
+SHAPES = [(42, 42, 17), (128, 128, 128)]
+PRECISIONS = ["double", "single"]
+THREADS = [1, 2]
+VALUES_PER_CELL = 2 * 19 + 3 + 4
+
+
+@njit(parallel=True, cache=True)
+def stream_copy(src, dst):
+    for i in prange(src.size):
+        dst[i] = src[i]
+
+
+def _median_time(fn, reps, inner):
+    ts = []
+    for _ in range(reps):
+        t = time.perf_counter()
+        for _ in range(inner):
+            fn()
+        ts.append((time.perf_counter() - t) / inner)
+    return float(np.median(ts))
+
+
+def measure_bandwidth(a, b, reps=7):
+    fa, fb = a.reshape(-1), b.reshape(-1)
+    stream_copy(fa, fb)
+    inner = max(1, int(2e8 // a.nbytes))
+    t = _median_time(lambda: stream_copy(fa, fb), reps, inner)
+    return 2.0 * a.nbytes / t
+
+
+def bench_case(shape, precision, threads, reps=5):
+    numba.set_num_threads(threads)
+    dtype = lbm.PRECISIONS[precision]
+    fs = np.zeros(lbm.padded_shape(shape), dtype)
+    fd = np.zeros_like(fs)
+    rho = np.ones(shape, dtype)
+    u = np.zeros((3,) + shape, dtype)
+    F = np.full((3,) + shape, 1e-6, dtype)
+    step = lbm.make_fused_step(shape, precision)
+    wp, wm = lbm.relaxation_rates(0.8, "trt")
+    t0 = time.perf_counter()
+    step(fs, fd, rho, u, F, wp, wm)
+    compile_s = time.perf_counter() - t0
+    ncell = int(np.prod(shape))
+    inner = max(2, int(3e6 // ncell))
+    state = [fs, fd]
+
+    def one():
+        step(state[0], state[1], rho, u, F, wp, wm)
+        state.reverse()
+
+    t = _median_time(one, reps, inner)
+    bw = measure_bandwidth(fs, fd)
+    mlups = ncell / t / 1e6
+    roof = bw / (VALUES_PER_CELL * np.dtype(dtype).itemsize) / 1e6
+    rec = {"nx": shape[0], "ny": shape[1], "nz": shape[2], "precision": precision, "threads": threads,
+           "mlups": mlups, "roofline_mlups": roof, "ratio": mlups / roof}
+    extra = {"bandwidth_GBs": bw / 1e9, "bytes_per_cell": VALUES_PER_CELL * np.dtype(dtype).itemsize,
+             "first_call_s": compile_s, "steps_per_timing": inner, "repeats": reps}
+    return rec, extra
+
+
+LBMPY_SCRIPT = r"""
+import json, sys, time
+import numpy as np
+import pystencils as ps
+from lbmpy import LBMConfig, LBMOptimisation, LBStencil, Stencil, Method, ForceModel, create_lb_function
+shape = tuple(json.loads(sys.argv[1])); dtype = {"double": np.float64, "single": np.float32}[sys.argv[2]]
+P = tuple(n + 2 for n in shape)
+w = np.array([1/3] + [1/18]*6 + [1/36]*12, dtype)
+A = np.empty((19,) + P, dtype); A[:] = w[:, None, None, None]; B = A.copy()
+R = np.zeros(P, dtype); U = np.zeros((3,) + P, dtype); F = np.full((3,) + P, 1e-6, dtype)
+mk = lambda n, a: ps.Field.create_from_numpy_array(n, a.transpose(1, 2, 3, 0), index_dimensions=1)
+src, dst, vel, frc = mk("src", A), mk("dst", B), mk("u", U), mk("F", F)
+rho = ps.Field.create_from_numpy_array("rho", R)
+method = {"bgk": Method.SRT, "trt": Method.TRT}[sys.argv[3]]
+rr = [1/0.8] if method == Method.SRT else [1/0.8, 1/(3/16/(0.8-0.5)+0.5)]
+cfg = LBMConfig(stencil=LBStencil(Stencil.D3Q19), method=method, relaxation_rates=rr, compressible=True,
+                force_model=ForceModel.GUO, force=frc.center_vector, output={"density": rho, "velocity": vel})
+opt = LBMOptimisation(symbolic_field=src, symbolic_temporary_field=dst)
+kc = ps.CreateKernelConfig(target=ps.Target.CPU); kc.cpu.openmp.enable = True
+t0 = time.perf_counter(); kern = create_lb_function(lbm_config=cfg, lbm_optimisation=opt, config=kc)
+compile_s = time.perf_counter() - t0
+kw = dict(src=A.transpose(1, 2, 3, 0), dst=B.transpose(1, 2, 3, 0), u=U.transpose(1, 2, 3, 0),
+          F=F.transpose(1, 2, 3, 0), rho=R)
+kern(**kw)
+n = int(np.prod(shape)); inner = max(2, int(3e6 // n)); ts = []
+for _ in range(5):
+    t = time.perf_counter()
+    for _ in range(inner):
+        kern(**kw); kw["src"], kw["dst"] = kw["dst"], kw["src"]
+    ts.append((time.perf_counter() - t) / inner)
+print(json.dumps({"mlups": n / float(np.median(ts)) / 1e6, "compile_s": compile_s}))
+"""
+
+
+def bench_lbmpy(shape, precision, threads, collision="trt"):
+    """Time an lbmpy-generated D3Q19 kernel (same forcing and outputs, periodic-free bulk kernel
+    without boundary handling) in a subprocess with OMP_NUM_THREADS = threads."""
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+    r = subprocess.run([sys.executable, "-c", LBMPY_SCRIPT, json.dumps(list(shape)), precision, collision],
+                       env=env, capture_output=True, text=True, timeout=900)
+    if r.returncode:
+        raise RuntimeError(r.stderr.strip().splitlines()[-1] if r.stderr else "lbmpy failed")
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def main(out=None, quick=False, with_lbmpy=False):
+    shapes = [(12, 10, 8)] if quick else SHAPES
+    reps = 3 if quick else 5
+    records, details = [], []
+    load0 = os.getloadavg()
+    print(f"{'nx x ny x nz':>14} {'prec':>6} {'thr':>3} {'MLUPS':>8} {'BW GB/s':>8} {'roof':>8} {'ratio':>6}")
+    for shape in shapes:
+        for prec in PRECISIONS:
+            for th in THREADS:
+                rec, extra = bench_case(shape, prec, th, reps)
+                records.append(rec)
+                details.append(dict(rec, **extra, kernel="fullsim"))
+                print(f"{'x'.join(map(str, shape)):>14} {prec:>6} {th:>3} {rec['mlups']:8.1f} "
+                      f"{extra['bandwidth_GBs']:8.1f} {rec['roofline_mlups']:8.1f} {rec['ratio']:6.2f}")
+                if with_lbmpy and (shape, prec) == ((42, 42, 17), "double") or (with_lbmpy and quick and prec == "double"):
+                    try:
+                        lb = bench_lbmpy(shape, prec, th)
+                        details.append(dict(rec, kernel="lbmpy", mlups=lb["mlups"], ratio=lb["mlups"] / rec["roofline_mlups"],
+                                            first_call_s=lb["compile_s"]))
+                        print(f"{'(lbmpy TRT)':>14} {prec:>6} {th:>3} {lb['mlups']:8.1f} {'':>8} "
+                              f"{rec['roofline_mlups']:8.1f} {lb['mlups'] / rec['roofline_mlups']:6.2f}")
+                    except Exception as e:  # optional comparison: report and go on
+                        print(f"lbmpy comparison failed: {e}")
+                        details.append({"kernel": "lbmpy", "error": str(e)})
+    load1 = os.getloadavg()
+    print(f"load average (1 min) before/after: {load0[0]:.2f} / {load1[0]:.2f} on {os.cpu_count()} cores")
+    if out:
+        p = Path(out)
+        p.mkdir(parents=True, exist_ok=True)
+        (p / "bench.json").write_text(json.dumps(records, indent=1))
+        (p / "bench_details.json").write_text(json.dumps({"records": details, "loadavg_before": load0,
+                                                          "loadavg_after": load1, "cpu_count": os.cpu_count()},
+                                                         indent=1))
+    return 0
