@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import adr, lbm
-from .units import CS, SetupError, Units
+from .units import CS, PECLET_CENTRAL_MAX, SetupError, Units
 
 
 @njit(parallel=True, cache=True)
@@ -184,10 +184,11 @@ class Simulation:
             if not np.isfinite(self.conc).all():
                 raise FloatingPointError(f"non-finite concentration at time step {self.time_step}")
             for s in self.species_specs:
-                if s.advection == "central" and s.D_lu > 0 and umax / s.D_lu > 2.0 * 1.5:
+                if s.advection == "central" and umax > 0 and (s.D_lu == 0 or umax / s.D_lu > PECLET_CENTRAL_MAX):
+                    pe = np.inf if s.D_lu == 0 else umax / s.D_lu
                     raise FloatingPointError(
-                        f"species {s.name!r}: cell Peclet number {umax / s.D_lu:.3g} reached at step "
-                        f"{self.time_step} (central advection needs <= 2); use advection = \"upwind\"")
+                        f"species {s.name!r}: cell Peclet number {pe:.3g} at time step {self.time_step} exceeds "
+                        f"{PECLET_CENTRAL_MAX} (central advection); use advection = \"upwind\" or a finer lattice")
 
     # ------------------------------------------------------------ checkpoint
     def state(self):

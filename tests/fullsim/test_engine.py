@@ -137,3 +137,11 @@ def test_until_and_resume_continue_the_run(tmp_path):
     sim_c, _ = run(load_scene("urease_walls", sets), tmp_path / "c", progress=False)
     assert m2["time_step"] == 60
     assert np.array_equal(sim_b.conc, sim_c.conc) and np.array_equal(sim_b.u, sim_c.u)
+
+
+def test_runtime_check_stops_when_cell_peclet_is_exceeded():
+    sp = [SpeciesSpec("X", 0.01, 0.0, 1.0, 1.0)]
+    sim = Simulation((6, 6, 6), Units(1.0, 1.0), 0.8, species=sp, check_every=10)
+    sim.set_equilibrium(u=np.array([0.05, 0.0, 0.0]).reshape(3, 1, 1, 1) * np.ones((3, 6, 6, 6)))
+    with pytest.raises(FloatingPointError, match="cell Peclet number"):
+        sim.step(10)
