@@ -9,9 +9,11 @@ Deviations from the SUNDIALS defaults, and why:
   stiff and long runs to t~ = 1 take thousands of steps between outputs.
 * ``linsolver`` 'band' with the bandwidth of the interleaved layout (SUNDIALS 'dense'):
   the Jacobian has half-bandwidth 6, so a dense solve wastes O(N^3) work.
-* ``constraints`` h~ > 0 on the sheet cells (SUNDIALS none): CVODE then rejects a step
-  that would push the sheet through the bottom wall instead of returning negative
-  heights; touchdown is reported by the event function before that.
+* no SUNDIALS inequality constraints (the default too, but on purpose): scikit-sundae 1.2
+  allocates the constraints vector without zeroing it, so constraining only the h~ entries
+  leaves garbage in the others ("Illegal values in constraints vector"), and type 0 cannot
+  be passed.  Instead the touchdown event (h~ < touchdown_height) ends the run before the
+  sheet reaches the wall, and every accepted step is checked for 0 < h~ < H/h0.
 * the analytic Jacobian (SUNDIALS: internal difference quotients) for CVODE; IDA keeps the
   SUNDIALS banded difference-quotient Jacobian, which costs 2*bandwidth+1 residuals.
 """
@@ -39,7 +41,6 @@ class SolverOptions:
     max_order: int = 5
     touchdown_height: float = 0.05  # h~ below this ends the run with a 'touchdown' event
     ceiling_gap: float = 0.05       # H/h0 - h~ below this ends it with 'ceiling' contact
-    positivity: bool = True         # CVODE/IDA constraint h~ > 0 on the sheet cells
     max_total_steps: int = 2_000_000
 
     def __post_init__(self):

@@ -209,13 +209,6 @@ def _linsolver_kwargs(disc: Discretisation, opts: SolverOptions) -> dict:
     return dict(linsolver="dense")
 
 
-def _constraints(disc: Discretisation, opts: SolverOptions, kind: int = 2) -> dict:
-    # CVODE takes h > 0 (type 2); IDA rejects type 2 here and gets h >= 0 (type 1).
-    if not opts.positivity:
-        return {}
-    return dict(constraints_idx=disc.h_index, constraints_type=np.full(disc.n_sheet, kind))
-
-
 def _cvode_common(disc, run, opts, rhsfn, jacfn):
     import sksundae as sun
 
@@ -225,7 +218,7 @@ def _cvode_common(disc, run, opts, rhsfn, jacfn):
     eventsfn.terminal = [True, True]
     eventsfn.direction = [-1, -1]
     kw = dict(method="BDF", eventsfn=eventsfn, num_events=2, **opts.sundials_kwargs(),
-              **_linsolver_kwargs(disc, opts), **_constraints(disc, opts))
+              **_linsolver_kwargs(disc, opts))
     if jacfn is not None:
         kw["jacfn"] = jacfn
     with warnings.catch_warnings():
@@ -284,8 +277,7 @@ def _ida(disc, run, opts):
     eventsfn.terminal = [True, True]
     eventsfn.direction = [-1, -1]
     kw = dict(eventsfn=eventsfn, num_events=2, algebraic_idx=disc.p_index,
-              **opts.sundials_kwargs(), **_linsolver_kwargs(disc, opts),
-              **_constraints(disc, opts, kind=1))
+              **opts.sundials_kwargs(), **_linsolver_kwargs(disc, opts))
     solver = sun.ida.IDA(resfn, **kw)
     y0 = disc.initial_state()
     y0[disc.p_index] = disc.pressure(y0[disc.h_index])

@@ -1,0 +1,46 @@
+"""Linear growth of small perturbations against s(k) = M(1)(2 Ra e c_ini k^2 - B k^6)."""
+import numpy as np
+import pytest
+
+from lubrication.model import SheetModel
+from lubrication.options import SolverOptions
+from lubrication.discretisation import Discretisation
+from lubrication import kernels
+
+
+def _growth_rate(model, n, mode, t_end):
+    """Growth rate of cos(2 pi mode x) on a periodic sheet, from an integration with CVODE."""
+    import sksundae as sun
+    disc = Discretisation(model, n)
+    args = disc.arrays()
+    eps = 1e-5
+    y0 = disc.pack(1 + eps * np.cos(2 * np.pi * mode * disc.x), np.zeros(n))
+
+    def rhs(t, y, yp):
+        kernels.rhs_ode(y, yp, *args)
+
+    r = sun.cvode.CVODE(rhs, rtol=1e-12, atol=1e-18, linsolver="dense",
+                        max_num_steps=100000).solve([0, t_end], y0)
+    h = r.y[-1][disc.h_index] - 1
+    amp = 2 * np.mean(h * np.cos(2 * np.pi * mode * disc.x))
+    return np.log(amp / eps) / t_end
+
+
+@pytest.mark.parametrize("cini, mode", [(1.0, 4), (1.0, 6), (10.0, 6), (0.0, 3)])
+def test_growth_rate_matches_dispersion_relation(cini, mode):
+    model = SheetModel(sheet_start=0.0, sheet_end=1.0, sheet_ends="periodic", patches=(),
+                       cini_over_C0=cini)
+    k = 2 * np.pi * mode
+    s_exact = model.growth_rate(k)
+    t_end = 1.0 / abs(s_exact)
+    s = {n: _growth_rate(model, n, mode, t_end) for n in (128, 256)}
+    err = {n: abs(s[n] - s_exact) / abs(s_exact) for n in s}
+    assert err[256] < (k / 256) ** 2, (s, s_exact)   # second-order error bound
+    assert err[128] / err[256] > 3.5       # the discrete rate converges at second order
+
+
+def test_fastest_mode_is_where_the_relation_peaks():
+    m = SheetModel(cini_over_C0=2.0)
+    k = m.fastest_wavenumber()
+    assert m.growth_rate(k) > m.growth_rate(0.99 * k)
+    assert m.growth_rate(k) > m.growth_rate(1.01 * k)
