@@ -51,7 +51,7 @@ def measure_bandwidth(a, b, reps=7):
     return 2.0 * a.nbytes / t
 
 
-def bench_case(shape, precision, threads, reps=5):
+def bench_case(shape, precision, threads, reps=9):
     numba.set_num_threads(threads)
     dtype = lbm.PRECISIONS[precision]
     fs = np.zeros(lbm.padded_shape(shape), dtype)
@@ -72,8 +72,15 @@ def bench_case(shape, precision, threads, reps=5):
         step(state[0], state[1], rho, u, F, wp, wm)
         state.reverse()
 
-    t = _median_time(one, reps, inner)
-    bw = measure_bandwidth(fs, fd)
+    fa, fb = fs.reshape(-1), fd.reshape(-1)
+    stream_copy(fa, fb)
+    inner_copy = max(1, int(2e8 // fs.nbytes))
+    tk, tc = [], []
+    for _ in range(reps):  # interleaved, so the kernel and the copy see the same machine load
+        tk.append(_median_time(one, 1, inner))
+        tc.append(_median_time(lambda: stream_copy(fa, fb), 1, inner_copy))
+    t = float(np.median(tk))
+    bw = 2.0 * fs.nbytes / float(np.median(tc))
     mlups = ncell / t / 1e6
     roof = bw / (VALUES_PER_CELL * np.dtype(dtype).itemsize) / 1e6
     rec = {"nx": shape[0], "ny": shape[1], "nz": shape[2], "precision": precision, "threads": threads,
@@ -107,13 +114,25 @@ compile_s = time.perf_counter() - t0
 kw = dict(src=A.transpose(1, 2, 3, 0), dst=B.transpose(1, 2, 3, 0), u=U.transpose(1, 2, 3, 0),
           F=F.transpose(1, 2, 3, 0), rho=R)
 kern(**kw)
-n = int(np.prod(shape)); inner = max(2, int(3e6 // n)); ts = []
-for _ in range(5):
+import numba
+from fullsim import lbm
+numba.set_num_threads(int(sys.argv[4]))
+fs = np.zeros(lbm.padded_shape(shape), dtype); fd = np.zeros_like(fs)
+rq, uq, Fq = np.ones(shape, dtype), np.zeros((3,) + shape, dtype), np.full((3,) + shape, 1e-6, dtype)
+step = lbm.make_fused_step(shape, sys.argv[2]); wp, wm = lbm.relaxation_rates(0.8, sys.argv[3])
+step(fs, fd, rq, uq, Fq, wp, wm)
+n = int(np.prod(shape)); inner = max(2, int(3e6 // n)); ts, tf = [], []
+for _ in range(9):  # interleaved: lbmpy, then fullsim, under the same load
     t = time.perf_counter()
     for _ in range(inner):
         kern(**kw); kw["src"], kw["dst"] = kw["dst"], kw["src"]
     ts.append((time.perf_counter() - t) / inner)
-print(json.dumps({"mlups": n / float(np.median(ts)) / 1e6, "compile_s": compile_s}))
+    t = time.perf_counter()
+    for _ in range(inner):
+        step(fs, fd, rq, uq, Fq, wp, wm); fs, fd = fd, fs
+    tf.append((time.perf_counter() - t) / inner)
+print(json.dumps({"mlups": n / float(np.median(ts)) / 1e6, "fullsim_mlups": n / float(np.median(tf)) / 1e6,
+                  "compile_s": compile_s}))
 """
 
 
@@ -121,7 +140,7 @@ def bench_lbmpy(shape, precision, threads, collision="trt"):
     """Time an lbmpy-generated D3Q19 kernel (same forcing and outputs, periodic-free bulk kernel
     without boundary handling) in a subprocess with OMP_NUM_THREADS = threads."""
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
-    r = subprocess.run([sys.executable, "-c", LBMPY_SCRIPT, json.dumps(list(shape)), precision, collision],
+    r = subprocess.run([sys.executable, "-c", LBMPY_SCRIPT, json.dumps(list(shape)), precision, collision, str(threads)],
                        env=env, capture_output=True, text=True, timeout=900)
     if r.returncode:
         raise RuntimeError(r.stderr.strip().splitlines()[-1] if r.stderr else "lbmpy failed")
@@ -146,9 +165,10 @@ def main(out=None, quick=False, with_lbmpy=False):
                     try:
                         lb = bench_lbmpy(shape, prec, th)
                         details.append(dict(rec, kernel="lbmpy", mlups=lb["mlups"], ratio=lb["mlups"] / rec["roofline_mlups"],
-                                            first_call_s=lb["compile_s"]))
-                        print(f"{'(lbmpy TRT)':>14} {prec:>6} {th:>3} {lb['mlups']:8.1f} {'':>8} "
-                              f"{rec['roofline_mlups']:8.1f} {lb['mlups'] / rec['roofline_mlups']:6.2f}")
+                                            first_call_s=lb["compile_s"], fullsim_mlups_same_process=lb["fullsim_mlups"]))
+                        print(f"{'lbmpy TRT':>14} {prec:>6} {th:>3} {lb['mlups']:8.1f} {'':>8} "
+                              f"{rec['roofline_mlups']:8.1f} {lb['mlups'] / rec['roofline_mlups']:6.2f}"
+                              f"   (fullsim interleaved with it: {lb['fullsim_mlups']:.1f} MLUPS)")
                     except Exception as e:  # optional comparison: report and go on
                         print(f"lbmpy comparison failed: {e}")
                         details.append({"kernel": "lbmpy", "error": str(e)})
