@@ -149,7 +149,7 @@ def bench_lbmpy(shape, precision, threads, collision="trt"):
 
 def main(out=None, quick=False, with_lbmpy=False):
     shapes = [(12, 10, 8)] if quick else SHAPES
-    reps = 3 if quick else 5
+    reps = 3 if quick else 9
     records, details = [], []
     load0 = os.getloadavg()
     print(f"{'nx x ny x nz':>14} {'prec':>6} {'thr':>3} {'MLUPS':>8} {'BW GB/s':>8} {'roof':>8} {'ratio':>6}")

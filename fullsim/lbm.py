@@ -10,6 +10,8 @@ The stored populations are post-collision. One step = fill the ghost layer
 collides and stores. The numpy reference (`reference_step`) does the same on
 unpadded arrays with the plain textbook formulas.
 """
+import functools
+
 import numpy as np
 
 from . import _d3q19_kernels as K
@@ -76,12 +78,29 @@ def build_links(shape, periodic=(False, False, False)):
 
 
 # ---------------------------------------------------------------- numba step
+LLVM_VECTORIZE_OPTIONS = ("-vectorize-memory-check-threshold=4096", "-runtime-memory-check-threshold=4096")
+
+
+@functools.cache
+def allow_kernel_vectorization():
+    """The fused kernel reads 19 + 3 rows and writes 19 + 4; vectorising its z loop needs more runtime
+    alias checks than LLVM's default limit (8), so it stays scalar (measured: 3-5x slower). Raising the
+    limit only allows more checks, it never changes results. Process-wide LLVM option, set once, before
+    the kernel is first compiled (the kernel file's Numba cache then holds the vectorised code)."""
+    import llvmlite.binding as llvm
+
+    for opt in LLVM_VECTORIZE_OPTIONS:
+        llvm.set_option("", opt)
+    return True
+
+
 def make_fused_step(shape, precision="double", periodic=(False, False, False)):
     """Factory: returns step(fs, fd, rho, u, F, wp, wm) for padded fs/fd, unpadded rho (nx,ny,nz),
     u and F (3,nx,ny,nz). Ghosts of fs are filled, then fd receives the new post-collision state."""
     if precision not in PRECISIONS:
         raise ValueError(f"precision = {precision!r}; allowed {tuple(PRECISIONS)}")
     dtype = PRECISIONS[precision]
+    allow_kernel_vectorization()
     kernel = K.fused_step_f64 if dtype == np.float64 else K.fused_step_f32
     links = build_links(shape, periodic)
     nx, ny, nz = shape
