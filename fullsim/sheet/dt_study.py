@@ -34,7 +34,10 @@ def run_one(scene, factor, seconds, sets=()):
     n = int(round(seconds / dt))
     sim.step(1)
     t0 = time.perf_counter()
-    sim.step(n - 1)
+    try:
+        sim.step(n - 1)
+    except (ZeroDivisionError, FloatingPointError, ValueError) as e:   # node left the box / blew up
+        return {"factor": factor, "dt": dt, "tau": sim.tau, "steps": n, "failed": f"step {sim.time_step}: {e!r}"}
     wall = time.perf_counter() - t0
     u_si = sim.units.velocity_si(sim.u.astype(float))
     dC = sim.conc - np.array([s.C_init for s in sim.species_specs]).reshape(-1, 1, 1, 1)
@@ -67,6 +70,10 @@ def main(argv=None):
           f"max |u| {ref['umax_um_s']:.3g} um/s)")
     print(f"{'factor':>6} {'dt (s)':>9} {'tau':>6} {'steps':>7} {'sheet':>9} {'flow':>9} {'conc':>9} {'wall s/sim min':>14}")
     for r in runs:
+        if "failed" in r:
+            rows.append(r)
+            print(f"{r['factor']:6g} {r['dt']:9.4g} {r['tau']:6.2f} {r['steps']:7d}   unstable: {r['failed']}")
+            continue
         c = compare(ref, r)
         row = {k: r[k] for k in ("factor", "dt", "tau", "steps", "wall_per_sim_min", "umax_um_s")} | c
         rows.append(row)

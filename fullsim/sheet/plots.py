@@ -11,8 +11,12 @@ def sheet_png(snap, nodes, time_s, path, dpi=80):
     n_i, n_j = nodes
     p = snap["positions"]
     X, Y, Z = (p[:, q].reshape(n_i, n_j) for q in range(3))
-    K = snap["gaussian_curvature"].reshape(n_i, n_j)
-    kmax = float(np.max(np.abs(K[1:-1, 1:-1]))) if n_i > 2 and n_j > 2 else 0.0
+    K = snap["gaussian_curvature"].reshape(n_i, n_j).copy()
+    # the angle deficit on the edge also holds the edge's geodesic curvature: show the
+    # nearest interior value there instead (the paper's maps are smooth up to the edge)
+    K[0, :], K[-1, :] = K[1, :], K[-2, :]
+    K[:, 0], K[:, -1] = K[:, 1], K[:, -2]
+    kmax = float(np.max(np.abs(K)))
     kmax = kmax if kmax > 0 else 1.0
     # colour each face by the mean K of its four nodes, normalised by the largest |K| (paper's colour bar)
     Kf = 0.25 * (K[:-1, :-1] + K[1:, :-1] + K[:-1, 1:] + K[1:, 1:]) / kmax
