@@ -9,7 +9,9 @@ and the output controls
 * ``snapshots``         simulated minutes at which node positions and all per-node
                         diagnostics are written (snapshot_MMMMMM.npz, plus a PNG);
 * ``checkpoint_every``  wall-clock minutes between checkpoints (DIR/checkpoint.npz,
-                        written atomically; also written at the end of every run).
+                        written atomically; also written at the end of every run);
+* ``incompressible_advection``  add the C div(u) correction of fullsim.sheet.incompressible
+                        (true in the paper's scenes: needed at dt > the paper's).
 
 Outputs in DIR: series.npz (time, centre and corner heights, energies), snapshots,
 sheet_final.png (3D sheet coloured by Gaussian curvature), heights.png, checkpoint.npz.
@@ -27,9 +29,10 @@ from ..sections import Section
 from ..units import SetupError
 from . import plots
 from .coupler import SheetCoupler
+from .incompressible import IncompressibleAdvection
 from .spec import SheetSpec, parse_sheet
 
-OUTPUT_KEYS = {"sample_every": 10.0, "snapshots": [], "checkpoint_every": 10.0}
+OUTPUT_KEYS = {"sample_every": 10.0, "snapshots": [], "checkpoint_every": 10.0, "incompressible_advection": False}
 _SPEC_KEYS = {k: f.default if not callable(f.default_factory) else f.default_factory()
               for k, f in SheetSpec.__dataclass_fields__.items() if k != "patches"}
 KEYS = dict(_SPEC_KEYS, patch=[], **OUTPUT_KEYS)
@@ -104,6 +107,8 @@ def attach(sim, table, ctx):
     except ValueError as e:
         raise SetupError(str(e)) from None
     sim.couplers.append(cp)
+    if table["incompressible_advection"] and sim.conc is not None:
+        sim.couplers.append(IncompressibleAdvection())
     cp.record(sim.time_step)   # t = 0 row (replaced by the checkpoint's series on --resume)
     rec = _Recorder(sim, cp, table, ctx)
     ctx.monitors.append((rec.every, rec))
