@@ -70,10 +70,14 @@ class _Params:
     km_ci: float
     ceiling: float
     dx: float
+    contact_strength: float
+    contact_range: float
+    contact_width: float
 
     def as_array(self) -> np.ndarray:
         return np.array([self.Ra, self.B, self.D, self.Q, self.e, self.ci, self.km_ci,
-                         self.ceiling, self.dx])
+                         self.ceiling, self.dx, self.contact_strength, self.contact_range,
+                         self.contact_width])
 
 
 class Discretisation:
@@ -119,7 +123,8 @@ class Discretisation:
 
         m = model
         self.params = _Params(m.Ra, m.B, m.D, m.Q, m.h0_over_H, m.cini_over_C0,
-                              m.KM_over_C0 + m.cini_over_C0, m.ceiling, dx)
+                              m.KM_over_C0 + m.cini_over_C0, m.ceiling, dx,
+                              m.contact_strength, m.contact_range, m.contact_width)
         self._build_face_stencils()
         self._build_layout()
         self._build_pattern()

@@ -13,7 +13,7 @@ import numpy as np
 
 __all__ = ["rhs_ode", "jac_ode", "residual_dae", "jac_to_csc", "jac_to_dense"]
 
-_RA, _B, _D, _Q, _E, _CI, _KMCI, _G, _DX = range(9)
+_RA, _B, _D, _Q, _E, _CI, _KMCI, _G, _DX, _EPS, _R0, _OM = range(12)
 
 
 @nb.njit(cache=True, inline="always")
@@ -30,6 +30,24 @@ def dinv_mobility_da(a, b, G):
     gb = G - b
     return (-1.0 / (2.0 * a * a * b * b) - 1.0 / (a * a * a * b)
             + 1.0 / (2.0 * ga * ga * gb * gb) + 1.0 / (ga * ga * ga * gb))
+
+
+@nb.njit(cache=True, inline="always")
+def contact_pressure(h, eps, r0, om):
+    """Optional wall repulsion Pi(h) = -dU/dh of the Morse form of eqn (1),
+    U = eps (1 - exp(-om (h - r0)))^2 for h < r0 (0 beyond): a disjoining pressure."""
+    if eps == 0.0 or h >= r0:
+        return 0.0
+    s = np.exp(-om * (h - r0))
+    return 2.0 * eps * om * s * (s - 1.0)
+
+
+@nb.njit(cache=True, inline="always")
+def dcontact_pressure(h, eps, r0, om):
+    if eps == 0.0 or h >= r0:
+        return 0.0
+    s = np.exp(-om * (h - r0))
+    return -2.0 * eps * om * om * s * (2.0 * s - 1.0)
 
 
 @nb.njit(cache=True, inline="always")
@@ -79,6 +97,7 @@ def rhs_ode(y, ydot, par, c_idx, h_idx, win, coef, cl, cr, frac, periodic):
     n_s = h_idx.size
     nf = win.shape[0]
     Ra, B, e, ci, G, dx = par[_RA], par[_B], par[_E], par[_CI], par[_G], par[_DX]
+    eps, r0, om = par[_EPS], par[_R0], par[_OM]
     h = y[h_idx]
     c = y[c_idx]
     _chamber_rhs(c, ydot, c_idx, par, frac, periodic)
@@ -88,6 +107,7 @@ def rhs_ode(y, ydot, par, c_idx, h_idx, win, coef, cl, cr, frac, periodic):
         cf = 0.5 * (c[cl[f]] + c[cr[f]])
         cx = (c[cr[f]] - c[cl[f]]) / dx
         phi = B * h5 - Ra * (2.0 * e * (ci - cf) * hx + cx * (1.0 - e * hf))
+        phi -= (contact_pressure(hr, eps, r0, om) - contact_pressure(hl, eps, r0, om)) / dx
         q[f] = phi / inv_mobility_face(hl, hr, G)
     for i in range(n_s):
         ydot[h_idx[i]] = (q[(i + 1) % nf] - q[i]) / dx
@@ -110,6 +130,7 @@ def jac_ode(y, J, cols, par, c_idx, h_idx, win, coef, cl, cr, frac, periodic):
     nf = win.shape[0]
     Ra, B, D, Q, e = par[_RA], par[_B], par[_D], par[_Q], par[_E]
     ci, km_ci, G, dx = par[_CI], par[_KMCI], par[_G], par[_DX]
+    eps, r0, om = par[_EPS], par[_R0], par[_OM]
     J[:, :] = 0.0
     h = y[h_idx]
     c = y[c_idx]
@@ -135,13 +156,17 @@ def jac_ode(y, J, cols, par, c_idx, h_idx, win, coef, cl, cr, frac, periodic):
         cf = 0.5 * (c[cl[f]] + c[cr[f]])
         cx = (c[cr[f]] - c[cl[f]]) / dx
         phi = B * h5 - Ra * (2.0 * e * (ci - cf) * hx + cx * (1.0 - e * hf))
+        phi -= (contact_pressure(hr, eps, r0, om) - contact_pressure(hl, eps, r0, om)) / dx
+        dpl = dcontact_pressure(hl, eps, r0, om) / dx
+        dpr = dcontact_pressure(hr, eps, r0, om) / dx
         W = inv_mobility_face(hl, hr, G)
         M = 1.0 / W
         dWa = dinv_mobility_da(hl, hr, G)
         dWb = dinv_mobility_da(hr, hl, G)
         for k in range(win.shape[1]):
             dphi = (B * coef[0, f, k]
-                    - Ra * (2.0 * e * (ci - cf) * coef[1, f, k] - e * cx * coef[2, f, k]))
+                    - Ra * (2.0 * e * (ci - cf) * coef[1, f, k] - e * cx * coef[2, f, k])
+                    - dpr * coef[4, f, k] + dpl * coef[3, f, k])
             dq[k] = -M * M * (dWa * coef[3, f, k] + dWb * coef[4, f, k]) * phi + M * dphi
         dq_cf = M * 2.0 * Ra * e * hx            # d q / d c_face
         dq_cx = -M * Ra * (1.0 - e * hf)         # d q / d c_x
@@ -168,6 +193,7 @@ def residual_dae(y, yp, res, par, c_idx, h_idx, p_idx, win, coef, cl, cr, frac, 
     n_s = h_idx.size
     nf = win.shape[0]
     Ra, e, ci, G, dx = par[_RA], par[_E], par[_CI], par[_G], par[_DX]
+    eps, r0, om = par[_EPS], par[_R0], par[_OM]
     h = y[h_idx]
     c = y[c_idx]
     p = y[p_idx]
@@ -181,6 +207,7 @@ def residual_dae(y, yp, res, par, c_idx, h_idx, p_idx, win, coef, cl, cr, frac, 
         cx = (c[cr[f]] - c[cl[f]]) / dx
         bend = (psign[1, f] * p[pr[f]] - psign[0, f] * p[pl[f]]) / dx   # B h_xxxxx
         phi = bend - Ra * (2.0 * e * (ci - cf) * hx + cx * (1.0 - e * hf))
+        phi -= (contact_pressure(hr, eps, r0, om) - contact_pressure(hl, eps, r0, om)) / dx
         q[f] = phi / inv_mobility_face(hl, hr, G)
     for i in range(n_s):
         res[h_idx[i]] = yp[h_idx[i]] - (q[(i + 1) % nf] - q[i]) / dx

@@ -66,10 +66,25 @@ class SheetModel:
     sheet_end: float = 0.78125
     patches: tuple[Patch, ...] = field(default_factory=lambda: (Patch(0.3, 0.7),))
     sheet_ends: str = "free"
+    # Optional contact regularisation (off by default): a wall repulsion of the Morse form
+    # of eqn (1) acting as a disjoining pressure Pi(h) = -dU/dh,
+    # U = contact_strength (1 - exp(-contact_width (h - contact_range)))^2 for h < contact_range,
+    # which enters eqn (23) as B h_xxxxx -> B h_xxxxx - d/dx Pi(h).  It lets the sheet rest on
+    # the bottom wall instead of ending the run at touchdown.  Heights in units of h0.
+    contact_strength: float = 0.0
+    contact_range: float = 0.1
+    contact_width: float = 40.0
 
     def __post_init__(self):
-        for n in ("Ra", "B", "D", "Q", "cini_over_C0", "KM_over_C0"):
+        for n in ("Ra", "B", "D", "Q", "cini_over_C0", "KM_over_C0", "contact_strength"):
             _finite_nonneg(n, getattr(self, n))
+        for n in ("contact_range", "contact_width"):
+            v = getattr(self, n)
+            _require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n,
+                     "a finite number > 0", v)
+        if self.contact_strength > 0:
+            _require(self.contact_range < 1, "contact_range", "< 1 (below the initial height h0)",
+                     self.contact_range)
         e = self.h0_over_H
         _require(isinstance(e, (int, float)) and math.isfinite(e) and 0 < e < 1,
                  "h0_over_H", "in the open interval (0, 1)", e)

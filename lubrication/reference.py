@@ -40,9 +40,19 @@ def sheet_flux_reference(disc: Discretisation, h: np.ndarray, c: np.ndarray) -> 
     cf = 0.5 * (cl + cr)
     cx = (cr - cl) / dx
     phi = m.B * h5 - m.Ra * (2 * e * (m.cini_over_C0 - cf) * hx + cx * (1 - e * hf))
+    phi -= (_contact_pressure(m, hr) - _contact_pressure(m, hl)) / dx
     gl, gr = G - hl, G - hr
     inv_M = (hl + hr) / (2 * hl**2 * hr**2) + (gl + gr) / (2 * gl**2 * gr**2)
     return phi / inv_M
+
+
+def _contact_pressure(m, h):
+    """Pi(h) = -dU/dh for the Morse wall repulsion U = eps (1 - exp(-w (h - r0)))^2, h < r0."""
+    if m.contact_strength == 0:
+        return np.zeros_like(h)
+    s = np.exp(-m.contact_width * (np.minimum(h, m.contact_range) - m.contact_range))
+    return np.where(h < m.contact_range,
+                    2 * m.contact_strength * m.contact_width * s * (s - 1), 0.0)
 
 
 def rhs_reference(disc: Discretisation, y: np.ndarray) -> np.ndarray:

@@ -24,6 +24,7 @@ from .solution import Solution, TerminalEvent
 
 __all__ = ["solve", "compile_kernels", "validate_times"]
 
+BAND_MAX_SIZE = 6000  # dense N x N Jacobian template of scikit-sundae's band path: <= 0.27 GiB
 _COMPILED: dict = {}  # kernel name -> first-call seconds in this process (compile or cache load)
 
 
@@ -72,9 +73,14 @@ class _Run:
     """The shared stepping loop and its checks (a tracker in py-pde's sense)."""
 
     def __init__(self, disc: Discretisation, times: np.ndarray, opts: SolverOptions,
-                 progress=None):
+                 progress=None, tracker=None):
         self.disc, self.times, self.opts, self.progress = disc, times, opts, progress
+        self.tracker = tracker
         self.G = disc.model.ceiling
+        m = disc.model
+        # With the contact regularisation on, the sheet may rest inside the repulsive layer;
+        # touchdown then means penetrating it (h~ below a tenth of its range).
+        self.touchdown = opts.touchdown_height if m.contact_strength == 0 else 0.1 * m.contact_range
         self.out_t: list[float] = []
         self.out_y: list[np.ndarray] = []
         self.status, self.message, self.event = "completed", "reached the final time", None
@@ -112,7 +118,7 @@ class _Run:
 
     def events(self, y, out):
         lo, _, hi, _ = kernels.sheet_extremes(y, self.disc.h_index)
-        out[0] = lo - self.opts.touchdown_height
+        out[0] = lo - self.touchdown
         out[1] = (self.G - hi) - self.opts.ceiling_gap
 
     def sundials_loop(self, solver, y0, yp0=None):
@@ -124,6 +130,8 @@ class _Run:
             return r
         self.record(0.0, y0)
         t, y_last = 0.0, np.array(y0)
+        if self.tracker is not None:
+            self.tracker.update(0.0, y_last)
         for t_target in self.times[1:]:
             n_here = 0
             while t < t_target:
@@ -148,6 +156,8 @@ class _Run:
                     ev = np.atleast_2d(r.i_events)[-1]
                     self.set_event("touchdown" if ev[0] != 0 else "ceiling", t_new, y)
                     self.record(t_new, y)
+                    if self.tracker is not None:
+                        self.tracker.update(t_new, y)
                     return r
                 if n_here > self.opts.max_num_steps or self.steps > self.opts.max_total_steps:
                     self.fail(t_new, f"more than {self.opts.max_num_steps} steps before the output "
@@ -156,6 +166,8 @@ class _Run:
                     self.record(t_new, y)
                     return r
                 t, y_last = t_new, y
+                if self.tracker is not None:
+                    self.tracker.update(t, y)
                 if self.progress is not None:
                     self.progress(t)
             self.record(t_target, y_last)
@@ -175,15 +187,21 @@ def _collect(run: _Run, disc: Discretisation, method: str, stats: dict) -> Solut
 
 
 def solve(model: SheetModel, n_chamber: int, t_out, options: SolverOptions | None = None,
-          progress=None) -> Solution:
-    """Integrate the model from h~ = 1, c~ = 0 and return the states at the output times."""
+          progress=None, tracker=None) -> Solution:
+    """Integrate the model from h~ = 1, c~ = 0 and return the states at the output times.
+
+    ``progress(t)`` is called after every accepted step; ``tracker.update(t, y)`` too (CVODE
+    and IDA only), with ``tracker.bind(disc)`` called once before the run.
+    """
     opts = options or SolverOptions()
     times = validate_times(t_out)
     compile_seconds = compile_kernels() if opts.method in ("cvode", "ida") else 0.0
     t_setup = time.perf_counter()
     form = "dae" if opts.method == "ida" else "ode"
     disc = Discretisation(model, n_chamber, form=form)
-    run = _Run(disc, times, opts, progress)
+    if tracker is not None:
+        tracker.bind(disc)
+    run = _Run(disc, times, opts, progress, tracker)
     builder = {"cvode": _cvode, "cvode-plain": _cvode_plain, "ida": _ida,
                "scipy-bdf": _scipy, "scipy-radau": _scipy}[opts.method]
     integrate = builder(disc, run, opts)
@@ -191,6 +209,8 @@ def solve(model: SheetModel, n_chamber: int, t_out, options: SolverOptions | Non
     t0 = time.perf_counter()
     counters = integrate()
     solve_seconds = time.perf_counter() - t0
+    if tracker is not None:
+        counters.update(tracker.results())
     stats = dict(steps=run.steps, solve_seconds=solve_seconds, setup_seconds=setup_seconds,
                  compile_seconds=compile_seconds, n_state=disc.size, n_sheet=disc.n_sheet,
                  n_chamber=disc.n_chamber, options=asdict(opts), **counters)
@@ -200,6 +220,11 @@ def solve(model: SheetModel, n_chamber: int, t_out, options: SolverOptions | Non
 # --------------------------------------------------------------------- integrators
 def _linsolver_kwargs(disc: Discretisation, opts: SolverOptions) -> dict:
     if opts.linsolver == "band":
+        if disc.size > BAND_MAX_SIZE:
+            raise ValueError(
+                f"linsolver = 'band' is not allowed for {disc.size} unknowns (at most "
+                f"{BAND_MAX_SIZE}): scikit-sundae 1.2 hands the Jacobian over as a dense N x N "
+                f"array ({8 * disc.size**2 / 2**30:.1f} GiB here); use linsolver = 'sparse'")
         if disc.periodic:
             raise ValueError("linsolver = 'band' is not allowed for a periodic sheet (the "
                              "Jacobian wraps around): use 'sparse' or 'dense'")

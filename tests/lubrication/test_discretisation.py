@@ -92,3 +92,26 @@ def test_observed_spatial_order_is_two_including_the_end_rows():
     assert min(order_h) > 1.85, order_h
     assert min(order_end) > 1.85, order_end
     assert min(order_c) > 1.85, order_c
+
+
+def test_jacobian_with_contact_regularisation_matches_finite_differences():
+    model = SheetModel(contact_strength=1e-3, contact_range=0.1, contact_width=40.0)
+    disc = Discretisation(model, 64)
+    rng = np.random.default_rng(5)
+    h = 0.06 + 0.08 * rng.random(disc.n_sheet)      # straddles the repulsive layer
+    y = disc.pack(h, 0.05 * rng.random(64))
+    slots = np.zeros(disc.jac_cols.shape)
+    kernels.jac_ode(y, slots, disc.jac_cols, *disc.arrays())
+    J = np.zeros((disc.size, disc.size))
+    kernels.jac_to_dense(slots, disc.jac_cols, J)
+    out = np.empty(disc.size)
+    kernels.rhs_ode(y, out, *disc.arrays())
+    ref = rhs_reference(disc, y)
+    assert np.max(np.abs(out - ref)) <= 1e-12 * np.max(np.abs(ref))
+    for k in disc.h_index[::5]:
+        step = 1e-8
+        yp, ym = y.copy(), y.copy()
+        yp[k] += step
+        ym[k] -= step
+        col = (rhs_reference(disc, yp) - rhs_reference(disc, ym)) / (2 * step)
+        assert np.max(np.abs(J[:, k] - col)) < 1e-5 * np.max(np.abs(col))
