@@ -1,1 +1,1 @@
-"""paper_figs package."""
+"""Reproduce the paper's figures and tables: ``python -m paper_figs``."""

@@ -1,0 +1,7 @@
+"""``python -m paper_figs [--out DIR] [--with-3d MINUTES]``: see :mod:`paper_figs.make`."""
+import sys
+
+from .make import main
+
+if __name__ == "__main__":
+    sys.exit(main())
