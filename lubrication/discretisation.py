@@ -130,49 +130,58 @@ class Discretisation:
         self._build_pattern()
 
     # ------------------------------------------------------------------ stencils
-    def _extension(self) -> np.ndarray:
-        """Matrix E (n_s + 6, n_s): ghost-extended sheet vector from the interior one."""
+    def _extension(self) -> sp.csr_matrix:
+        """Sparse E (n_s + 6, n_s): ghost-extended sheet vector from the interior one."""
         n = self.n_sheet
-        E = np.zeros((n + 2 * N_GHOST, n))
-        E[N_GHOST:N_GHOST + n] = np.eye(n)
+        rows = list(range(N_GHOST, N_GHOST + n))
+        cols = list(range(n))
+        vals = [1.0] * n
         if self.periodic:
             for g in range(N_GHOST):
-                E[g, (g - N_GHOST) % n] = 1.0
-                E[N_GHOST + n + g, g % n] = 1.0
+                rows += [g, N_GHOST + n + g]
+                cols += [(g - N_GHOST) % n, g % n]
+                vals += [1.0, 1.0]
         else:
             left = {1: [2, -1, 0], 2: [3, -2, 0], 3: [3, -1, -1]}  # ghost -k from h_0, h_1, h_2
             for k, coef in left.items():
-                E[N_GHOST - k, 0:3] = coef
-                E[N_GHOST + n - 1 + k, n - 1:n - 4:-1] = coef
-        return E
+                for j, w in enumerate(coef):
+                    if w:
+                        rows += [N_GHOST - k, N_GHOST + n - 1 + k]
+                        cols += [j, n - 1 - j]
+                        vals += [float(w), float(w)]
+        return sp.csr_matrix((vals, (rows, cols)), shape=(n + 2 * N_GHOST, n))
 
     def _build_face_stencils(self):
         n, dx = self.n_sheet, self.dx
-        E = self._extension()
+        E = self._extension()   # sparse: set-up stays O(n)
         nf = n if self.periodic else n + 1
-        stencils = {k: np.zeros((nf, n + 2 * N_GHOST)) for k in ("D5", "Dx", "Av", "L", "R")}
-        for f in range(nf):
-            s = f  # extended index of cell f-3
-            stencils["D5"][f, s:s + 6] = _D5 / dx**5
-            stencils["Dx"][f, s + 2:s + 4] = [-1 / dx, 1 / dx]
-            stencils["Av"][f, s + 2:s + 4] = [0.5, 0.5]
-            stencils["L"][f, s + 2] = 1.0
-            stencils["R"][f, s + 3] = 1.0
-        onint = {k: v @ E for k, v in stencils.items()}
+        shape = (nf, n + 2 * N_GHOST)
+        rows5 = np.repeat(np.arange(nf), 6)
+        cols5 = (np.arange(nf)[:, None] + np.arange(6)).ravel()
+        rows2 = np.repeat(np.arange(nf), 2)
+        cols2 = (np.arange(nf)[:, None] + np.array([2, 3])).ravel()
+        f_ = np.arange(nf)
+        stencils = {
+            "D5": sp.csr_matrix((np.tile(_D5 / dx**5, nf), (rows5, cols5)), shape=shape),
+            "Dx": sp.csr_matrix((np.tile([-1 / dx, 1 / dx], nf), (rows2, cols2)), shape=shape),
+            "Av": sp.csr_matrix((np.full(2 * nf, 0.5), (rows2, cols2)), shape=shape),
+            "L": sp.csr_matrix((np.ones(nf), (f_, f_ + 2)), shape=shape),
+            "R": sp.csr_matrix((np.ones(nf), (f_, f_ + 3)), shape=shape),
+        }
+        onint = {k: (v @ E).tocsr() for k, v in stencils.items()}
+        for v in onint.values():
+            v.eliminate_zeros()
         win = np.zeros((nf, WINDOW), dtype=np.int64)
         coef = {k: np.zeros((nf, WINDOW)) for k in onint}
         for f in range(nf):
-            cols = sorted(set(np.flatnonzero(np.any(
-                np.stack([np.abs(v[f]) > 0 for v in onint.values()]), axis=0))))
+            cols = sorted(set().union(*(v.indices[v.indptr[f]:v.indptr[f + 1]]
+                                        for v in onint.values())))
             assert len(cols) <= WINDOW, (f, cols)
-            cols += [cols[-1]] * (WINDOW - len(cols))  # pad: repeated index, zero weight
-            win[f] = cols
+            win[f] = cols + [cols[-1]] * (WINDOW - len(cols))  # pad: repeated index, zero weight
+            slot = {c: k for k, c in enumerate(cols)}
             for k, v in onint.items():
-                used = set()
-                for slot, col in enumerate(cols):
-                    if col not in used:
-                        coef[k][f, slot] = v[f, col]
-                        used.add(col)
+                for j in range(v.indptr[f], v.indptr[f + 1]):
+                    coef[k][f, slot[v.indices[j]]] = v.data[j]
         self.n_faces = nf
         self.face_window = win
         self.face_coef = np.stack([coef[k] for k in ("D5", "Dx", "Av", "L", "R")])  # (5, nf, 6)
@@ -188,21 +197,20 @@ class Discretisation:
         self.cell_right_face = (np.arange(n) + 1) % nf
         # DAE form: p_i = B D4 h over cells i-2..i+2 (ghosts eliminated), and the
         # pressure ghosts at a free end: p_-1 = -p_0 (h_xxxx = 0 on the end face).
-        P4 = np.zeros((n, n + 2 * N_GHOST))
-        for i in range(n):
-            P4[i, i + 1:i + 6] = self.model.B * _D4 / dx**4
-        P4 = P4 @ E
+        rows = np.repeat(np.arange(n), 5)
+        cols = (np.arange(n)[:, None] + np.arange(1, 6)).ravel()
+        P4 = (sp.csr_matrix((np.tile(self.model.B * _D4 / dx**4, n), (rows, cols)),
+                            shape=(n, n + 2 * N_GHOST)) @ E).tocsr()
+        P4.eliminate_zeros()
         self.p_window = np.zeros((n, 5), dtype=np.int64)
         self.p_coef = np.zeros((n, 5))
         for i in range(n):
-            cols = list(np.flatnonzero(np.abs(P4[i]) > 0)) or [i]
-            cols += [cols[-1]] * (5 - len(cols))
-            self.p_window[i] = cols
-            seen = set()
-            for slot, col in enumerate(cols):
-                if col not in seen:
-                    self.p_coef[i, slot] = P4[i, col]
-                    seen.add(col)
+            idx = P4.indices[P4.indptr[i]:P4.indptr[i + 1]]
+            val = P4.data[P4.indptr[i]:P4.indptr[i + 1]]
+            order = np.argsort(idx)
+            cols_i = list(idx[order]) or [i]
+            self.p_window[i] = cols_i + [cols_i[-1]] * (5 - len(cols_i))
+            self.p_coef[i, :len(order)] = val[order]
         # p at the two cells beside each face, and their signs (ghost mirror at free ends)
         pl = np.arange(nf) - 1
         pr = np.arange(nf).copy()
