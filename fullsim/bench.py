@@ -85,7 +85,8 @@ def bench_case(shape, precision, threads, reps=9):
     roof = bw / (VALUES_PER_CELL * np.dtype(dtype).itemsize) / 1e6
     rec = {"nx": shape[0], "ny": shape[1], "nz": shape[2], "precision": precision, "threads": threads,
            "mlups": mlups, "roofline_mlups": roof, "ratio": mlups / roof}
-    extra = {"bandwidth_GBs": bw / 1e9, "bytes_per_cell": VALUES_PER_CELL * np.dtype(dtype).itemsize,
+    extra = {"best_mlups": ncell / min(tk) / 1e6, "best_bandwidth_GBs": 2.0 * fs.nbytes / min(tc) / 1e9,
+             "bandwidth_GBs": bw / 1e9, "bytes_per_cell": VALUES_PER_CELL * np.dtype(dtype).itemsize,
              "first_call_s": compile_s, "steps_per_timing": inner, "repeats": reps}
     return rec, extra
 
@@ -107,8 +108,12 @@ method = {"bgk": Method.SRT, "trt": Method.TRT}[sys.argv[3]]
 rr = [1/0.8] if method == Method.SRT else [1/0.8, 1/(3/16/(0.8-0.5)+0.5)]
 cfg = LBMConfig(stencil=LBStencil(Stencil.D3Q19), method=method, relaxation_rates=rr, compressible=True,
                 force_model=ForceModel.GUO, force=frc.center_vector, output={"density": rho, "velocity": vel})
-opt = LBMOptimisation(symbolic_field=src, symbolic_temporary_field=dst)
-kc = ps.CreateKernelConfig(target=ps.Target.CPU); kc.cpu.openmp.enable = True
+opt = LBMOptimisation(symbolic_field=src, symbolic_temporary_field=dst, cse_global=True, cse_pdfs=True)
+vec = sys.argv[5] == "simd"
+kc = ps.CreateKernelConfig(target=ps.Target.X86_AVX512 if vec else ps.Target.CPU); kc.cpu.openmp.enable = True
+if vec:  # explicit SIMD of pystencils (the z rows are contiguous: inner stride one)
+    kc.cpu.vectorize.enable = True
+    kc.cpu.vectorize.assume_inner_stride_one = True
 t0 = time.perf_counter(); kern = create_lb_function(lbm_config=cfg, lbm_optimisation=opt, config=kc)
 compile_s = time.perf_counter() - t0
 kw = dict(src=A.transpose(1, 2, 3, 0), dst=B.transpose(1, 2, 3, 0), u=U.transpose(1, 2, 3, 0),
@@ -136,11 +141,12 @@ print(json.dumps({"mlups": n / float(np.median(ts)) / 1e6, "fullsim_mlups": n / 
 """
 
 
-def bench_lbmpy(shape, precision, threads, collision="trt"):
+def bench_lbmpy(shape, precision, threads, collision="trt", simd=False):
     """Time an lbmpy-generated D3Q19 kernel (same forcing and outputs, periodic-free bulk kernel
     without boundary handling) in a subprocess with OMP_NUM_THREADS = threads."""
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
-    r = subprocess.run([sys.executable, "-c", LBMPY_SCRIPT, json.dumps(list(shape)), precision, collision, str(threads)],
+    r = subprocess.run([sys.executable, "-c", LBMPY_SCRIPT, json.dumps(list(shape)), precision, collision, str(threads),
+                        "simd" if simd else "scalar"],
                        env=env, capture_output=True, text=True, timeout=900)
     if r.returncode:
         raise RuntimeError(r.stderr.strip().splitlines()[-1] if r.stderr else "lbmpy failed")
@@ -161,7 +167,7 @@ def main(out=None, quick=False, with_lbmpy=False):
                 details.append(dict(rec, **extra, kernel="fullsim"))
                 print(f"{'x'.join(map(str, shape)):>14} {prec:>6} {th:>3} {rec['mlups']:8.1f} "
                       f"{extra['bandwidth_GBs']:8.1f} {rec['roofline_mlups']:8.1f} {rec['ratio']:6.2f}")
-                if with_lbmpy and (shape, prec) == ((42, 42, 17), "double") or (with_lbmpy and quick and prec == "double"):
+                if with_lbmpy and prec == "double":
                     try:
                         lb = bench_lbmpy(shape, prec, th)
                         details.append(dict(rec, kernel="lbmpy", mlups=lb["mlups"], ratio=lb["mlups"] / rec["roofline_mlups"],
