@@ -43,6 +43,9 @@ C_BALANCE_TOL = 1e-4   # relative to the amount of reactant consumed
 # the sheet ends, i.e. the integrator's local error amplified by dx^-5; the balance error
 # falls with rtol (B = 1e-3: 1.3e-3, 2.8e-4, 4.2e-7 at rtol 1e-6, 1e-8, 1e-10).
 H_BALANCE_TOL = 1e-2
+# a run against a second grid (256 or 512 cells), relative to the amplitude of h~ - 1: a few times the
+# Richardson estimate of the 256-cell spatial error (1.9e-3 for fig6, lubrication bench)
+GRID_CHECK_TOL = 1e-2
 
 
 @dataclass(frozen=True)
@@ -155,8 +158,21 @@ def run_case(case: Case, out: Path | None = None) -> dict:
     ec, eh = tracked_balance_errors(sol, disc)
     finite = bool(np.all(np.isfinite(sol.h)) and np.all(np.isfinite(sol.c)))
     inside = bool(finite and sol.h.min() > 0 and sol.h.max() < model.ceiling)
+    # The end flux holds B h_xxxxx: round-off in h (eps) is amplified by 32 B / dx^5.  When
+    # that floor exceeds a hundredth of the mean end flux, the h~ balance cannot be
+    # measured from the states; the run is then checked against a second grid instead
+    # (256 cells, or 512 for a 256-cell case).
+    floor = 32 * np.finfo(float).eps * model.B / disc.dx**5
+    mean_flux = sol.stats["end_flux_abs_integral"] / max(sol.t[-1], 1e-300)
+    measurable = floor < 0.01 * mean_flux
+    grid_check = math.nan
+    if not measurable and sol.status == "completed":
+        coarse = solve(model, 256 if case.n_chamber != 256 else 512, times, opts)
+        amp = np.abs(coarse.h[-1] - 1).max()
+        grid_check = float(np.abs(np.interp(coarse.x, sol.x, sol.h[-1]) - coarse.h[-1]).max() / amp)
     if sol.status == "completed":
-        honest = inside and ec < C_BALANCE_TOL and eh < H_BALANCE_TOL
+        balance_ok = eh < H_BALANCE_TOL if measurable else grid_check < GRID_CHECK_TOL
+        honest = inside and ec < C_BALANCE_TOL and balance_ok
     else:
         honest = sol.status in ("touchdown", "ceiling") and inside and sol.event is not None
     if out is not None:
@@ -168,7 +184,9 @@ def run_case(case: Case, out: Path | None = None) -> dict:
                 wall_seconds=wall, solve_seconds=sol.stats["solve_seconds"],
                 steps=sol.stats["steps"], n_sheet=disc.n_sheet,
                 h_min=float(sol.h.min()), h_max=float(sol.h.max()),
-                c_balance_error=ec, h_balance_error=eh,
+                c_balance_error=ec, h_balance_error=eh if measurable else math.nan,
+                h_balance_floor=floor / mean_flux if mean_flux > 0 else math.nan,
+                grid_check_error=grid_check,
                 message=sol.message if sol.status == "failed" else "")
 
 
@@ -223,13 +241,18 @@ def main(out: Path, quick: bool = False) -> int:
     lines = ["# Stability suite", "",
              f"Balances: c~ within {C_BALANCE_TOL:g}, h~ within {H_BALANCE_TOL:g} (relative). "
              "CVODE, banded (sparse for the finest grid), rtol 1e-6, atol 1e-9.", "",
+             "Where round-off in B h_xxxxx (32 eps B / dx^5) exceeds 1% of the mean end flux the h~ "
+             f"balance is not measurable (n/m); such a run is compared with the 256-cell grid "
+             f"instead (grid check against 256 cells, or 512 for the 256-cell cases, within {GRID_CHECK_TOL:g} of the amplitude of h~ - 1).", "",
              "| case | outcome | t~ reached / end | wall s | steps | sheet cells | h~ min | h~ max | "
-             "c~ balance | h~ balance | honest | event |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "c~ balance | h~ balance | grid check | honest | event |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['case']} | {r['outcome']} | {r['t_reached']:.4g} / {r['t_end']:g} | "
                      f"{r['wall_seconds']:.2f} | {r['steps']} | {r['n_sheet']} | {r['h_min']:.3g} | "
-                     f"{r['h_max']:.3g} | {r['c_balance_error']:.1e} | {r['h_balance_error']:.1e} | "
+                     f"{r['h_max']:.3g} | {r['c_balance_error']:.1e} | "
+                     f"{'n/m' if math.isnan(r['h_balance_error']) else format(r['h_balance_error'], '.1e')} | "
+                     f"{'' if math.isnan(r['grid_check_error']) else format(r['grid_check_error'], '.1e')} | "
                      f"{'yes' if r['honest'] else 'NO'} | {r['event'] or r['message']} |")
     lines += ["", "## Fastest linear mode against the dispersion relation (periodic sheet)", "",
               "| c_ini/C0 | mode | k | k_max | s predicted | s on the grid | s measured | rel. error |",
