@@ -1,0 +1,43 @@
+"""python -m validation compare [--out DIR] [--quick] [--pairs fig6 fig8] [--dt-factors F ...] [--no-passive] [--threads N]"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m validation",
+                                 description="cross-model comparisons: lubrication vs 3D (Figs 6 and 8)")
+    sub = ap.add_subparsers(dest="command", required=True)
+    c = sub.add_parser("compare", help="run both models, write comparison.json / .md and PNGs")
+    c.add_argument("--out", default="out/validation", help="output folder (default out/validation)")
+    c.add_argument("--quick", action="store_true",
+                   help="only the first time of each pair (t~ = 0.004) and no time-step study")
+    c.add_argument("--pairs", nargs="+", default=["fig6", "fig8"], help="fig6 and/or fig8")
+    c.add_argument("--dt-factors", type=float, nargs="*", default=[5.0, 1.0],
+                   help="3D time-step study on the first pair: rerun at these multiples of the paper's dt "
+                        "(1.67e-3 s; the scenes use 10) and compare with the scene's dt; none = skip "
+                        "(default 5 1)")
+    c.add_argument("--no-passive", action="store_true",
+                   help="skip the passive 3D control run (sheet enzyme rates 0)")
+    c.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
+    args = ap.parse_args(argv)
+    from .compare import PAIRS, run_comparison
+
+    bad = [p for p in args.pairs if p not in PAIRS]
+    if bad:
+        ap.error(f"--pairs {bad}: unknown; known {sorted(PAIRS)}")
+    if any(f <= 0 for f in args.dt_factors):
+        ap.error(f"--dt-factors {args.dt_factors}: each must be > 0")
+    if args.threads < 1:
+        ap.error(f"--threads = {args.threads}; must be >= 1")
+    report = run_comparison(args.out, quick=args.quick, pairs=tuple(args.pairs), dt_factors=tuple(args.dt_factors), passive=not args.no_passive,
+                            threads=args.threads)
+    print(open(f"{args.out}/comparison.md").read())
+    print(f"wrote {args.out}/comparison.json, comparison.md, "
+          + ", ".join(i["png"] for i in report["pairs"].values()))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
