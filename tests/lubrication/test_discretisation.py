@@ -115,3 +115,21 @@ def test_jacobian_with_contact_regularisation_matches_finite_differences():
         ym[k] -= step
         col = (rhs_reference(disc, yp) - rhs_reference(disc, ym)) / (2 * step)
         assert np.max(np.abs(J[:, k] - col)) < 1e-5 * np.max(np.abs(col))
+
+
+def test_numba_dae_residual_vanishes_on_the_numpy_reference_rates():
+    """IDA's residual F(y, y') is zero when y' is the numpy reference right-hand side and
+    p = B h_xxxx: the DAE form is the same discretisation as the ODE form."""
+    from lubrication.solvers import _dae_args
+    model = SheetModel()
+    ode, dae = Discretisation(model, 128), Discretisation(model, 128, form="dae")
+    y = _random_state(ode, 2)
+    h, c = ode.unpack(y)
+    dh, dc = ode.unpack(rhs_reference(ode, y))
+    yd, ypd = dae.pack(h, c), np.zeros(dae.size)
+    ypd[dae.h_index], ypd[dae.c_index] = dh, dc
+    res = np.empty(dae.size)
+    kernels.residual_dae(yd, ypd, res, *_dae_args(dae))
+    assert np.max(np.abs(res[dae.h_index])) < 1e-12 * np.max(np.abs(dh))
+    assert np.max(np.abs(res[dae.c_index])) < 1e-12 * np.max(np.abs(dc))
+    assert np.max(np.abs(res[dae.p_index])) < 1e-12 * np.max(np.abs(yd[dae.p_index]))
