@@ -74,7 +74,9 @@ def build_links(shape, periodic=(False, False, False)):
         out[1].append(dst_p[pw])
         out[2].append(np.full(pw.sum(), i))
         out[3].append(flat(np.mod(s[pw], n) + 1))
-    return tuple(np.concatenate(a).astype(np.int64) for a in out)
+    links = [np.concatenate(a) for a in out]
+    order = np.lexsort((links[1], links[0]))  # by population, then address: contiguous sweeps
+    return tuple(a[order].astype(np.int64) for a in links)
 
 
 # ---------------------------------------------------------------- numba step
