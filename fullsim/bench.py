@@ -153,6 +153,21 @@ def bench_lbmpy(shape, precision, threads, collision="trt", simd=False):
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
+def markdown_table(details, load):
+    rows = ["| box | precision | threads | kernel | MLUPS | copy GB/s | roofline MLUPS | ratio |",
+            "|---|---|---|---|---|---|---|---|"]
+    for r in details:
+        if "error" in r:
+            rows.append(f"| | | | lbmpy | failed: {r['error']} | | | |")
+            continue
+        bw = f"{r['bandwidth_GBs']:.1f}" if "bandwidth_GBs" in r else "(same run)"
+        extra = f" (ours interleaved: {r['fullsim_mlups_same_process']:.1f})" if r["kernel"] == "lbmpy" else ""
+        rows.append(f"| {r['nx']}x{r['ny']}x{r['nz']} | {r['precision']} | {r['threads']} | {r['kernel']} | "
+                    f"{r['mlups']:.1f}{extra} | {bw} | {r['roofline_mlups']:.1f} | {r['ratio']:.2f} |")
+    rows.append(f"\nload average (1 min) before / after the run: {load[0]:.2f} / {load[1]:.2f} on {os.cpu_count()} cores")
+    return "\n".join(rows)
+
+
 def main(out=None, quick=False, with_lbmpy=False):
     shapes = [(12, 10, 8)] if quick else SHAPES
     reps = 3 if quick else 9
@@ -180,9 +195,11 @@ def main(out=None, quick=False, with_lbmpy=False):
                         details.append({"kernel": "lbmpy", "error": str(e)})
     load1 = os.getloadavg()
     print(f"load average (1 min) before/after: {load0[0]:.2f} / {load1[0]:.2f} on {os.cpu_count()} cores")
+    table = markdown_table(details, (load0[0], load1[0]))
     if out:
         p = Path(out)
         p.mkdir(parents=True, exist_ok=True)
+        (p / "bench.md").write_text(table + "\n")
         (p / "bench.json").write_text(json.dumps(records, indent=1))
         (p / "bench_details.json").write_text(json.dumps({"records": details, "loadavg_before": load0,
                                                           "loadavg_after": load1, "cpu_count": os.cpu_count()},
