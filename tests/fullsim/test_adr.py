@@ -98,3 +98,38 @@ def test_wall_reaction_balance(kinetics):
     np.testing.assert_allclose(tot0[0] - tot[0], expected_loss, rtol=1e-12)
     np.testing.assert_allclose(tot[1] - tot0[1], expected_loss, rtol=1e-12)
     np.testing.assert_allclose(tot[2] - tot0[2], expected_loss, rtol=1e-12)
+
+
+def test_upwind_is_bounded_where_central_overshoots():
+    """Step profile advected at cell Peclet number 300: upwind keeps 0 <= C <= 1, central FTCS does not."""
+    n = 40
+    C0 = np.zeros((n, 2, 2))
+    C0[5:15] = 1.0
+    u = np.zeros((3, n, 2, 2))
+    u[0] = 0.3
+    kinds, cw = np.full(6, adr.PERIODIC, np.int64), np.zeros(6)
+    out = {}
+    for upwind in (True, False):
+        C, Cn = C0.copy(), np.empty_like(C0)
+        for _ in range(20):
+            adr.adr_update(C, Cn, u, np.zeros_like(C), 0.001, upwind, kinds, cw)
+            C, Cn = Cn, C
+        out[upwind] = C
+        assert abs(C.sum() - C0.sum()) < 1e-12  # conservative either way
+    assert out[True].min() >= 0.0 and out[True].max() <= 1.0
+    assert out[False].max() > 1.05 or out[False].min() < -0.05
+
+
+def test_buoyancy_sign_heavy_solute_sinks_light_rises():
+    un = Units(1e-4, 1.67e-3)
+    for beta, sign in ((1e-4, -1.0), (-1e-4, 1.0)):
+        sp = SpeciesSpec("X", 0.01, beta, 0.0, 0.0)
+        sim = Simulation((9, 9, 9), un, 0.8, species=[sp], gravity_lu=0.27, check_every=0)
+        sim.conc[0, 3:6, 3:6, 3:6] = 10.0
+        sim.step(20)
+        assert sign * sim.u[2, 4, 4, 4] > 0
+        # uniform concentration at its reference value: no force, fluid stays at rest
+    sp = SpeciesSpec("X", 0.01, 1e-4, 5.0, 5.0)
+    sim = Simulation((6, 6, 6), un, 0.8, species=[sp], gravity_lu=0.27, check_every=0)
+    sim.step(10)
+    assert np.abs(sim.u).max() == 0.0
