@@ -22,7 +22,7 @@ import numpy as np
 from .sections import Section
 from .units import CS, SetupError
 
-KEYS = {"Ra": 1e4, "Pr": 0.71, "mach": 0.1, "tol": 1e-6, "check_every": 500, "min_steps": 2000,
+KEYS = {"n": 0, "Ra": 1e4, "Pr": 0.71, "mach": 0.1, "tol": 1e-6, "check_every": 500, "min_steps": 2000,
         "T_hot": 1.0, "T_cold": 0.0}
 REFERENCE = {"fusegi1991": {1e3: 1.085, 1e4: 2.100, 1e5: 4.361},
              "tric2000": {1e3: 1.0700, 1e4: 2.0542, 1e5: 4.3370}}
@@ -34,6 +34,20 @@ def lattice_numbers(Ra, Pr, n, mach):
     return {"U": U, "nu": nu, "D": nu / Pr, "g_beta_dT": U * U / n}
 
 
+def peak_cell_peclet(Ra, Pr, n):
+    """Cell Peclet number of the expected peak velocity 0.3 U: 0.3 U / D = 0.3 Pr / (n sqrt(Pr/Ra))."""
+    return 0.3 * Pr / (n * math.sqrt(Pr / Ra))
+
+
+def auto_size(Ra, Pr, n_min):
+    """n = 0 (auto): the domain's size, or the next multiple of 16 that keeps central advection at
+    cell Peclet <= 2 (Ra = 1e5 -> 48, 1e6 -> 128)."""
+    n = n_min
+    while peak_cell_peclet(Ra, Pr, n) > 2.0:
+        n = 16 * (n // 16 + 1)
+    return n
+
+
 def prepare(cfg):
     c = cfg["cavity"]
     Ra, Pr = float(c["Ra"]), float(c["Pr"])
@@ -42,7 +56,8 @@ def prepare(cfg):
     shape = [int(v) for v in cfg["domain"]["shape"]]
     if len(set(shape)) != 1:
         raise SetupError(f"[cavity] needs a cube; domain.shape = {shape}")
-    n = shape[0]
+    n = int(c["n"]) if int(c["n"]) > 0 else auto_size(Ra, Pr, shape[0])
+    cfg["domain"]["shape"] = [n, n, n]
     dx, dt = float(cfg["domain"]["dx"]), float(cfg["domain"]["dt"])
     g = float(cfg["fluid"]["gravity"])
     lat = lattice_numbers(Ra, Pr, n, float(c["mach"]))

@@ -36,3 +36,12 @@ def test_cavity_nusselt_against_tric2000(tmp_path, Ra, n):
     assert meta["stopped_by"] == "monitor"
     assert abs(meta["nusselt_hot"] - meta["nusselt_cold"]) < 1e-3 * meta["nusselt_hot"]  # steady: same heat through both
     assert abs(meta["nusselt_hot"] / REFERENCE["tric2000"][Ra] - 1) < 0.01
+
+
+def test_cavity_size_follows_the_cell_peclet_limit():
+    from fullsim.scene import build_simulation, load_scene
+    from fullsim.units import SetupError
+    assert build_simulation(load_scene("cavity", ["Ra=1e4"])).shape == (32, 32, 32)
+    assert build_simulation(load_scene("cavity", ["Ra=1e5"])).shape == (48, 48, 48)
+    with pytest.raises(SetupError, match="cell Peclet number u dx/D = 2.5"):
+        build_simulation(load_scene("cavity", ["Ra=1e5", "cavity.n=32"]))
