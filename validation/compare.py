@@ -108,6 +108,9 @@ def compare_pair(pair, t_tilde=None, sets=(), threads=1, passive=True):
     for k, t in enumerate(ts):
         c3 = tri.c[k] / C0
         cmp_c, _ = metrics.compare_profiles(lub.x_chamber, lub.c[k], tri.x_chamber, c3)
+        # total depletion per unit width: integral of c~ over x in metres (each model's own L)
+        L3 = tri.meta["shape"][0] * tri.meta["dx_m"]
+        cmp_c["integral_ratio_b_over_a"] = float(np.sum(c3) * L3 / c3.size / _integral(lub.x_chamber, lub.c[k], pair.L))
         hx3, h3 = tri.x_sheet[k], tri.h[k] - 1.0
         order = np.argsort(hx3)
         hx3, h3 = hx3[order], h3[order]
@@ -148,18 +151,20 @@ def compare_pair(pair, t_tilde=None, sets=(), threads=1, passive=True):
 
 
 def dt_study(pair, t_tilde, factor, reference, threads=1):
-    """3D at dt = factor x the paper's dt against `reference` = (reacting, passive) Profiles3D."""
+    """The pair rerun with the 3D scene at dt = factor x the paper's dt.
+
+    reference = (reacting, passive) Profiles3D at the scene's own dt.  Returns the relative L2
+    change of the 3D profiles against the reference and the comparison with the lubrication
+    model at this dt (the same numbers as compare_pair)."""
     if isinstance(pair, str):
         pair = PAIRS[pair]
     if not (isinstance(factor, (int, float)) and factor > 0):
         raise ValueError(f"dt factor = {factor!r}; must be > 0 (multiple of the paper's dt {PAPER_DT} s)")
-    tau, C0 = pair.scales(_lub_model(pair))
     ts = sorted(t_tilde)
-    dt_set = [f"domain.dt={factor * PAPER_DT!r}"]
     ref, ref_pas = reference
-    alt = run_3d(pair.three_d, [t * tau for t in ts], sets=dt_set, threads=threads)
-    alt_pas = (run_3d(pair.three_d, [t * tau for t in ts], sets=dt_set + passive_sets(pair), threads=threads)
-               if ref_pas is not None else None)
+    info, _, (alt, alt_pas) = compare_pair(pair, ts, sets=[f"domain.dt={factor * PAPER_DT!r}"], threads=threads,
+                                           passive=ref_pas is not None)
+    C0 = info["C0"]
     rows = []
     for k, t in enumerate(ts):
         ha, hr = alt.h[k] - 1.0, ref.h[k] - 1.0
@@ -168,17 +173,27 @@ def dt_study(pair, t_tilde, factor, reference, threads=1):
         row = {"t_tilde": t, "time_s_alt": alt.time_s[k], "time_s_ref": ref.time_s[k],
                "h_rel_diff": _rel(ha, hr), "h_shape_rel_diff": _rel(sa, sr), "c_rel_diff": _rel(ca, cr),
                "h_shape_amplitude_alt": float(np.abs(sa).max()), "h_shape_amplitude_ref": float(np.abs(sr).max()),
-               "c_amplitude_alt": float(np.abs(ca).max()), "c_amplitude_ref": float(np.abs(cr).max())}
+               "c_amplitude_alt": float(np.abs(ca).max()), "c_amplitude_ref": float(np.abs(cr).max()),
+               "vs_lubrication": {key: info["times"][k][key] for key in ("c_tilde", "h_shape", "h_chem", "h_chem_shape")
+                                  if key in info["times"][k]}}
         if alt_pas is not None:
             da, dr = alt.h[k] - alt_pas.h[k], ref.h[k] - ref_pas.h[k]
             row.update({"h_chem_rel_diff": _rel(da, dr), "h_chem_amplitude_alt": float(np.abs(da).max()),
                         "h_chem_amplitude_ref": float(np.abs(dr).max())})
         rows.append(row)
     return {"dt_alt_s": alt.dt, "dt_ref_s": ref.dt, "factor": factor,
-            "wall_alt_s": alt.wall_s + (alt_pas.wall_s if alt_pas is not None else 0.0),
-            "steps_alt": alt.steps[-1],
+            "wall_alt_s": info["wall_3d_s"] + (info["wall_3d_passive_s"] or 0.0),
+            "steps_alt": alt.steps[-1], "tau_alt": alt.meta["tau"],
             "note": "relative L2 difference ||q(dt_alt) - q(dt_ref)|| / ||q(dt_ref)|| over sheet nodes / x cells",
             "rows": rows}
+
+
+def _integral(x, q, L):
+    """Integral over the chamber of a cell-centred profile on equal cells of x/L: mean x L."""
+    q = np.asarray(q, float)
+    if q.sum() == 0.0:
+        return float("inf")
+    return float(np.mean(q) * L)
 
 
 def _rel(a, b):
@@ -222,6 +237,7 @@ def _fmt(v, spec=".3g"):
 
 def write_report(report, out):
     out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     (out / "comparison.json").write_text(json.dumps(report, indent=2, default=_json_default))
     lines = ["# Lubrication vs 3D: numbers", "",
              "a = lubrication, b = 3D.  c~ = (c_ini - c)/C0 depth averaged in y = L/2; h~ - 1 on the sheet "
@@ -232,7 +248,9 @@ def write_report(report, out):
         lines += [f"## {name}: lubrication {info['lubrication_scene']} vs 3D {info['scene_3d']}", "",
                   f"Paper: {info['paper_says']}.  tau = {info['tau_s']:.4g} s ({info['time_scale']}), "
                   f"C0 = {info['C0']:.4g} mol/m^3, 3D c_ini = {info['c_ini_3d']:.4g} mol/m^3, "
-                  f"3D h0 = {info['h0_3d_lu']:.4g} dx.", "",
+                  f"3D h0 = {info['h0_3d_lu']:.4g} dx.  Total depletion (integral of c~ over x in m) 3D / lubrication: "
+                  + ", ".join(f"{_fmt(r['c_tilde']['integral_ratio_b_over_a'])} (t~ = {r['t_tilde']:g})"
+                              for r in info["times"]) + ".", "",
                   "| t~ | t (s) 3D | quantity | amp a | amp b | b/a | L2 | r | maxima a | maxima b | minima a | minima b |",
                   "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for row in info["times"]:
@@ -283,6 +301,15 @@ def write_report(report, out):
                          f"{_fmt(r.get('h_chem_rel_diff'))} | "
                          f"{_fmt(r['c_rel_diff'])} | {r['h_shape_amplitude_alt']:.3g}, {r['h_shape_amplitude_ref']:.3g} | "
                          f"{chem} | {r['c_amplitude_alt']:.3g}, {r['c_amplitude_ref']:.3g} |")
+        lines.append("")
+        lines += [f"Against the lubrication model at dt = {st['dt_alt_s']:.4g} s (tau = {st['tau_alt']:.3g}):", "",
+                  "| t~ | quantity | amp a | amp b | b/a | L2 | r | maxima b | minima b |", "|---|---|---|---|---|---|---|---|---|"]
+        for r in st["rows"]:
+            for q, m in r["vs_lubrication"].items():
+                lines.append(f"| {r['t_tilde']:g} | {q} | {_fmt(m['shape_amplitude_a'])} | {_fmt(m['shape_amplitude_b'])} | "
+                             f"{_fmt(m['amplitude_ratio_b_over_a'])} | {_fmt(m['normalised_l2'])} | "
+                             f"{_fmt(m['correlation'])} | {_fmt(m['extrema_b']['maxima'])} | "
+                             f"{_fmt(m['extrema_b']['minima'])} |")
         lines.append("")
     lines.append(f"Total wall time {report.get('total_wall_s', float('nan')):.4g} s.")
     (out / "comparison.md").write_text("\n".join(lines) + "\n")

@@ -123,7 +123,7 @@ def run_3d(scene_name, times_s, sets=(), species="H2O2", threads=1):
     if steps[0] < 1:
         raise ValueError(f"times_s = {ts}: the first time is below one 3D step (dt = {dt} s)")
     out = Profiles3D(scene_name, sets, dt, [], [], [], [], np.zeros(0), [], c_ini, h0, float(nx), 0.0, build,
-                     meta={"shape": list(sim.shape), "tau": sim.tau, "collision": sim.collision,
+                     meta={"shape": list(sim.shape), "dx_m": sim.units.dx, "tau": sim.tau, "collision": sim.collision,
                            "nodes": list(sheet.spec.nodes), "y_mid_conc_lu": 0.5 * ny,
                            "y_mid_sheet_lu": y_mid_sheet, "sheet_x_lu": [float(sheet.positions[:, 0].min()),
                                                                         float(sheet.positions[:, 0].max())]})

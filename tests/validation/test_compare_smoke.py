@@ -16,6 +16,7 @@ def test_compare_pair_tiny_budget(tmp_path):
     assert info["c_ini_3d"] == 55.6
     c = row["c_tilde"]
     assert c["amplitude_a"] > 0 and c["amplitude_b"] > 0      # both models deplete H2O2 on the patch
+    assert 0.3 < c["integral_ratio_b_over_a"] < 3.0           # same reaction rates within the layout differences
     assert pas.c[0].max() == pytest.approx(0.0, abs=1e-9)      # passive control: no reaction
     assert np.isfinite(tri.h[0]).all()
     report = {"quick": True, "pairs": {"fig6": info}, "dt_study": {}, "total_wall_s": 0.0}
