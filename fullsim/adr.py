@@ -3,7 +3,8 @@
 Each species is updated with face fluxes  F = u_f C_f - D (C_r - C_l)  so the
 discrete balance holds to round-off: what leaves a cell enters its neighbour,
 walls pass only their own flux. C_f is the central average (paper's scheme) or
-the upwind value (bounded, for high cell Peclet numbers). u_f is the average of
+the upwind value, or a minmod-limited linear upwind value (both bounded, for high
+cell Peclet numbers; `adr_update_minmod`). u_f is the average of
 the two cell velocities; it is zero on the walls (no slip).
 
 Walls (per face, per species): zero flux, or fixed concentration C_w at the
@@ -136,3 +137,101 @@ def wall_reaction(C, src, face, substrate, products, yields, r_max, K_M, first_o
             src[substrate, x, y, z] -= rate
             for k in range(products.size):
                 src[products[k], x, y, z] += yields[k] * rate
+
+
+# ---------------------------------------------------------------- limited (TVD) advection
+@njit(inline="always")
+def minmod(a, b):
+    if a * b <= 0.0:
+        return 0.0
+    return a if abs(a) < abs(b) else b
+
+
+@njit(inline="always")
+def _index(i, d, n, periodic):
+    """Neighbour index along an axis: wrapped if periodic, else clamped (a missing upstream
+    neighbour repeats the cell, so the limited slope is zero there: first-order upwind at walls)."""
+    j = i + d
+    if periodic:
+        return j % n
+    return min(max(j, 0), n - 1)
+
+
+@njit(inline="always")
+def _get(A, x, y, z, a, j):
+    if a == 0:
+        return A[j, y, z]
+    if a == 1:
+        return A[x, j, z]
+    return A[x, y, j]
+
+
+@njit(inline="always")
+def _plus_face_flux(C, u, x, y, z, a, i, n, per, D):
+    """Flux through the face between cell i and i+1 along axis a, minmod-limited linear upwind."""
+    ll, r, rr = _index(i, -1, n, per), _index(i, 1, n, per), _index(i, 2, n, per)
+    cl = _get(C, x, y, z, a, i)
+    cr = _get(C, x, y, z, a, r)
+    uf = 0.5 * (_get(u[a], x, y, z, a, i) + _get(u[a], x, y, z, a, r))
+    if uf > 0.0:
+        cf = cl + 0.5 * minmod(cr - cl, cl - _get(C, x, y, z, a, ll))
+    else:
+        cf = cr - 0.5 * minmod(cr - cl, _get(C, x, y, z, a, rr) - cr)
+    return uf * cf - D * (cr - cl)
+
+
+@njit(parallel=True, cache=True)
+def adr_update_minmod(C, Cn, u, src, D, kinds, cw):
+    """As adr_update, with the face value from a minmod-limited linear reconstruction on the upwind
+    side (second order where smooth, no new extrema at high cell Peclet numbers)."""
+    nx, ny, nz = C.shape
+    for x in prange(nx):
+        for y in range(ny):
+            for z in range(nz):
+                c = C[x, y, z]
+                out = 0.0
+                for a in range(3):
+                    n = nx if a == 0 else (ny if a == 1 else nz)
+                    i = np.int64(x) if a == 0 else (np.int64(y) if a == 1 else np.int64(z))
+                    per = kinds[2 * a] == PERIODIC
+                    if i + 1 < n or per:
+                        out += _plus_face_flux(C, u, x, y, z, a, i, n, per, D)
+                    else:
+                        out += wall_flux_out(c, kinds[2 * a + 1], cw[2 * a + 1], D)
+                    if i > 0 or per:
+                        out -= _plus_face_flux(C, u, x, y, z, a, _index(i, -1, n, per), n, per, D)
+                    else:
+                        out += wall_flux_out(c, kinds[2 * a], cw[2 * a], D)
+                Cn[x, y, z] = c - out + src[x, y, z]
+
+
+def reference_adr_update_minmod(C, u, src, D, kinds, cw):
+    """Numpy version of `adr_update_minmod`."""
+    out = np.zeros_like(C)
+    for a in range(3):
+        Cm = np.moveaxis(C, a, 0)
+        um = np.moveaxis(u[a], a, 0)
+        o = np.moveaxis(out, a, 0)
+        n = Cm.shape[0]
+        per = kinds[2 * a] == PERIODIC
+        faces = np.arange(n) if per else np.arange(n - 1)  # face i sits between cell i and i+1
+        r = (faces + 1) % n
+        if per:
+            ll, rr = (faces - 1) % n, (faces + 2) % n
+        else:
+            ll, rr = np.maximum(faces - 1, 0), np.minimum(faces + 2, n - 1)
+        cl, cr, cll, crr = Cm[faces], Cm[r], Cm[ll], Cm[rr]
+        uf = 0.5 * (um[faces] + um[r])
+
+        def mm(p, q):
+            return np.where(p * q <= 0, 0.0, np.where(np.abs(p) < np.abs(q), p, q))
+
+        cf = np.where(uf > 0, cl + 0.5 * mm(cr - cl, cl - cll), cr - 0.5 * mm(cr - cl, crr - cr))
+        fl = uf * cf - D * (cr - cl)
+        np.add.at(o, faces, fl)
+        np.subtract.at(o, r, fl)
+        if not per:
+            for cell, k in ((0, 2 * a), (-1, 2 * a + 1)):
+                if kinds[k] == FIXED:
+                    o[cell] += -2.0 * D * (cw[k] - Cm[cell])
+    return C - out + src

@@ -166,8 +166,12 @@ class Simulation:
             F += self.external_force.reshape(3, 1, 1, 1)
         if self.conc is not None:
             for k, s in enumerate(self.species_specs):
-                adr.adr_update(self.conc[k], self._conc_new[k], self.u, self.source[k], s.D_lu,
-                               s.advection == "upwind", self._face_kinds[k], self._face_values[k])
+                if s.advection == "minmod":
+                    adr.adr_update_minmod(self.conc[k], self._conc_new[k], self.u, self.source[k], s.D_lu,
+                                          self._face_kinds[k], self._face_values[k])
+                else:
+                    adr.adr_update(self.conc[k], self._conc_new[k], self.u, self.source[k], s.D_lu,
+                                   s.advection == "upwind", self._face_kinds[k], self._face_values[k])
             self.conc, self._conc_new = self._conc_new, self.conc
         self._step_fluid(self._f, self._f_new, self.rho, self.u, F, self.omega_plus, self.omega_minus)
         self._f, self._f_new = self._f_new, self._f

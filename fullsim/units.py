@@ -102,10 +102,14 @@ def check_species(name, D_lu, u_lu, advection):
         if u_lu > 0 and (D_lu == 0 or u_lu / D_lu > PECLET_CENTRAL_MAX):
             pe = np.inf if D_lu == 0 else u_lu / D_lu
             raise SetupError(f"species {name!r}: cell Peclet number u dx/D = {pe:.3g} too high for central "
-                             f"advection (limit {PECLET_CENTRAL_MAX}); use advection = \"upwind\" or refine dx")
+                             f"advection (limit {PECLET_CENTRAL_MAX}); use advection = \"upwind\" or \"minmod\", or refine dx")
     elif advection == "upwind":
         s = 6.0 * D_lu + 3.0 * u_lu
         if s > 1.0:
             raise SetupError(f"species {name!r}: 6 D_lu + 3 |u|_lu = {s:.3g} > 1, upwind FTCS not positive; reduce dt")
+    elif advection == "minmod":
+        s = 6.0 * D_lu + 6.0 * u_lu  # TVD limit of the limited slope: CFL 1/2 summed over 3 axes
+        if s > 1.0:
+            raise SetupError(f"species {name!r}: 6 D_lu + 6 |u|_lu = {s:.3g} > 1, minmod FTCS not TVD; reduce dt")
     else:
-        raise SetupError(f"species {name!r}: advection = {advection!r}; allowed 'central', 'upwind'")
+        raise SetupError(f"species {name!r}: advection = {advection!r}; allowed 'central', 'upwind', 'minmod'")

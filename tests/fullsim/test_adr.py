@@ -133,3 +133,52 @@ def test_buoyancy_sign_heavy_solute_sinks_light_rises():
     sim = Simulation((6, 6, 6), un, 0.8, species=[sp], gravity_lu=0.27, check_every=0)
     sim.step(10)
     assert np.abs(sim.u).max() == 0.0
+
+
+@pytest.mark.parametrize("kinds", [[0, 0, 0, 0, 0, 0], [1, 0, 0, 1, 1, 1], [2, 2, 1, 0, 2, 2]])
+def test_numba_minmod_agrees_with_numpy(kinds):
+    rng = np.random.default_rng(4)
+    C = rng.random((5, 6, 7))
+    u = 0.02 * rng.standard_normal((3, 5, 6, 7))
+    src = 1e-3 * rng.random((5, 6, 7))
+    kinds, cw = np.array(kinds), np.arange(6.0)
+    Cn = np.empty_like(C)
+    adr.adr_update_minmod(C, Cn, u, src, 0.1, kinds, cw)
+    np.testing.assert_allclose(Cn, adr.reference_adr_update_minmod(C, u, src, 0.1, kinds, cw), rtol=0, atol=1e-15)
+
+
+def test_minmod_is_bounded_and_sharper_than_upwind():
+    """Smooth bump and step advected once around a periodic box at cell Peclet 300: minmod stays in [0, 1]
+    and is closer to the exact (shifted) profile than upwind."""
+    n = 64
+    x = np.arange(n)
+    prof = np.exp(-((x - 16) / 4.0) ** 2) + ((x >= 36) & (x < 48))
+    C0 = np.broadcast_to(prof[:, None, None], (n, 2, 2)).copy()
+    u = np.zeros((3, n, 2, 2))
+    u[0] = 0.25
+    kinds, cw = np.full(6, adr.PERIODIC, np.int64), np.zeros(6)
+    res = {}
+    for scheme in ("upwind", "minmod"):
+        C, Cn = C0.copy(), np.empty_like(C0)
+        for _ in range(4 * n):  # one full turn: the exact solution is the initial profile
+            if scheme == "minmod":
+                adr.adr_update_minmod(C, Cn, u, np.zeros_like(C), 0.0, kinds, cw)
+            else:
+                adr.adr_update(C, Cn, u, np.zeros_like(C), 0.0, True, kinds, cw)
+            C, Cn = Cn, C
+        assert C.min() >= -1e-14 and C.max() <= 1 + 1e-14 and abs(C.sum() - C0.sum()) < 1e-10
+        res[scheme] = np.abs(C - C0).sum() / np.abs(C0).sum()
+    print(f"L1 error after one turn: upwind {res['upwind']:.3f}, minmod {res['minmod']:.3f}")
+    assert res["minmod"] < 0.5 * res["upwind"]
+
+
+def test_engine_runs_minmod_species_conservatively():
+    sp = [SpeciesSpec("X", 0.02, 1e-4, 1.0, 1.0, "minmod")]
+    sim = Simulation((8, 7, 6), Units(1e-4, 1.67e-3), 0.8, species=sp, gravity_lu=0.27, check_every=0)
+    sim.conc[0, 2:4, 2:4, 2:4] = 3.0
+    m0 = sim.conc.sum()
+    sim.step(30)
+    assert np.abs(sim.u).max() > 0
+    assert abs(sim.conc.sum() - m0) < 1e-12 * m0
+    # (no bound check here: the flux form changes a uniform C by C div u, and the lattice velocity is only
+    # weakly divergence-free; boundedness is tested above with a solenoidal field)
