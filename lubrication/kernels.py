@@ -73,6 +73,20 @@ def _face_values(h, win, coef, f):
     return h5, hx, hf, hl, hr
 
 
+@nb.njit(cache=True, inline="always")
+def _face_drive(h, c, win, coef, cl, cr, par, f):
+    """Everything in the face flux but the bending term:
+    (h5, hx, hf, hl, hr, cf, cx, -Ra (2e (ci - c) h_x + c_x (1 - e h)) - d/dx Pi(h))."""
+    Ra, e, ci, dx = par[_RA], par[_E], par[_CI], par[_DX]
+    eps, r0, om = par[_EPS], par[_R0], par[_OM]
+    h5, hx, hf, hl, hr = _face_values(h, win, coef, f)
+    cf = 0.5 * (c[cl[f]] + c[cr[f]])
+    cx = (c[cr[f]] - c[cl[f]]) / dx
+    drive = -Ra * (2.0 * e * (ci - cf) * hx + cx * (1.0 - e * hf))
+    drive -= (contact_pressure(hr, eps, r0, om) - contact_pressure(hl, eps, r0, om)) / dx
+    return h5, hx, hf, hl, hr, cf, cx, drive
+
+
 @nb.njit(cache=True)
 def _chamber_rhs(c, out, c_idx, par, frac, periodic):
     n_c = c.size
@@ -96,19 +110,14 @@ def rhs_ode(y, ydot, par, c_idx, h_idx, win, coef, cl, cr, frac, periodic):
     """ydot = f(y) for the ODE form (unknowns c, h)."""
     n_s = h_idx.size
     nf = win.shape[0]
-    Ra, B, e, ci, G, dx = par[_RA], par[_B], par[_E], par[_CI], par[_G], par[_DX]
-    eps, r0, om = par[_EPS], par[_R0], par[_OM]
+    B, G, dx = par[_B], par[_G], par[_DX]
     h = y[h_idx]
     c = y[c_idx]
     _chamber_rhs(c, ydot, c_idx, par, frac, periodic)
     q = np.empty(nf)
     for f in range(nf):
-        h5, hx, hf, hl, hr = _face_values(h, win, coef, f)
-        cf = 0.5 * (c[cl[f]] + c[cr[f]])
-        cx = (c[cr[f]] - c[cl[f]]) / dx
-        phi = B * h5 - Ra * (2.0 * e * (ci - cf) * hx + cx * (1.0 - e * hf))
-        phi -= (contact_pressure(hr, eps, r0, om) - contact_pressure(hl, eps, r0, om)) / dx
-        q[f] = phi / inv_mobility_face(hl, hr, G)
+        h5, hx, hf, hl, hr, cf, cx, drive = _face_drive(h, c, win, coef, cl, cr, par, f)
+        q[f] = (B * h5 + drive) / inv_mobility_face(hl, hr, G)
     for i in range(n_s):
         ydot[h_idx[i]] = (q[(i + 1) % nf] - q[i]) / dx
 
@@ -152,11 +161,8 @@ def jac_ode(y, J, cols, par, c_idx, h_idx, win, coef, cl, cr, frac, periodic):
         _add(J, cols, r, r, d)
     dq = np.empty(win.shape[1])
     for f in range(nf):
-        h5, hx, hf, hl, hr = _face_values(h, win, coef, f)
-        cf = 0.5 * (c[cl[f]] + c[cr[f]])
-        cx = (c[cr[f]] - c[cl[f]]) / dx
-        phi = B * h5 - Ra * (2.0 * e * (ci - cf) * hx + cx * (1.0 - e * hf))
-        phi -= (contact_pressure(hr, eps, r0, om) - contact_pressure(hl, eps, r0, om)) / dx
+        h5, hx, hf, hl, hr, cf, cx, drive = _face_drive(h, c, win, coef, cl, cr, par, f)
+        phi = B * h5 + drive
         dpl = dcontact_pressure(hl, eps, r0, om) / dx
         dpr = dcontact_pressure(hr, eps, r0, om) / dx
         W = inv_mobility_face(hl, hr, G)
@@ -192,8 +198,7 @@ def residual_dae(y, yp, res, par, c_idx, h_idx, p_idx, win, coef, cl, cr, frac, 
     """IDA residual F(y, y') = 0 for the DAE form: p = B h_xxxx is an algebraic unknown."""
     n_s = h_idx.size
     nf = win.shape[0]
-    Ra, e, ci, G, dx = par[_RA], par[_E], par[_CI], par[_G], par[_DX]
-    eps, r0, om = par[_EPS], par[_R0], par[_OM]
+    G, dx = par[_G], par[_DX]
     h = y[h_idx]
     c = y[c_idx]
     p = y[p_idx]
@@ -202,13 +207,9 @@ def residual_dae(y, yp, res, par, c_idx, h_idx, p_idx, win, coef, cl, cr, frac, 
         res[c_idx[j]] = yp[c_idx[j]] - res[c_idx[j]]
     q = np.empty(nf)
     for f in range(nf):
-        h5, hx, hf, hl, hr = _face_values(h, win, coef, f)
-        cf = 0.5 * (c[cl[f]] + c[cr[f]])
-        cx = (c[cr[f]] - c[cl[f]]) / dx
+        h5, hx, hf, hl, hr, cf, cx, drive = _face_drive(h, c, win, coef, cl, cr, par, f)
         bend = (psign[1, f] * p[pr[f]] - psign[0, f] * p[pl[f]]) / dx   # B h_xxxxx
-        phi = bend - Ra * (2.0 * e * (ci - cf) * hx + cx * (1.0 - e * hf))
-        phi -= (contact_pressure(hr, eps, r0, om) - contact_pressure(hl, eps, r0, om)) / dx
-        q[f] = phi / inv_mobility_face(hl, hr, G)
+        q[f] = (bend + drive) / inv_mobility_face(hl, hr, G)
     for i in range(n_s):
         res[h_idx[i]] = yp[h_idx[i]] - (q[(i + 1) % nf] - q[i]) / dx
         s = 0.0

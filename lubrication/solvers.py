@@ -92,7 +92,6 @@ class _Run:
 
     def check_state(self, t, y) -> bool:
         """False (and status 'failed') if y is non-finite or the sheet left (0, H/h0)."""
-        h = y[self.disc.h_index]
         if not np.all(np.isfinite(y)):
             bad = np.flatnonzero(~np.isfinite(y))[0]
             self.fail(t, f"non-finite state at t~ = {t:.6g} (first at state index {bad})")
@@ -110,7 +109,6 @@ class _Run:
         self.message = message
 
     def set_event(self, name, t, y):
-        h = y[self.disc.h_index]
         i = int(np.argmin(h) if name == "touchdown" else np.argmax(h))
         self.status = name
         self.event = TerminalEvent(name, float(t), float(self.disc.x[i]), float(h[i]))

@@ -28,7 +28,6 @@ from scipy.integrate import simpson
 
 from .discretisation import Discretisation
 from .model import SheetModel
-from .options import SolverOptions
 from .reference import sheet_flux_reference
 from .scene import load_scene
 from .solvers import solve

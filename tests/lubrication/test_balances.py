@@ -4,7 +4,7 @@ import pytest
 from scipy.integrate import simpson
 
 from lubrication.discretisation import Discretisation
-from lubrication.model import Patch, SheetModel
+from lubrication.model import SheetModel
 from lubrication.options import SolverOptions
 from lubrication.reference import rhs_reference, sheet_flux_reference
 from lubrication.solvers import solve

@@ -1,7 +1,6 @@
 """The work-precision bookkeeping (timings themselves are measured, not tested)."""
 from pathlib import Path
 
-import numpy as np
 
 from lubrication.bench import _errors, _fastest, _write
 from lubrication.model import SheetModel

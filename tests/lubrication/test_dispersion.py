@@ -3,7 +3,6 @@ import numpy as np
 import pytest
 
 from lubrication.model import SheetModel
-from lubrication.options import SolverOptions
 from lubrication.discretisation import Discretisation
 from lubrication import kernels
 
