@@ -109,6 +109,7 @@ class _Run:
         self.message = message
 
     def set_event(self, name, t, y):
+        h = y[self.disc.h_index]
         i = int(np.argmin(h) if name == "touchdown" else np.argmax(h))
         self.status = name
         self.event = TerminalEvent(name, float(t), float(self.disc.x[i]), float(h[i]))
