@@ -119,38 +119,49 @@ compile_s = time.perf_counter() - t0
 kw = dict(src=A.transpose(1, 2, 3, 0), dst=B.transpose(1, 2, 3, 0), u=U.transpose(1, 2, 3, 0),
           F=F.transpose(1, 2, 3, 0), rho=R)
 kern(**kw)
-import numba
-from fullsim import lbm
-numba.set_num_threads(int(sys.argv[4]))
-fs = np.zeros(lbm.padded_shape(shape), dtype); fd = np.zeros_like(fs)
-rq, uq, Fq = np.ones(shape, dtype), np.zeros((3,) + shape, dtype), np.full((3,) + shape, 1e-6, dtype)
-step = lbm.make_fused_step(shape, sys.argv[2]); wp, wm = lbm.relaxation_rates(0.8, sys.argv[3])
-step(fs, fd, rq, uq, Fq, wp, wm)
-n = int(np.prod(shape)); inner = max(2, int(3e6 // n)); ts, tf = [], []
-for _ in range(9):  # interleaved: lbmpy, then fullsim, under the same load
+n = int(np.prod(shape)); inner = max(2, int(3e6 // n)); ts = []
+U[:] = 0.0; R[:] = 0.0
+for _ in range(5):
     t = time.perf_counter()
     for _ in range(inner):
         kern(**kw); kw["src"], kw["dst"] = kw["dst"], kw["src"]
     ts.append((time.perf_counter() - t) / inner)
-    t = time.perf_counter()
-    for _ in range(inner):
-        step(fs, fd, rq, uq, Fq, wp, wm); fs, fd = fd, fs
-    tf.append((time.perf_counter() - t) / inner)
-print(json.dumps({"mlups": n / float(np.median(ts)) / 1e6, "fullsim_mlups": n / float(np.median(tf)) / 1e6,
-                  "compile_s": compile_s}))
+written = bool(np.abs(U).max() > 0 and np.abs(R).max() > 0)  # did the kernel store rho and u as asked?
+print(json.dumps({"mlups": n / float(np.median(ts)) / 1e6, "compile_s": compile_s, "outputs_written": written}))
 """
 
 
-def bench_lbmpy(shape, precision, threads, collision="trt", simd=False):
-    """Time an lbmpy-generated D3Q19 kernel (same forcing and outputs, periodic-free bulk kernel
-    without boundary handling) in a subprocess with OMP_NUM_THREADS = threads."""
+FULLSIM_SCRIPT = r"""
+import json, sys
+import numba
+from fullsim import bench
+numba.set_num_threads(int(sys.argv[3]))
+rec, extra = bench.bench_case(tuple(json.loads(sys.argv[1])), sys.argv[2], int(sys.argv[3]), reps=5)
+print(json.dumps({"mlups": rec["mlups"]}))
+"""
+
+
+def _subprocess_json(script, args, threads):
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
-    r = subprocess.run([sys.executable, "-c", LBMPY_SCRIPT, json.dumps(list(shape)), precision, collision, str(threads),
-                        "simd" if simd else "scalar"],
-                       env=env, capture_output=True, text=True, timeout=900)
+    r = subprocess.run([sys.executable, "-c", script, *args], env=env, capture_output=True, text=True, timeout=900)
     if r.returncode:
-        raise RuntimeError(r.stderr.strip().splitlines()[-1] if r.stderr else "lbmpy failed")
+        raise RuntimeError(r.stderr.strip().splitlines()[-1] if r.stderr else "subprocess failed")
     return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def bench_lbmpy(shape, precision, threads, collision="trt", simd=False, rounds=3):
+    """An lbmpy-generated D3Q19 kernel (same forcing, asked for the same rho, u outputs, bulk kernel without
+    boundary handling) and our step, each in its own subprocess (two OpenMP pools in one process slowed
+    lbmpy down several times), alternated `rounds` times so both see the same load; medians."""
+    lb, ours, info = [], [], {}
+    for _ in range(rounds):
+        r = _subprocess_json(LBMPY_SCRIPT, [json.dumps(list(shape)), precision, collision, str(threads),
+                                            "simd" if simd else "scalar"], threads)
+        lb.append(r["mlups"])
+        info = r
+        ours.append(_subprocess_json(FULLSIM_SCRIPT, [json.dumps(list(shape)), precision, str(threads)], threads)["mlups"])
+    return {"mlups": float(np.median(lb)), "fullsim_mlups": float(np.median(ours)), "compile_s": info["compile_s"],
+            "outputs_written": info["outputs_written"]}
 
 
 def markdown_table(details, load):
@@ -161,7 +172,8 @@ def markdown_table(details, load):
             rows.append(f"| | | | lbmpy | failed: {r['error']} | | | |")
             continue
         bw = f"{r['bandwidth_GBs']:.1f}" if "bandwidth_GBs" in r else "(same run)"
-        extra = f" (ours interleaved: {r['fullsim_mlups_same_process']:.1f})" if r["kernel"] == "lbmpy" else ""
+        extra = (f" (ours alternated: {r['fullsim_mlups_same_process']:.1f}; rho, u written: "
+                 f"{r['lbmpy_outputs_written']})") if r["kernel"] == "lbmpy" else ""
         rows.append(f"| {r['nx']}x{r['ny']}x{r['nz']} | {r['precision']} | {r['threads']} | {r['kernel']} | "
                     f"{r['mlups']:.1f}{extra} | {bw} | {r['roofline_mlups']:.1f} | {r['ratio']:.2f} |")
     rows.append(f"\nload average (1 min) before / after the run: {load[0]:.2f} / {load[1]:.2f} on {os.cpu_count()} cores")
@@ -186,10 +198,12 @@ def main(out=None, quick=False, with_lbmpy=False):
                     try:
                         lb = bench_lbmpy(shape, prec, th)
                         details.append(dict(rec, kernel="lbmpy", mlups=lb["mlups"], ratio=lb["mlups"] / rec["roofline_mlups"],
-                                            first_call_s=lb["compile_s"], fullsim_mlups_same_process=lb["fullsim_mlups"]))
+                                            first_call_s=lb["compile_s"], fullsim_mlups_same_process=lb["fullsim_mlups"],
+                                            lbmpy_outputs_written=lb["outputs_written"]))
                         print(f"{'lbmpy TRT':>14} {prec:>6} {th:>3} {lb['mlups']:8.1f} {'':>8} "
                               f"{rec['roofline_mlups']:8.1f} {lb['mlups'] / rec['roofline_mlups']:6.2f}"
-                              f"   (fullsim interleaved with it: {lb['fullsim_mlups']:.1f} MLUPS)")
+                              f"   (fullsim alternated with it: {lb['fullsim_mlups']:.1f} MLUPS;"
+                              f" lbmpy wrote rho, u: {lb['outputs_written']})")
                     except Exception as e:  # optional comparison: report and go on
                         print(f"lbmpy comparison failed: {e}")
                         details.append({"kernel": "lbmpy", "error": str(e)})
