@@ -15,7 +15,7 @@ def main(argv=None):
                    help="only the first time of each pair (t~ = 0.004) and no time-step study")
     c.add_argument("--pairs", nargs="+", default=["fig6", "fig8"], help="fig6 and/or fig8")
     c.add_argument("--dt-factors", type=float, nargs="*", default=[5.0, 1.0],
-                   help="3D time-step study on the first pair: rerun at these multiples of the paper's dt "
+                   help="3D time-step study on each pair: rerun at these multiples of the paper's dt "
                         "(1.67e-3 s; the scenes use 10) and compare with the scene's dt; none = skip "
                         "(default 5 1)")
     c.add_argument("--no-passive", action="store_true",

@@ -204,7 +204,7 @@ def _rel(a, b):
 def run_comparison(out, quick=False, pairs=("fig6", "fig8"), dt_factors=(5.0, 1.0), passive=True, threads=1):
     """The whole comparison; writes comparison.json, comparison.md and one PNG per pair into out.
 
-    dt_factors: the 3D time-step study on the first pair, at these multiples of the paper's dt
+    dt_factors: the 3D time-step study on every pair, at these multiples of the paper's dt
     (the scenes run at 10x), skipped with --quick."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -220,7 +220,7 @@ def run_comparison(out, quick=False, pairs=("fig6", "fig8"), dt_factors=(5.0, 1.
         png = out / f"compare_{name}.png"
         plot_pair(info, curves, png)
         info["png"] = png.name
-        if dt_factors and not quick and n == 0:
+        if dt_factors and not quick:
             report["dt_study"][name] = [dt_study(pair, ts, f, ref, threads=threads) for f in dt_factors]
     report["total_wall_s"] = time.perf_counter() - t0
     write_report(report, out)
