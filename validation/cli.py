@@ -32,7 +32,8 @@ def main(argv=None):
     if args.threads < 1:
         ap.error(f"--threads = {args.threads}; must be >= 1")
     report = run_comparison(args.out, quick=args.quick, pairs=tuple(args.pairs), dt_factors=tuple(args.dt_factors), passive=not args.no_passive,
-                            threads=args.threads)
+                            threads=args.threads,
+                            command="python -m validation " + " ".join(sys.argv[1:] if argv is None else argv))
     print(open(f"{args.out}/comparison.md").read())
     print(f"wrote {args.out}/comparison.json, comparison.md, "
           + ", ".join(i["png"] for i in report["pairs"].values()))

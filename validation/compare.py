@@ -201,7 +201,8 @@ def _rel(a, b):
     return None if nb == 0 else float(np.sqrt(np.sum((a - b) ** 2)) / nb)
 
 
-def run_comparison(out, quick=False, pairs=("fig6", "fig8"), dt_factors=(5.0, 1.0), passive=True, threads=1):
+def run_comparison(out, quick=False, pairs=("fig6", "fig8"), dt_factors=(5.0, 1.0), passive=True, threads=1,
+                   command=None):
     """The whole comparison; writes comparison.json, comparison.md and one PNG per pair into out.
 
     dt_factors: the 3D time-step study on every pair, at these multiples of the paper's dt
@@ -209,7 +210,7 @@ def run_comparison(out, quick=False, pairs=("fig6", "fig8"), dt_factors=(5.0, 1.
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    report = {"quick": bool(quick), "pairs": {}, "dt_study": {}}
+    report = {"command": command, "quick": bool(quick), "pairs": {}, "dt_study": {}}
     for n, name in enumerate(pairs):
         if name not in PAIRS:
             raise ValueError(f"pairs: {name!r} unknown; known {sorted(PAIRS)}")
@@ -287,8 +288,7 @@ def write_report(report, out):
         lines += [f"Wall time: lubrication {info['lubrication_wall_s']:.3g} s; 3D {info['wall_3d_s']:.4g} s for "
                   f"{info['steps_3d']} steps of dt = {info['dt_3d_s']:.4g} s ({info['steps_per_s_3d']:.3g} steps/s; "
                   f"build {info['build_3d_s']:.3g} s).", ""]
-    for name, studies in report.get("dt_study", {}).items():
-      for st in studies:
+    for name, st in ((n, st) for n, studies in report.get("dt_study", {}).items() for st in studies):
         lines += [f"## 3D time-step study ({name}): dt = {st['dt_alt_s']:.4g} s vs {st['dt_ref_s']:.4g} s", "",
                   st["note"] + f"; the dt = {st['dt_alt_s']:.4g} s run took {st['wall_alt_s']:.4g} s "
                   f"({st['steps_alt']} steps).", "",
@@ -311,18 +311,19 @@ def write_report(report, out):
                              f"{_fmt(m['correlation'])} | {_fmt(m['extrema_b']['maxima'])} | "
                              f"{_fmt(m['extrema_b']['minima'])} |")
         lines.append("")
+    if report.get("command"):
+        lines.append(f"Command: `{report['command']}`.  ")
     lines.append(f"Total wall time {report.get('total_wall_s', float('nan')):.4g} s.")
     (out / "comparison.md").write_text("\n".join(lines) + "\n")
 
 
 def plot_pair(info, curves, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure   # no pyplot: no global backend or figure state
 
     n = len(curves)
     ncol = 4 if "tri_dh" in curves[0] else 3
-    fig, ax = plt.subplots(n, ncol, figsize=(4.3 * ncol, 3.2 * n), squeeze=False)
+    fig = Figure(figsize=(4.3 * ncol, 3.2 * n))
+    ax = fig.subplots(n, ncol, squeeze=False)
     for r, cv in enumerate(curves):
         a = ax[r, 0]
         a.plot(*cv["lub_c"], "-", label="lubrication")
@@ -357,7 +358,6 @@ def plot_pair(info, curves, path):
     fig.suptitle(f"{info['pair']}: lubrication {info['lubrication_scene']} vs 3D {info['scene_3d']}")
     fig.tight_layout()
     fig.savefig(path, dpi=80)
-    plt.close(fig)
 
 
 def _json_default(o):
