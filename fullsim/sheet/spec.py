@@ -11,10 +11,12 @@ Defaults chosen here (not in the paper):
   i.e. ~ 0.03 kg/m^3 x g H; a sheet of thickness t = 0.26 mm is lifted only if
   dRho_s t < ~ 0.03 kg/m^3 H, so dRho_s << 0.2 kg/m^3.  The lubrication model takes the sheet
   neutrally buoyant.  Not tuned.
-* Morse ``epsilon`` = 4e-15 J, ``omega`` = 2e4 1/m (2/dx): the node-wall spring 2 eps omega^2
-  = 3.2e-6 N/m holds a node's weight (2.5e-12 N) within 1e-3 r0 of r0 (the paper tuned eps,
-  omega "to ensure that the equilibrium distance ... is approximately r0") and its
-  relaxation time 6 pi eta dx / (2 eps omega^2) ~ 0.6 s is resolved by the time steps used.
+* Morse ``epsilon`` = 4e-16 J, ``omega`` = 2e4 1/m (2/dx): the node-wall spring 2 eps omega^2
+  = 3.2e-7 N/m holds a node's weight (2.5e-12 N) 0.08 dx (6 %) below r0 (the paper tuned eps,
+  omega "to ensure that the equilibrium distance ... is approximately r0").  First choice was
+  10 x stiffer (4e-15 J); at 20 x the paper's dt that made the explicit IB coupling blow up
+  once the inward flow had compressed the sheet to node-node contact (fig1c, fig2b after
+  ~30-40 simulated minutes), so it was softened once; not tuned to any shape.
 * ``coated_faces`` = 2 (both faces carry enzyme; the paper says so for catalase sheets);
   the coated area per node is S = coated_faces x (sheet area) / (number of nodes).
 * ``shear_bonds`` = true: diagonal rods (same kappa_s) give the square network in-plane
@@ -46,7 +48,7 @@ class SheetSpec:
     kappa_b: float = 0.22e-18               # N m^2 (0.22 pN mm^2)
     excess_density: float = 0.05            # kg/m^3, rho_s - rho_0 (chosen)
     r0_dx: float = 1.3                      # Morse r0 / dx
-    epsilon: float = 4e-15                  # J (chosen)
+    epsilon: float = 4e-16                  # J (chosen)
     omega: float = 2e4                      # 1/m (chosen)
     initial_height_r0: float = 1.2          # node height above the bottom wall / r0
     centre_xy: tuple | None = None          # m; default: the box centre

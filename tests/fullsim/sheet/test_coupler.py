@@ -91,7 +91,7 @@ def test_sheet_settles_under_gravity_in_fluid():
     # tau = 0.6 (6x less viscous than the paper's water) only to settle within minutes
     sim = Simulation((14, 14, 10), UNITS, tau=0.6, collision="trt", gravity_lu=0.2736, check_every=0)
     sim.set_equilibrium()
-    spec = SheetSpec(nodes=(5, 5), excess_density=0.5)   # 10x the scenes' value: settles within the test
+    spec = SheetSpec(nodes=(5, 5), excess_density=0.5, epsilon=4e-15)   # heavier, stiffer wall: settles within the test
     cp = SheetCoupler(spec, sim)
     sim.couplers.append(cp)
     z0 = cp.positions[:, 2].copy()
