@@ -255,21 +255,16 @@ def write_report(report, out):
                   "| t~ | t (s) 3D | quantity | amp a | amp b | b/a | L2 | r | maxima a | maxima b | minima a | minima b |",
                   "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for row in info["times"]:
-            for q, key in (("c~", "c_tilde"), ("h~-1 shape", "h_shape")):
+            keys = [("c~", "c_tilde"), ("h~-1 shape", "h_shape")]
+            if "h_chem" in row:
+                keys += [("h~-1 chem (3D minus passive)", "h_chem"), ("h~-1 chem shape", "h_chem_shape")]
+            for q, key in keys:
                 m = row[key]
                 lines.append(f"| {row['t_tilde']:g} | {row['time_s_3d']:.3g} | {q} | {_fmt(m['shape_amplitude_a'])} | "
                              f"{_fmt(m['shape_amplitude_b'])} | {_fmt(m['amplitude_ratio_b_over_a'])} | "
                              f"{_fmt(m['normalised_l2'])} | {_fmt(m['correlation'])} | "
                              f"{_fmt(m['extrema_a']['maxima'])} | {_fmt(m['extrema_b']['maxima'])} | "
                              f"{_fmt(m['extrema_a']['minima'])} | {_fmt(m['extrema_b']['minima'])} |")
-            if "h_chem" in row:
-                for q, key in (("h~-1 chem (3D minus passive)", "h_chem"), ("h~-1 chem shape", "h_chem_shape")):
-                    m = row[key]
-                    lines.append(f"| {row['t_tilde']:g} | {row['time_s_3d']:.3g} | {q} | {_fmt(m['shape_amplitude_a'])} | "
-                                 f"{_fmt(m['shape_amplitude_b'])} | {_fmt(m['amplitude_ratio_b_over_a'])} | "
-                                 f"{_fmt(m['normalised_l2'])} | {_fmt(m['correlation'])} | "
-                                 f"{_fmt(m['extrema_a']['maxima'])} | {_fmt(m['extrema_b']['maxima'])} | "
-                                 f"{_fmt(m['extrema_a']['minima'])} | {_fmt(m['extrema_b']['minima'])} |")
             r = row["h_raw"]
             lines.append(f"| {row['t_tilde']:g} | {row['time_s_3d']:.3g} | h~-1 raw (mean a {r['mean_a']:.3g}, "
                          f"b {r['mean_b']:.3g}) | {_fmt(r['amplitude_a'])} | {_fmt(r['amplitude_b'])} | "
