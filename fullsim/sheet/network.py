@@ -44,6 +44,17 @@ import numba
 import numpy as np
 
 
+@numba.njit(cache=True, inline="always")
+def _add_pair_force(force, a, b, fx, fy, fz):
+    """Equal and opposite pair force: +f on node a, -f on node b."""
+    force[a, 0] += fx
+    force[a, 1] += fy
+    force[a, 2] += fz
+    force[b, 0] -= fx
+    force[b, 1] -= fy
+    force[b, 2] -= fz
+
+
 @dataclass(frozen=True)
 class Network:
     """Topology of a rectangular sheet of n_i x n_j nodes at spacing b0."""
@@ -144,12 +155,7 @@ def _stretch(pos, bonds, rest, kappa_s, force, e_node):
         e_node[a] += 0.5 * e
         e_node[b] += 0.5 * e
         f = k * (L - rest[m]) / L  # pulls a towards b when stretched
-        force[a, 0] += f * dx
-        force[a, 1] += f * dy
-        force[a, 2] += f * dz
-        force[b, 0] -= f * dx
-        force[b, 1] -= f * dy
-        force[b, 2] -= f * dz
+        _add_pair_force(force, a, b, f * dx, f * dy, f * dz)
     return etot
 
 
@@ -211,12 +217,7 @@ def _steric(pos, box, eps, omega, r0, force):
                 x = 1.0 - np.exp(-omega * (r - r0))
                 etot += eps * x * x
                 f = -_morse_dudr(r, eps, omega, r0) / r  # > 0: pushes a away from b
-                force[a, 0] += f * dx
-                force[a, 1] += f * dy
-                force[a, 2] += f * dz
-                force[b, 0] -= f * dx
-                force[b, 1] -= f * dy
-                force[b, 2] -= f * dz
+                _add_pair_force(force, a, b, f * dx, f * dy, f * dz)
         for q in range(3):
             for side in range(2):
                 d = pos[a, q] if side == 0 else box[q] - pos[a, q]

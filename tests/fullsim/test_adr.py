@@ -7,15 +7,19 @@ from fullsim.engine import Simulation, SpeciesSpec, WallReaction
 from fullsim.units import Units
 
 
-@pytest.mark.parametrize("upwind", [False, True])
-@pytest.mark.parametrize("kinds", [[0, 0, 0, 0, 0, 0], [1, 0, 0, 1, 1, 1], [2, 2, 1, 0, 2, 2]])
-def test_numba_adr_agrees_with_numpy(upwind, kinds):
-    rng = np.random.default_rng(2)
+
+def _random_fields(seed, kinds):
+    """Random concentration, velocity and source on a 5 x 6 x 7 box, and the wall arrays."""
+    rng = np.random.default_rng(seed)
     C = rng.random((5, 6, 7))
     u = 0.02 * rng.standard_normal((3, 5, 6, 7))
     src = 1e-3 * rng.random((5, 6, 7))
-    kinds, cw = np.array(kinds), np.arange(6.0)
-    Cn = np.empty_like(C)
+    return C, u, src, np.array(kinds), np.arange(6.0), np.empty_like(C)
+
+@pytest.mark.parametrize("upwind", [False, True])
+@pytest.mark.parametrize("kinds", [[0, 0, 0, 0, 0, 0], [1, 0, 0, 1, 1, 1], [2, 2, 1, 0, 2, 2]])
+def test_numba_adr_agrees_with_numpy(upwind, kinds):
+    C, u, src, kinds, cw, Cn = _random_fields(2, kinds)
     adr.adr_update(C, Cn, u, src, 0.1, upwind, kinds, cw)
     np.testing.assert_allclose(Cn, adr.reference_adr_update(C, u, src, 0.1, upwind, kinds, cw), rtol=0, atol=1e-15)
 
@@ -137,12 +141,7 @@ def test_buoyancy_sign_heavy_solute_sinks_light_rises():
 
 @pytest.mark.parametrize("kinds", [[0, 0, 0, 0, 0, 0], [1, 0, 0, 1, 1, 1], [2, 2, 1, 0, 2, 2]])
 def test_numba_minmod_agrees_with_numpy(kinds):
-    rng = np.random.default_rng(4)
-    C = rng.random((5, 6, 7))
-    u = 0.02 * rng.standard_normal((3, 5, 6, 7))
-    src = 1e-3 * rng.random((5, 6, 7))
-    kinds, cw = np.array(kinds), np.arange(6.0)
-    Cn = np.empty_like(C)
+    C, u, src, kinds, cw, Cn = _random_fields(4, kinds)
     adr.adr_update_minmod(C, Cn, u, src, 0.1, kinds, cw)
     np.testing.assert_allclose(Cn, adr.reference_adr_update_minmod(C, u, src, 0.1, kinds, cw), rtol=0, atol=1e-15)
 
