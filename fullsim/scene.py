@@ -303,9 +303,11 @@ def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
     for sec, name in sections:
         if sec.attach:
             sec.attach(sim, cfg[name], ctx)
+    prior_wall = 0.0
     if resume:
         with np.load(Path(resume) / "checkpoint.npz") as z:
             sim.load_state({k: z[k] for k in z.files})
+        prior_wall = _prior_wall_seconds(Path(resume))
     t_build = time.perf_counter() - t0
     t1 = time.perf_counter()
     sim.step(1) if sim.time_step < n_total else None  # first step compiles / loads cached kernels
@@ -334,7 +336,9 @@ def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
             "units": sim.units.as_dict(), "lattice": lattice_summary(sim), "time_step": sim.time_step,
             "time_s": sim.units.time_si(sim.time_step), "stopped_by": stopped_by,
             "timing": {"build_s": t_build, "first_step_s": t_first, "run_s": t_run,
-                       "mlups": np.prod(sim.shape) * (sim.time_step - s_start) / max(t_run, 1e-12) / 1e6}}
+                       "mlups": np.prod(sim.shape) * (sim.time_step - s_start) / max(t_run, 1e-12) / 1e6,
+                       # wall time of the whole run, over every --resume (the README's "wall" column)
+                       "wall_total_s": prior_wall + time.perf_counter() - t0}}
     for sec, name in sections:
         if sec.finish:
             meta.update(sec.finish(sim, cfg[name], ctx) or {})
@@ -345,6 +349,17 @@ def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
             meta["checkpoint"] = "checkpoint.npz"
         (ctx.outdir / "meta.json").write_text(json.dumps(meta, indent=2, default=_json_default))
     return sim, meta
+
+
+def _prior_wall_seconds(resume_dir):
+    """Wall seconds spent before this resume, from the earlier run's meta.json (0 if it has none)."""
+    try:
+        timing = json.loads((resume_dir / "meta.json").read_text())["timing"]
+    except (OSError, KeyError, ValueError):
+        return 0.0
+    if "wall_total_s" in timing:
+        return float(timing["wall_total_s"])
+    return float(timing.get("build_s", 0.0) + timing.get("first_step_s", 0.0) + timing.get("run_s", 0.0))
 
 
 def _json_default(o):

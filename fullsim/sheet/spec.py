@@ -6,14 +6,16 @@ each run's metadata (`SheetSpec.as_dict`).
 
 Defaults chosen here (not in the paper):
 
-* ``excess_density`` = 0.05 kg/m^3 (rho_s - rho_0).  Estimate: the buoyancy pressure that
-  lifts the sheet is ~ (rho0 beta dC) g H with dC ~ r_m H / D ~ 3 mol/m^3 for catalase,
-  i.e. ~ 0.03 kg/m^3 x g H; a sheet of thickness t = 0.26 mm is lifted only if
-  dRho_s t < ~ 0.03 kg/m^3 H, so dRho_s << 0.2 kg/m^3.  The lubrication model takes the sheet
-  neutrally buoyant.  Not tuned.
+* ``excess_density`` = 0 kg/m^3 (rho_s - rho_0): the sheet is neutrally buoyant, as the paper's
+  lubrication model takes it ("the neutrally buoyant sheet", Methods).  Tuned once: the first
+  choice, 0.05 kg/m^3 (a node's weight 2.5e-12 N, from the estimate that the buoyancy pressure
+  ~ 0.03 kg/m^3 g H lifts a sheet of thickness t only if dRho_s t << that), kept every Fig 1-2
+  sheet flat on the floor for 122-159 simulated minutes, and 0.005 kg/m^3 let fig2b sink back
+  after a faint dome at 30 min (the updraft is ~0.7 um/s at mid-height and ~0 at the sheet's
+  height).  The weight term stays in the model for scenes that set a density.
 * Morse ``epsilon`` = 4e-16 J, ``omega`` = 2e4 1/m (2/dx): the node-wall spring 2 eps omega^2
-  = 3.2e-7 N/m holds a node's weight (2.5e-12 N) 0.08 dx (6 %) below r0 (the paper tuned eps,
-  omega "to ensure that the equilibrium distance ... is approximately r0").  First choice was
+  = 3.2e-7 N/m would hold a 0.05 kg/m^3 node's weight (2.5e-12 N) 0.08 dx (6 %) below r0 (the
+  paper tuned eps, omega "to ensure that the equilibrium distance ... is approximately r0").  First choice was
   10 x stiffer (4e-15 J); at 20 x the paper's dt that made the explicit IB coupling blow up
   once the inward flow had compressed the sheet to node-node contact (fig1c, fig2b after
   ~30-40 simulated minutes), so it was softened once; not tuned to any shape.
@@ -46,7 +48,7 @@ class SheetSpec:
     thickness: float = 0.26e-3              # m
     kappa_s: float = 20e-12                 # N (20 pN)
     kappa_b: float = 0.22e-18               # N m^2 (0.22 pN mm^2)
-    excess_density: float = 0.05            # kg/m^3, rho_s - rho_0 (chosen)
+    excess_density: float = 0.0             # kg/m^3, rho_s - rho_0 (tuned once, see above)
     r0_dx: float = 1.3                      # Morse r0 / dx
     epsilon: float = 4e-16                  # J (chosen)
     omega: float = 2e4                      # 1/m (chosen)

@@ -137,6 +137,9 @@ def test_until_and_resume_continue_the_run(tmp_path):
     sim_c, _ = run(load_scene("urease_walls", sets), tmp_path / "c", progress=False)
     assert m2["time_step"] == 60
     assert np.array_equal(sim_b.conc, sim_c.conc) and np.array_equal(sim_b.u, sim_c.u)
+    # the resumed run's total wall time includes the first part's
+    assert m2["timing"]["wall_total_s"] > m1["timing"]["wall_total_s"] > 0
+    assert m2["timing"]["wall_total_s"] > m2["timing"]["run_s"] + m1["timing"]["run_s"]
 
 
 def test_runtime_check_stops_when_cell_peclet_is_exceeded():

@@ -1,0 +1,147 @@
+"""Side-by-side pictures and a shape table of several sheet runs (the README's Results).
+
+    python -m fullsim.sheet.gallery out/fig1c out/fig1d out/fig2b ... --out DIR
+
+For each run directory (written by ``python -m fullsim run``) it reads meta.json and the last
+snapshot, and writes DIR/gallery.png (3D sheets on one common scale, each titled with the scene,
+simulated time and the wall time the run took, over every --resume), DIR/profiles.png (heights
+along the middle row, the middle column and the diagonal: the side view that tells a dome from a
+bowl from a roll) and DIR/shapes.md (a Markdown table of the numbers below).
+
+Shape numbers, all in dx: centre height, mean corner height, mean edge-midpoint height (x edges and
+y edges apart), the sheet's height range and in-plane spans; the mean curvature at the centre and
+the Gaussian curvature at the centre (1/dx^2).
+"""
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+
+def load_run(run_dir):
+    d = Path(run_dir)
+    meta = json.loads((d / "meta.json").read_text())
+    snap_path = d / "snapshot_final.npz"
+    with np.load(snap_path) as z:
+        snap = {k: z[k] for k in z.files}
+    n_i, n_j = meta["config"]["sheet"]["nodes"]
+    return {"dir": d, "scene": meta.get("scene"), "meta": meta, "snap": snap, "nodes": (int(n_i), int(n_j))}
+
+
+def shape_numbers(run):
+    n_i, n_j = run["nodes"]
+    s = run["snap"]
+    P = s["positions"].reshape(n_i, n_j, 3)
+    Z = P[..., 2]
+    ci, cj = (n_i - 1) / 2.0, (n_j - 1) / 2.0
+    # centre of an even grid: mean of the four middle nodes
+    i0, i1 = int(np.floor(ci)), int(np.ceil(ci))
+    j0, j1 = int(np.floor(cj)), int(np.ceil(cj))
+    centre = float(Z[i0:i1 + 1, j0:j1 + 1].mean())
+    corners = float(np.mean([Z[0, 0], Z[-1, 0], Z[0, -1], Z[-1, -1]]))
+    x_edges = float(np.mean([Z[0, j0:j1 + 1].mean(), Z[-1, j0:j1 + 1].mean()]))   # edges i = 0, n-1
+    y_edges = float(np.mean([Z[i0:i1 + 1, 0].mean(), Z[i0:i1 + 1, -1].mean()]))   # edges j = 0, n-1
+    H = s["mean_curvature"].reshape(n_i, n_j) if "mean_curvature" in s else np.full((n_i, n_j), np.nan)
+    K = s["gaussian_curvature"].reshape(n_i, n_j)
+    t = run["meta"]["timing"]
+    wall = t.get("wall_total_s", t.get("build_s", 0) + t.get("first_step_s", 0) + t.get("run_s", 0))
+    return {"scene": run["scene"], "time_min": float(s["time_s"]) / 60.0, "steps": int(s["time_step"]),
+            "dt_s": float(run["meta"]["config"]["domain"]["dt"]), "wall_min": wall / 60.0,
+            "centre": centre, "corners": corners, "x_edges": x_edges, "y_edges": y_edges,
+            "z_range": float(np.ptp(Z)), "span_x": float(np.ptp(P[..., 0])), "span_y": float(np.ptp(P[..., 1])),
+            "H_centre": float(H[i0:i1 + 1, j0:j1 + 1].mean()), "K_centre": float(K[i0:i1 + 1, j0:j1 + 1].mean())}
+
+
+COLUMNS = [("scene", "scene", "{}"), ("time_min", "simulated (min)", "{:.0f}"), ("steps", "steps", "{}"),
+           ("dt_s", "dt (s)", "{:.3g}"), ("wall_min", "wall (min)", "{:.1f}"), ("centre", "centre", "{:.2f}"),
+           ("corners", "corners", "{:.2f}"), ("x_edges", "mid-edges i=0,n", "{:.2f}"),
+           ("y_edges", "mid-edges j=0,n", "{:.2f}"), ("z_range", "height range", "{:.2f}"),
+           ("span_x", "span x", "{:.2f}"), ("span_y", "span y", "{:.2f}"), ("H_centre", "H centre", "{:.3g}"),
+           ("K_centre", "K centre", "{:.3g}")]
+
+
+def markdown_table(rows):
+    head = "| " + " | ".join(c[1] for c in COLUMNS) + " |"
+    sep = "|" + "---|" * len(COLUMNS)
+    body = ["| " + " | ".join(f.format(r[k]) for k, _, f in COLUMNS) + " |" for r in rows]
+    return "\n".join([head, sep] + body) + "\n"
+
+
+def gallery_png(runs, rows, path, dpi=90):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib import cm, colors
+
+    n = len(runs)
+    zmax = max(float(r["snap"]["positions"][:, 2].max()) for r in runs)
+    fig = plt.figure(figsize=(3.4 * n, 3.6))
+    norm = colors.Normalize(-1.0, 1.0)
+    for q, (run, row) in enumerate(zip(runs, rows)):
+        n_i, n_j = run["nodes"]
+        p = run["snap"]["positions"]
+        X, Y, Z = (p[:, k].reshape(n_i, n_j) for k in range(3))
+        K = run["snap"]["gaussian_curvature"].reshape(n_i, n_j).copy()
+        K[0, :], K[-1, :], K[:, 0], K[:, -1] = K[1, :], K[-2, :], K[:, 1], K[:, -2]  # edge: geodesic part
+        kmax = float(np.max(np.abs(K))) or 1.0
+        Kf = 0.25 * (K[:-1, :-1] + K[1:, :-1] + K[:-1, 1:] + K[1:, 1:]) / kmax
+        ax = fig.add_subplot(1, n, q + 1, projection="3d")
+        ax.plot_surface(X, Y, Z, facecolors=cm.coolwarm(norm(np.clip(Kf, -1, 1))), rstride=1, cstride=1,
+                        linewidth=0.2, edgecolor="k", shade=False)
+        span = max(np.ptp(X), np.ptp(Y))
+        ax.set_xlim(X.mean() - span / 2, X.mean() + span / 2)
+        ax.set_ylim(Y.mean() - span / 2, Y.mean() + span / 2)
+        ax.set_zlim(0.0, max(span / 2, zmax))
+        ax.set_title(f"{row['scene']}: {row['time_min']:.0f} min\nwall {row['wall_min']:.0f} min", fontsize=9)
+        ax.tick_params(labelsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+
+
+def profiles_png(runs, rows, path, dpi=90):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.2), sharey=True)
+    for run, row in zip(runs, rows):
+        n_i, n_j = run["nodes"]
+        Z = run["snap"]["positions"][:, 2].reshape(n_i, n_j)
+        s = np.linspace(0.0, 1.0, n_i)
+        axes[0].plot(s, 0.5 * (Z[:, n_j // 2 - 1] + Z[:, n_j // 2]), label=row["scene"])
+        axes[1].plot(np.linspace(0.0, 1.0, n_j), 0.5 * (Z[n_i // 2 - 1, :] + Z[n_i // 2, :]))
+        axes[2].plot(s, np.diagonal(Z) if n_i == n_j else np.full(n_i, np.nan))
+    for ax, name in zip(axes, ("along i (middle j)", "along j (middle i)", "diagonal")):
+        ax.set_xlabel(f"node position {name}")
+    axes[0].set_ylabel("height / dx")
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m fullsim.sheet.gallery", description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+", help="run directories (each with meta.json and snapshot_final.npz)")
+    ap.add_argument("--out", required=True, help="directory for gallery.png, profiles.png, shapes.md")
+    a = ap.parse_args(argv)
+    runs = []
+    for d in a.runs:
+        try:
+            runs.append(load_run(d))
+        except (OSError, KeyError) as e:
+            ap.error(f"{d}: not a finished sheet run ({e})")
+    rows = [shape_numbers(r) for r in runs]
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    gallery_png(runs, rows, out / "gallery.png")
+    profiles_png(runs, rows, out / "profiles.png")
+    (out / "shapes.md").write_text(markdown_table(rows))
+    print(markdown_table(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
