@@ -6,13 +6,13 @@ each run's metadata (`SheetSpec.as_dict`).
 
 Defaults chosen here (not in the paper):
 
-* ``excess_density`` = 0.005 kg/m^3 (rho_s - rho_0).  Tuned on the Fig 1-2 scenes (20 x dt):
+* ``excess_density`` = 0.008 kg/m^3 (rho_s - rho_0).  Tuned on the Fig 1-2 scenes (20 x dt):
   the first choice, 0.05 kg/m^3 (a node's weight 2.5e-12 N, from the estimate that the buoyancy
   pressure ~ 0.03 kg/m^3 g H lifts a sheet of thickness t only if dRho_s t << that), kept every
-  Fig 1-2 sheet flat on the floor for 122-159 simulated minutes; a neutrally buoyant sheet (0,
-  as the lubrication model takes it) and 0.001-0.003 kg/m^3 were carried to the lid by the updraft
-  within 45-60 minutes (fig1d; fig2d at 0); 0.008 barely lifted the fig1d edges by 45 minutes.
-  0.005 is the value between, the same for every scene.
+  Fig 1-2 sheet flat on the floor for 122-159 simulated minutes, 0.012 for 60 minutes; a
+  neutrally buoyant sheet (0, as the lubrication model takes it) and 0.001-0.005 kg/m^3 were
+  carried to the lid by the updraft within 45-90 minutes (fig1c, fig1d, fig2d).  0.008 lies
+  between; the same for every scene.
 * Morse ``epsilon`` = 4e-16 J, ``omega`` = 2e4 1/m (2/dx): the node-wall spring 2 eps omega^2
   = 3.2e-7 N/m would hold a 0.05 kg/m^3 node's weight (2.5e-12 N) 0.08 dx (6 %) below r0 (the
   paper tuned eps, omega "to ensure that the equilibrium distance ... is approximately r0").  First choice was
@@ -48,7 +48,7 @@ class SheetSpec:
     thickness: float = 0.26e-3              # m
     kappa_s: float = 20e-12                 # N (20 pN)
     kappa_b: float = 0.22e-18               # N m^2 (0.22 pN mm^2)
-    excess_density: float = 0.005           # kg/m^3, rho_s - rho_0 (tuned, see above)
+    excess_density: float = 0.008           # kg/m^3, rho_s - rho_0 (tuned, see above)
     r0_dx: float = 1.3                      # Morse r0 / dx
     epsilon: float = 4e-16                  # J (chosen)
     omega: float = 2e4                      # 1/m (chosen)
