@@ -19,10 +19,20 @@ from pathlib import Path
 import numpy as np
 
 
-def load_run(run_dir):
+def snapshot_path(d, at_minutes=None):
+    """DIR/snapshot_final.npz, or the snapshot nearest to at_minutes."""
+    if at_minutes is None:
+        return d / "snapshot_final.npz"
+    snaps = sorted(d.glob("snapshot_*min.npz"))
+    if not snaps:
+        raise FileNotFoundError(f"{d}: no snapshot_*min.npz")
+    return min(snaps, key=lambda q: abs(float(q.name[len("snapshot_"):-len("min.npz")]) - at_minutes))
+
+
+def load_run(run_dir, at_minutes=None):
     d = Path(run_dir)
     meta = json.loads((d / "meta.json").read_text())
-    snap_path = d / "snapshot_final.npz"
+    snap_path = snapshot_path(d, at_minutes)
     with np.load(snap_path) as z:
         snap = {k: z[k] for k in z.files}
     n_i, n_j = meta["config"]["sheet"]["nodes"]
@@ -126,11 +136,16 @@ def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m fullsim.sheet.gallery", description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+", help="run directories (each with meta.json and snapshot_final.npz)")
     ap.add_argument("--out", required=True, help="directory for gallery.png, profiles.png, shapes.md")
+    ap.add_argument("--at", type=float, default=None, metavar="MINUTES",
+                    help="use each run's snapshot nearest to this simulated time instead of the final one "
+                         "(the wall time shown is still the whole run's)")
     a = ap.parse_args(argv)
+    if a.at is not None and a.at < 0:
+        ap.error(f"--at = {a.at}; must be >= 0 simulated minutes")
     runs = []
     for d in a.runs:
         try:
-            runs.append(load_run(d))
+            runs.append(load_run(d, a.at))
         except (OSError, KeyError) as e:
             ap.error(f"{d}: not a finished sheet run ({e})")
     rows = [shape_numbers(r) for r in runs]

@@ -63,3 +63,17 @@ def test_cli_writes_pictures_and_table(tmp_path):
     assert len(table) == 4 and table[2].startswith("| dome |")
     with pytest.raises(SystemExit):
         gallery.main([str(tmp_path / "missing"), "--out", str(tmp_path / "g")])
+    with pytest.raises(SystemExit):
+        gallery.main(dirs + ["--out", str(tmp_path / "g"), "--at", "-1"])
+
+
+def test_at_picks_the_nearest_snapshot(tmp_path):
+    d = _write_run(tmp_path / "r", _surface("flat"), "flat")
+    for minutes, kind in ((30, "dome"), (60, "bowl")):
+        pos = _surface(kind)
+        np.savez(d / f"snapshot_{minutes:08.2f}min.npz", time_s=60.0 * minutes, time_step=minutes, positions=pos,
+                 gaussian_curvature=dg.gaussian_curvature(pos, N, N), mean_curvature=dg.mean_curvature(pos, N, N))
+    assert gallery.shape_numbers(gallery.load_run(d, 40))["time_min"] == 30
+    row = gallery.shape_numbers(gallery.load_run(d, 50))
+    assert row["time_min"] == 60 and row["corners"] > row["centre"]
+    assert gallery.shape_numbers(gallery.load_run(d))["z_range"] == 0.0
