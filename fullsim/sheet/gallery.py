@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import plots
+
 
 def snapshot_path(d, at_minutes=None):
     """DIR/snapshot_final.npz, or the snapshot nearest to at_minutes."""
@@ -92,10 +94,7 @@ def gallery_png(runs, rows, path, dpi=90):
         n_i, n_j = run["nodes"]
         p = run["snap"]["positions"]
         X, Y, Z = (p[:, k].reshape(n_i, n_j) for k in range(3))
-        K = run["snap"]["gaussian_curvature"].reshape(n_i, n_j).copy()
-        K[0, :], K[-1, :], K[:, 0], K[:, -1] = K[1, :], K[-2, :], K[:, 1], K[:, -2]  # edge: geodesic part
-        kmax = float(np.max(np.abs(K))) or 1.0
-        Kf = 0.25 * (K[:-1, :-1] + K[1:, :-1] + K[:-1, 1:] + K[1:, 1:]) / kmax
+        Kf, _ = plots.face_curvature(run["snap"]["gaussian_curvature"], run["nodes"])
         ax = fig.add_subplot(1, n, q + 1, projection="3d")
         ax.plot_surface(X, Y, Z, facecolors=cm.coolwarm(norm(np.clip(Kf, -1, 1))), rstride=1, cstride=1,
                         linewidth=0.2, edgecolor="k", shade=False)

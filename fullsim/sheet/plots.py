@@ -2,6 +2,20 @@
 import numpy as np
 
 
+def face_curvature(gaussian_curvature, nodes):
+    """Per-face K / max|K| (mean of the four nodes) and max|K|, for colouring the sheet."""
+    n_i, n_j = nodes
+    K = np.asarray(gaussian_curvature).reshape(n_i, n_j).copy()
+    # the angle deficit on the edge also holds the edge's geodesic curvature: show the
+    # nearest interior value there instead (the paper's maps are smooth up to the edge)
+    K[0, :], K[-1, :] = K[1, :], K[-2, :]
+    K[:, 0], K[:, -1] = K[:, 1], K[:, -2]
+    kmax = float(np.max(np.abs(K)))
+    kmax = kmax if kmax > 0 else 1.0
+    # normalised by the largest |K|, as the paper's colour bar
+    return 0.25 * (K[:-1, :-1] + K[1:, :-1] + K[:-1, 1:] + K[1:, 1:]) / kmax, kmax
+
+
 def sheet_png(snap, nodes, time_s, path, dpi=80):
     import matplotlib
     matplotlib.use("Agg")
@@ -11,15 +25,7 @@ def sheet_png(snap, nodes, time_s, path, dpi=80):
     n_i, n_j = nodes
     p = snap["positions"]
     X, Y, Z = (p[:, q].reshape(n_i, n_j) for q in range(3))
-    K = snap["gaussian_curvature"].reshape(n_i, n_j).copy()
-    # the angle deficit on the edge also holds the edge's geodesic curvature: show the
-    # nearest interior value there instead (the paper's maps are smooth up to the edge)
-    K[0, :], K[-1, :] = K[1, :], K[-2, :]
-    K[:, 0], K[:, -1] = K[:, 1], K[:, -2]
-    kmax = float(np.max(np.abs(K)))
-    kmax = kmax if kmax > 0 else 1.0
-    # colour each face by the mean K of its four nodes, normalised by the largest |K| (paper's colour bar)
-    Kf = 0.25 * (K[:-1, :-1] + K[1:, :-1] + K[:-1, 1:] + K[1:, 1:]) / kmax
+    Kf, kmax = face_curvature(snap["gaussian_curvature"], nodes)
     norm = colors.Normalize(-1.0, 1.0)
     fig = plt.figure(figsize=(5.0, 4.0))
     ax = fig.add_subplot(projection="3d")
