@@ -14,7 +14,9 @@ Per time step n (the engine calls ``apply(sim)`` before its chemistry and fluid 
    moving through the fluid, which the IB kernel supplies (its hydrodynamic radius is
    set by the kernel width, ~1 dx for Peskin's 4-point function).
 3. Node reactions (eqns 4, 6) at X^n, added into sim.source as concentration change
-   per step.  Only enzymes whose substrate is a lattice species do any work.
+   per step.  Only enzymes whose substrate is a lattice species do any work.  With
+   ``reaction_offset_dx`` = d > 0 each node reacts at X^n + d n (n: the unit normal on
+   the top side, network.face_points) instead of at X^n.
 
 The coupler's state (node positions, the first-step flag) goes into the engine's
 checkpoint, so a resumed run continues bit for bit.
@@ -44,6 +46,7 @@ class SheetCoupler:
         self.reactions = reactions.build_reactions(self.enzymes, spec.rates, species)
         self._react = (reactions.make_sheet_chemistry(self.reactions, lat.area_per_node, lat.to_conc)
                        if self.reactions else None)
+        self._offset = float(spec.reaction_offset_dx)
         self.started = False
         self.last_rates = {}
         self.last_energies = {}
@@ -66,7 +69,9 @@ class SheetCoupler:
         kernel.spread(f, pos, sim.body_force)
         t1 = time.perf_counter()
         if self._react is not None:
-            self.last_rates = self._react(sim.conc, pos, sim.source)
+            where = pos if self._offset == 0.0 else network.face_points(pos, *self.spec.nodes, self._offset,
+                                                                         self.shape)
+            self.last_rates = self._react(sim.conc, where, sim.source)
         self.timers["ibm"] += t1 - t0
         self.timers["chemistry"] += time.perf_counter() - t1
 

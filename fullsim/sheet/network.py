@@ -251,3 +251,24 @@ def make_sheet_forces(network, kappa_s, kappa_b, eps, omega, r0, box, weight):
         return f, {"stretch": es, "bend": eb, "steric": est}, es_node, eb_node
 
     return forces
+
+
+def face_points(pos, n_i, n_j, offset, box=None):
+    """Points `offset` along each node's unit normal (the side that is +z in the flat sheet).
+
+    Normal = d r / d i  x  d r / d j from second-order differences on the node grid (one-sided
+    at the edges, numpy.gradient); a degenerate normal (folded onto itself) falls back to +z.
+    box: clip the points into [0, box] so that a sheet touching the lid still reacts inside.
+    """
+    r = np.asarray(pos, float).reshape(n_i, n_j, 3)
+    ti = np.gradient(r, axis=0)
+    tj = np.gradient(r, axis=1)
+    nrm = np.cross(ti, tj).reshape(-1, 3)
+    length = np.linalg.norm(nrm, axis=1)
+    ok = length > 1e-12
+    nrm[ok] /= length[ok, None]
+    nrm[~ok] = (0.0, 0.0, 1.0)
+    out = np.asarray(pos, float) + offset * nrm
+    if box is not None:
+        np.clip(out, 0.0, np.asarray(box, float), out=out)
+    return out

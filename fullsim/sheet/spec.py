@@ -21,6 +21,12 @@ Defaults chosen here (not in the paper):
   ~30-40 simulated minutes), so it was softened once; not tuned to any shape.
 * ``coated_faces`` = 2 (both faces carry enzyme; the paper says so for catalase sheets);
   the coated area per node is S = coated_faces x (sheet area) / (number of nodes).
+* ``reaction_offset_dx`` = 0 (the paper's eqn 4: each node reacts at its own position).  A value
+  d > 0 moves every node's reaction point (substrate sampled and products released there) d dx
+  along the sheet's unit normal, the side that faces up in the flat sheet: the top face of a
+  sheet of half-thickness d.  A probe option (fullsim/sheet/README.md, Results): with the
+  reaction at the node, the underside's reaction depletes the one-cell gap between the sheet and
+  the floor, and that light gap fluid floats the sheet off.
 * ``shear_bonds`` = true: diagonal rods (same kappa_s) give the square network in-plane
   shear stiffness (see fullsim.sheet.network).
 * Patch layouts of Figs 2-4 (the paper shows them only in schematics): in the scene files.
@@ -55,6 +61,7 @@ class SheetSpec:
     initial_height_r0: float = 1.2          # node height above the bottom wall / r0
     centre_xy: tuple | None = None          # m; default: the box centre
     coated_faces: int = 2
+    reaction_offset_dx: float = 0.0         # dx: react this far above the node line, along the normal
     shear_bonds: bool = True
     rates: dict = field(default_factory=dict)   # enzyme -> r_m,sheet (mol m^-2 s^-1)
     patches: tuple = ()
@@ -109,6 +116,8 @@ def validate(spec):
                          "(the sheet is denser than the solvent)")
     if spec.coated_faces not in (1, 2):
         raise ValueError(f"[sheet] coated_faces = {spec.coated_faces}; allowed 1 or 2")
+    if not (np.isfinite(spec.reaction_offset_dx) and 0.0 <= spec.reaction_offset_dx <= 2.0):
+        raise ValueError(f"[sheet] reaction_offset_dx = {spec.reaction_offset_dx}; allowed 0 .. 2 (dx)")
     for name, r in spec.rates.items():
         chemistry.enzyme(name)
         if not (np.isfinite(r) and r >= 0):

@@ -132,3 +132,28 @@ def test_bad_sheet_inputs_refused():
         to_lattice(SheetSpec(nodes=(16, 16)), UNITS, sim.shape)     # 22.5 dx sheet in a 16 dx box
     with pytest.raises(ValueError, match="outside the box"):
         to_lattice(SheetSpec(nodes=(4, 4), initial_height_r0=20.0), UNITS, sim.shape)
+
+
+def test_reaction_offset_moves_the_source_up_by_the_offset():
+    """reaction_offset_dx = d: a flat sheet's products are released d dx above the node line."""
+    def source_height(offset):
+        sp = [SpeciesSpec("PNPP", 0.209e-9 * UNITS.dt / UNITS.dx ** 2, 0.1462e-3, 10.0, 10.0),
+              SpeciesSpec("PNP", 0.92e-9 * UNITS.dt / UNITS.dx ** 2, 0.02957e-3, 0.0, 0.0),
+              SpeciesSpec("NaH2PO4", 0.88e-9 * UNITS.dt / UNITS.dx ** 2, 0.07092e-3, 0.0, 0.0)]
+        sim = _sim(shape=(14, 12, 12), species=sp)
+        spec = SheetSpec(nodes=(4, 3), rates={"AP": 5e-5}, initial_height_r0=3.0, reaction_offset_dx=offset,
+                         patches=(Patch("AP", (0, 3), (0, 2)),))
+        cp = SheetCoupler(spec, sim)
+        sim.source[:] = 0.0
+        cp.apply(sim)
+        made = sim.source[1]                       # PNP made this step, per cell
+        z = np.arange(sim.shape[2]) + 0.5
+        return (made.sum(axis=(0, 1)) * z).sum() / made.sum(), cp.positions[0, 2], made.sum(), cp.last_rates["AP"]
+
+    z0, node_z, m0, r0 = source_height(0.0)
+    z1, _, m1, r1 = source_height(1.3)
+    assert z0 == pytest.approx(node_z, abs=1e-12)          # zero first moment of the kernel
+    assert z1 == pytest.approx(node_z + 1.3, abs=1e-12)
+    assert m1 == pytest.approx(m0, rel=1e-12) and r1 == pytest.approx(r0, rel=1e-12)   # uniform C: same rate
+    with pytest.raises(ValueError, match="reaction_offset_dx"):
+        parse_sheet({"reaction_offset_dx": 3.0})

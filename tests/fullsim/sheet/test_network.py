@@ -91,3 +91,22 @@ def test_bad_sheet_refused():
         nw.square_network(2, 5, 1.5)
     with pytest.raises(ValueError, match="b0"):
         nw.square_network(4, 4, 0.0)
+
+
+def test_face_points_follow_the_normal_of_a_cylinder():
+    """Sheet wrapped on a cylinder of radius R about the y axis: the top-face points lie at R + d."""
+    from fullsim.sheet.network import face_points
+
+    n_i, n_j, R, d = 21, 5, 10.0, 1.3
+    th = np.linspace(-0.6, 0.6, n_i)
+    x, y = np.meshgrid(R * np.sin(th), np.arange(n_j, dtype=float), indexing="ij")
+    z = np.meshgrid(R * np.cos(th), np.arange(n_j), indexing="ij")[0] - R + 5.0   # dome: axis at z = 5 - R
+    pos = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
+    out = face_points(pos, n_i, n_j, d)
+    axis = np.array([0.0, 0.0, 5.0 - R])
+    rad = np.hypot(out[:, 0] - axis[0], out[:, 2] - axis[2])
+    interior = np.tile(np.r_[False, np.ones(n_i - 2, bool), False][:, None], (1, n_j)).ravel()
+    assert np.allclose(rad[interior], R + d, rtol=0, atol=1e-9)   # symmetric chord: exactly tangent
+    assert np.allclose(out[:, 1], pos[:, 1])
+    flat = face_points(np.column_stack([x.ravel(), y.ravel(), np.full(x.size, 2.0)]), n_i, n_j, d, box=(99, 99, 3.0))
+    assert np.allclose(flat[:, 2], 3.0)                                 # 2 + 1.3 clipped at the lid z = 3
