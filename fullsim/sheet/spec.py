@@ -9,7 +9,8 @@ Defaults chosen here (not in the paper):
 * ``excess_density`` = 0.008 kg/m^3 (rho_s - rho_0).  Tuned on the Fig 1-2 scenes (20 x dt):
   the first choice, 0.05 kg/m^3 (a node's weight 2.5e-12 N, from the estimate that the buoyancy
   pressure ~ 0.03 kg/m^3 g H lifts a sheet of thickness t only if dRho_s t << that), kept every
-  Fig 1-2 sheet flat on the floor for 122-159 simulated minutes, 0.012 for 60 minutes; a
+  Fig 1-2 sheet flat on the floor for 122-159 simulated minutes, 0.012 fig1c/fig1d for 140
+  (flat, the two moduli indistinguishable) and fig2d for 60; a
   neutrally buoyant sheet (0, as the lubrication model takes it) and 0.001-0.005 kg/m^3 were
   carried to the lid by the updraft within 45-90 minutes (fig1c, fig1d, fig2d).  0.008 lies
   between; the same for every scene.
