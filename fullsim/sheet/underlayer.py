@@ -1,4 +1,4 @@
-"""Is the sheet floated off the floor by the depleted, lighter fluid trapped under it?
+"""How much lighter is the fluid under the sheet than the fluid beside it, against the sheet's weight?
 
     python -m fullsim.sheet.underlayer RUN [RUN ...]
 
@@ -14,10 +14,12 @@ RUN/meta.json, and prints, for the nodes still resting on the floor:
   index, not a force balance: ``load`` approaching 1 says the light gap fluid outweighs the
   sheet, so the sheet goes up with it.
 
-Why this number: a catalytic sheet on the floor depletes the fluid in the thin gap under it
-(diffusion out of a one-cell gap is slow), and for catalase, AP and urease the depleted
-fluid is lighter.  The sheet moves with the fluid (eqn 5), so once that light layer is
-buoyant enough to lift the sheet's weight, sheet and gap fluid rise together.
+Why this number: a catalytic sheet on the floor makes the fluid at and under it lighter
+(catalase and AP do: H2O2 and PNPP are denser than their products; urease makes denser
+fluid), so the sheet sits at the foot of its own buoyant plume.  The sheet moves with the fluid
+(eqn 5), so whether it stays down is a contest between that light fluid's buoyancy and the
+sheet's weight; in the runs of fullsim/sheet/README.md (Results) sheets lifted off once the
+index reached ~0.8 and stayed flat at 0.5 or less.
 """
 import argparse
 import json
@@ -77,13 +79,13 @@ def run_underlayer(run_dir, cfg=None, **kw):
     betas = [s.beta for s in sim.species_specs]
     if len(betas) != conc.shape[0]:
         raise ValueError(f"{d}: checkpoint has {conc.shape[0]} species fields, the scene {len(betas)}")
-    sheet = cfg["sheet"]
     from .spec import SheetSpec
+
+    sheet = cfg["sheet"]
+    rho_excess = float(sheet.get("excess_density", SheetSpec.excess_density))
     thickness = float(sheet.get("thickness", SheetSpec.thickness)) / sim.units.dx
-    res = underlayer(conc, betas, sim.units.rho0, pos, float(sheet.get("excess_density", SheetSpec.excess_density)),
-                     thickness, **kw)
-    res.update(time_min=sim.units.time_si(step) / 60.0, excess_density=float(sheet.get("excess_density",
-                                                                                           SheetSpec.excess_density)))
+    res = underlayer(conc, betas, sim.units.rho0, pos, rho_excess, thickness, **kw)
+    res.update(time_min=sim.units.time_si(step) / 60.0, excess_density=rho_excess)
     return res
 
 
