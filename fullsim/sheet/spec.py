@@ -25,9 +25,10 @@ Defaults chosen here (not in the paper):
 * ``reaction_offset_dx`` = 0 (the paper's eqn 4: each node reacts at its own position).  A value
   d > 0 moves every node's reaction point (substrate sampled and products released there) d dx
   along the sheet's unit normal, the side that faces up in the flat sheet: the top face of a
-  sheet of half-thickness d.  A probe option (fullsim/sheet/README.md, Results): with the
-  reaction at the node, the underside's reaction depletes the one-cell gap between the sheet and
-  the floor, and that light gap fluid floats the sheet off.
+  sheet of half-thickness d.  A probe option (fullsim/sheet/README.md, Results): it tested
+  whether the underside's reaction, depleting the one-cell gap under the sheet, is what floats
+  the sheet off.  It is not: with d = 1.3 the gap fluid was as light (species diffuse through
+  the IB sheet) and fig1c lifted off as before.
 * ``shear_bonds`` = true: diagonal rods (same kappa_s) give the square network in-plane
   shear stiffness (see fullsim.sheet.network).
 * Patch layouts of Figs 2-4 (the paper shows them only in schematics): in the scene files.
