@@ -27,6 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .runargs import add_running_run_options, scene_config
+
 
 def density_field(conc, betas, rho0):
     """rho0 sum_i beta_i C_i (kg/m^3, up to the constant rho0): conc[species, x, y, z] in mol/m^3."""
@@ -91,15 +93,10 @@ def run_underlayer(run_dir, cfg=None, **kw):
 
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m fullsim.sheet.underlayer", description=__doc__.splitlines()[0])
-    p.add_argument("runs", nargs="+")
+    add_running_run_options(p)
     p.add_argument("--far", type=float, default=4.0, help="far-field cells: farther than this (dx) from every node")
-    p.add_argument("--scene", default=None, help="scene of runs still going (no meta.json yet)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="the --set values of those runs")
     a = p.parse_args(argv)
-    cfg = None
-    if a.scene:
-        from ..scene import load_scene
-        cfg = load_scene(a.scene, a.set)
+    cfg = scene_config(a)
     print("| run | t (min) | rho_s - rho0 (kg/m^3) | resting nodes | gap (dx) | deficit (kg/m^3) | load |")
     print("|---|---|---|---|---|---|---|")
     for r in a.runs:

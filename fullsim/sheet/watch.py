@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .runargs import add_running_run_options, scene_config
+
 COLUMNS = ("centre", "corner 0", "corner 1", "corner 2", "corner 3")
 
 
@@ -55,17 +57,12 @@ def read_run(run_dir, cfg=None):
 
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m fullsim.sheet.watch", description=__doc__.splitlines()[0])
-    p.add_argument("runs", nargs="+")
+    add_running_run_options(p)
     p.add_argument("--every", type=float, default=30.0, help="simulated minutes between rows (default 30)")
-    p.add_argument("--scene", default=None, help="scene of runs still going (no meta.json yet)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="the --set values of those runs")
     a = p.parse_args(argv)
     if not a.every > 0:
         p.error(f"--every {a.every}: must be > 0 simulated minutes")
-    cfg = None
-    if a.scene:
-        from ..scene import load_scene
-        cfg = load_scene(a.scene, a.set)
+    cfg = scene_config(a)
     for r in a.runs:
         dt, series, pos = read_run(r, cfg)
         rows = height_rows(series, dt, a.every)
