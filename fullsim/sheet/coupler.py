@@ -10,9 +10,11 @@ Per time step n (the engine calls ``apply(sim)`` before its chemistry and fluid 
    gravity V (rho_s - rho0) g.  They are spread with the same kernel into
    sim.body_force, the "sheet" part of the force density F of eqn (3) (the kernel
    weights are per cell volume dx^3 = 1, so a node force becomes a force density).
-   No separate node mobility: the paper's mu = 1/(6 pi eta a) is the drag of a node
-   moving through the fluid, which the IB kernel supplies (its hydrodynamic radius is
-   set by the kernel width, ~1 dx for Peskin's 4-point function).
+   With ``node_radius`` a > 0 (off by default) step 1 adds the slip of the node's own
+   force, X^n = X^{n-1} + [u^n(X^{n-1}) + mu F^{n-1}] dt, mu = 1/(6 pi eta a): the node is
+   a sphere of radius a with a finite drag (the paper's Methods), not a point carried by
+   the fluid.  The force on the fluid is still F (overdamped: drag = -F).  Explicit, so
+   mu dt times the stiffest spring must stay below 1 (checked at set-up).
 3. Node reactions (eqns 4, 6) at X^n, added into sim.source as concentration change
    per step.  Only enzymes whose substrate is a lattice species do any work.  With
    ``reaction_offset_dx`` = d > 0 each node reacts at X^n + d n (n: the unit normal on
@@ -27,6 +29,23 @@ import numpy as np
 
 from . import diagnostics, kernel, network, reactions
 from .spec import enzyme_map, to_lattice
+
+
+def node_mobility(lat, tau):
+    """mu = 1/(6 pi eta a) in lattice units (eta = (tau - 1/2)/3, rho0 = 1); 0 when a = 0.
+
+    Refuses a radius so small that the explicit slip step mu F dt would overshoot the
+    stiffest spring of the sheet (stretch, bend, Morse wall; the bound of relax.stable_step).
+    """
+    a = lat.node_radius
+    if a == 0.0:
+        return 0.0
+    mu = 1.0 / (6.0 * np.pi * (tau - 0.5) / 3.0 * a)
+    k = max(4.0 * lat.kappa_s / lat.b0, 16.0 * lat.kappa_b / lat.b0 ** 3, 8.0 * lat.epsilon * lat.omega ** 2)
+    if mu * k >= 1.0:
+        raise ValueError(f"[sheet] node_radius = {a:.3g} dx gives mobility x stiffness = {mu * k:.3g} per step; "
+                         f"the explicit slip step needs < 1: node_radius >= {a * mu * k:.3g} dx at this dt")
+    return mu
 
 
 class SheetCoupler:
@@ -47,6 +66,8 @@ class SheetCoupler:
         self._react = (reactions.make_sheet_chemistry(self.reactions, lat.area_per_node, lat.to_conc)
                        if self.reactions else None)
         self._offset = float(spec.reaction_offset_dx)
+        self.mobility = node_mobility(lat, sim.tau)
+        self._node_forces = np.zeros_like(self.positions)   # F^{n-1}, for the slip term
         self.started = False
         self.last_rates = {}
         self.last_energies = {}
@@ -60,12 +81,16 @@ class SheetCoupler:
         pos = self.positions
         if self.started:
             pos += kernel.interpolate(sim.u, pos)
+            if self.mobility:
+                pos += self.mobility * self._node_forces
             if not np.isfinite(pos).all():
                 raise FloatingPointError(f"sheet node position not finite at step {sim.time_step}")
         self.started = True
         if sim.time_step % 500 == 0:
             kernel.check_inside(pos, self.shape)
         f, self.last_energies, _, _ = self._forces(pos)
+        if self.mobility:
+            self._node_forces[:] = f
         kernel.spread(f, pos, sim.body_force)
         t1 = time.perf_counter()
         if self._react is not None:
@@ -88,6 +113,7 @@ class SheetCoupler:
 
     def state(self):
         return {"positions": self.positions.copy(), "started": np.array(self.started),
+                "node_forces": self._node_forces.copy(),
                 "series": np.array(self.series, float).reshape(-1, 9)}
 
     def load_state(self, d):
@@ -96,6 +122,8 @@ class SheetCoupler:
                              f"{self.positions.shape[0]}")
         self.positions[:] = d["positions"]
         self.started = bool(d["started"])
+        if "node_forces" in d:
+            self._node_forces[:] = d["node_forces"]
         self.series = [list(r) for r in d.get("series", np.zeros((0, 9)))]
 
     # ---------------------------------------------------------------- diagnostics
@@ -121,5 +149,6 @@ class SheetCoupler:
 
     def metadata(self):
         return {"sheet": self.spec.as_dict(), "sheet_lattice": self.lat.as_dict(),
+                "sheet_node_mobility_lu": self.mobility,
                 "sheet_active_enzymes": [r.enzyme for r in self.reactions],
                 "sheet_node_enzymes": {e: int((self.enzymes == e).sum()) for e in set(self.enzymes) if e}}

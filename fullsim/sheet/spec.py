@@ -29,6 +29,12 @@ Defaults chosen here (not in the paper):
   whether the underside's reaction, depleting the one-cell gap under the sheet, is what floats
   the sheet off.  It is not: with d = 1.3 the gap fluid was as light (species diffuse through
   the IB sheet) and fig1c lifted off as before.
+* ``node_radius`` = 0 (off): the hydrodynamic radius a of a node (Methods: "each node ... is a sphere with
+  effective hydrodynamic radius a that experiences fluid drag, characterized by the mobility
+  mu = (6 pi eta a)^-1"; "the effective thickness of the elastic sheet is equal to the diameter 2a",
+  so the paper's sheets have a = 0.13 mm).  With a > 0 a node moves with the fluid plus the slip of
+  its own force, dr/dt = u(r) + mu F (the frictional point-particle coupling; the force F still goes
+  to the fluid); a = 0 is eqn (5) as printed, dr/dt = u.  See fullsim/sheet/README.md, Results.
 * ``shear_bonds`` = true: diagonal rods (same kappa_s) give the square network in-plane
   shear stiffness (see fullsim.sheet.network).
 * Patch layouts of Figs 2-4 (the paper shows them only in schematics): in the scene files.
@@ -64,6 +70,7 @@ class SheetSpec:
     centre_xy: tuple | None = None          # m; default: the box centre
     coated_faces: int = 2
     reaction_offset_dx: float = 0.0         # dx: react this far above the node line, along the normal
+    node_radius: float = 0.0                # m; hydrodynamic radius a (0: no slip, dr/dt = u)
     shear_bonds: bool = True
     rates: dict = field(default_factory=dict)   # enzyme -> r_m,sheet (mol m^-2 s^-1)
     patches: tuple = ()
@@ -116,6 +123,8 @@ def validate(spec):
     if not (np.isfinite(spec.excess_density) and spec.excess_density >= 0):
         raise ValueError(f"[sheet] excess_density = {spec.excess_density}; must be >= 0 kg/m^3 "
                          "(the sheet is denser than the solvent)")
+    if not (np.isfinite(spec.node_radius) and spec.node_radius >= 0):
+        raise ValueError(f"[sheet] node_radius = {spec.node_radius}; must be >= 0 m (0 switches the node slip off)")
     if spec.coated_faces not in (1, 2):
         raise ValueError(f"[sheet] coated_faces = {spec.coated_faces}; allowed 1 or 2")
     if not (np.isfinite(spec.reaction_offset_dx) and 0.0 <= spec.reaction_offset_dx <= 2.0):
@@ -155,6 +164,7 @@ class SheetLattice:
     omega: float
     weight: float          # V (rho_s - rho0) g per node
     origin: tuple          # position of node (0, 0)
+    node_radius: float     # a / dx (0: no slip)
     area_per_node: float   # coated area per node, m^2 (chemistry stays in SI)
     to_conc: float         # mol/s at a node -> mol/m^3 per step in one cell: dt / dx^3
 
@@ -188,6 +198,7 @@ def to_lattice(spec, units, shape):
         omega=spec.omega * dx,
         weight=V * spec.excess_density * G * force,
         origin=origin,
+        node_radius=spec.node_radius / dx,
         area_per_node=spec.coated_faces * area / (n_i * n_j),
         to_conc=dt / dx ** 3,
     )

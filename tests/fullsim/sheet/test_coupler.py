@@ -157,3 +157,55 @@ def test_reaction_offset_moves_the_source_up_by_the_offset():
     assert m1 == pytest.approx(m0, rel=1e-12) and r1 == pytest.approx(r0, rel=1e-12)   # uniform C: same rate
     with pytest.raises(ValueError, match="reaction_offset_dx"):
         parse_sheet({"reaction_offset_dx": 3.0})
+
+
+def _slip_pair(node_radius):
+    sim = _sim()
+    spec = SheetSpec(nodes=(4, 3), excess_density=50.0, initial_height_r0=4.0, node_radius=node_radius)
+    cp = SheetCoupler(spec, sim)
+    cp.positions += 0.1 * np.random.default_rng(1).normal(size=cp.positions.shape)  # stressed sheet
+    sim.couplers.append(cp)
+    return sim, cp
+
+
+def test_node_slip_adds_mobility_times_force():
+    # dr/dt = u + mu F: after two steps (the first places the sheet, the second moves it) the
+    # run with a node radius differs from the pure-IB run by exactly mu F(X^0); the fluid has
+    # seen the same force in both, so the interpolated u is the same.
+    a = 1.3e-4
+    sim0, cp0 = _slip_pair(0.0)
+    sim1, cp1 = _slip_pair(a)
+    f0, *_ = cp0._forces(cp0.positions)
+    sim0.step(2)
+    sim1.step(2)
+    eta = (sim1.tau - 0.5) / 3.0                          # lattice dynamic viscosity (rho0 = 1)
+    mu = 1.0 / (6.0 * np.pi * eta * a / UNITS.dx)
+    assert cp0.mobility == 0.0 and cp1.mobility == pytest.approx(mu, rel=1e-14)
+    assert np.abs(f0).max() > 1e-6                       # the check below is not vacuous
+    assert np.allclose(cp1.positions - cp0.positions, mu * f0, rtol=0, atol=1e-13)
+
+
+def test_node_slip_settles_a_heavy_sheet_through_quiescent_fluid():
+    # a heavy sheet far from the walls, on its first steps, sinks faster with slip than without,
+    # by mu x weight per step (the fluid's own response is the same in both runs)
+    a = 1.3e-4
+    runs = []
+    for r in (0.0, a):
+        sim = _sim()
+        cp = SheetCoupler(SheetSpec(nodes=(3, 3), excess_density=50.0, initial_height_r0=5.0, node_radius=r), sim)
+        sim.couplers.append(cp)
+        z0 = cp.positions[:, 2].copy()
+        sim.step(6)
+        runs.append((cp, (cp.positions[:, 2] - z0).mean()))
+    (c0, dz0), (c1, dz1) = runs
+    assert dz1 < dz0 < 0.0
+    # 5 slip increments (steps 2..6); the weight is the only net force of a flat unstressed sheet
+    assert dz1 - dz0 == pytest.approx(-5 * c1.mobility * c1.lat.weight, rel=0.02)
+
+
+def test_node_radius_refused_when_negative_or_too_small():
+    sim = _sim()
+    with pytest.raises(ValueError, match="node_radius"):
+        parse_sheet({"node_radius": -1e-4})
+    with pytest.raises(ValueError, match=r"node_radius = .* explicit slip step needs < 1"):
+        SheetCoupler(SheetSpec(nodes=(3, 3), node_radius=1e-12), sim)
