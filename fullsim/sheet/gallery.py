@@ -122,7 +122,9 @@ def profiles_png(runs, rows, path, dpi=90):
         axes[0].plot(s, 0.5 * (Z[:, n_j // 2 - 1] + Z[:, n_j // 2]), label=row["scene"])
         axes[1].plot(np.linspace(0.0, 1.0, n_j), 0.5 * (Z[n_i // 2 - 1, :] + Z[n_i // 2, :]))
         axes[2].plot(s, np.diagonal(Z) if n_i == n_j else np.full(n_i, np.nan))
-    for ax, name in zip(axes, ("along i (middle j)", "along j (middle i)", "diagonal")):
+    square = all(run["nodes"][0] == run["nodes"][1] for run in runs)
+    diagonal = "diagonal" if square else "diagonal (square sheets only)"
+    for ax, name in zip(axes, ("along i (middle j)", "along j (middle i)", diagonal)):
         ax.set_xlabel(f"node position {name}")
     axes[0].set_ylabel("height / dx")
     axes[0].legend(fontsize=7)
