@@ -287,6 +287,20 @@ def total_steps(cfg, units):
     return n
 
 
+PROGRESS_STRIDE = 1000   # steps between progress-bar updates and until-deadline checks
+
+
+def steps_to_next_event(step, intervals, stride=None):
+    """Steps from `step` to the next multiple of any monitor interval, at most the progress stride.
+
+    The run loop advances by this many steps and then calls the monitors whose interval divides
+    the step count, so every monitor runs at every multiple of its interval (an interval above
+    the stride, e.g. 10 s of samples at a small dt, is reached in several strides).
+    """
+    stride = PROGRESS_STRIDE if stride is None else stride
+    return min([stride] + [e - step % e for e in intervals])
+
+
 def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
     """Build, run with a progress bar, write meta.json (and requested outputs) into outdir."""
     import numba
@@ -315,13 +329,12 @@ def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
     show = cfg["scene"]["progress"] if progress is None else progress
     deadline = None if until_minutes is None else time.perf_counter() + 60.0 * float(until_minutes)
     stopped_by = "steps"
-    chunk = 1 if not ctx.monitors else math.gcd(*[e for e, _ in ctx.monitors])
-    chunk = max(1, min(chunk, 1000))
+    intervals = [int(e) for e, _ in ctx.monitors]
     t2 = time.perf_counter()
     s_start = sim.time_step
     with tqdm(total=n_total, initial=sim.time_step, disable=not show, unit="step") as bar:
         while sim.time_step < n_total:
-            k = min(chunk - sim.time_step % chunk, n_total - sim.time_step)
+            k = min(steps_to_next_event(sim.time_step, intervals), n_total - sim.time_step)
             sim.step(k)
             bar.update(k)
             bar.set_postfix_str(f"sim {sim.units.time_si(sim.time_step) / 60.0:.2f} min", refresh=False)
