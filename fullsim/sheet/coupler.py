@@ -28,6 +28,7 @@ import time
 import numpy as np
 
 from . import diagnostics, kernel, network, reactions
+from .relax import stiffest_spring
 from .spec import enzyme_map, to_lattice
 
 
@@ -35,13 +36,13 @@ def node_mobility(lat, tau):
     """mu = 1/(6 pi eta a) in lattice units (eta = (tau - 1/2)/3, rho0 = 1); 0 when a = 0.
 
     Refuses a radius so small that the explicit slip step mu F dt would overshoot the
-    stiffest spring of the sheet (stretch, bend, Morse wall; the bound of relax.stable_step).
+    stiffest spring of the sheet (relax.stiffest_spring).
     """
     a = lat.node_radius
     if a == 0.0:
         return 0.0
     mu = 1.0 / (6.0 * np.pi * (tau - 0.5) / 3.0 * a)
-    k = max(4.0 * lat.kappa_s / lat.b0, 16.0 * lat.kappa_b / lat.b0 ** 3, 8.0 * lat.epsilon * lat.omega ** 2)
+    k = stiffest_spring(lat.kappa_s, lat.kappa_b, lat.b0, lat.epsilon, lat.omega)
     if mu * k >= 1.0:
         raise ValueError(f"[sheet] node_radius = {a:.3g} dx gives mobility x stiffness = {mu * k:.3g} per step; "
                          f"the explicit slip step needs < 1: node_radius >= {a * mu * k:.3g} dx at this dt")

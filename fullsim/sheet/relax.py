@@ -9,10 +9,14 @@ mu dt is below 1 / (largest stiffness eigenvalue); `stable_step` gives a safe st
 import numpy as np
 
 
+def stiffest_spring(kappa_s, kappa_b, b0, eps, omega):
+    """An upper estimate of the sheet's largest stiffness eigenvalue (stretch, bend, Morse wall)."""
+    return max(4.0 * kappa_s / b0, 16.0 * kappa_b / b0 ** 3, 8.0 * eps * omega ** 2)
+
+
 def stable_step(mu, kappa_s, kappa_b, b0, eps, omega, safety=0.2):
     """A step below the explicit limit of the stiffest spring (stretch, bend, Morse)."""
-    k = max(4.0 * kappa_s / b0, 16.0 * kappa_b / b0 ** 3, 2.0 * eps * omega ** 2 * 4.0)
-    return safety / (mu * k)
+    return safety / (mu * stiffest_spring(kappa_s, kappa_b, b0, eps, omega))
 
 
 def relax(pos, forces, mu, dt, n_steps, every=1):

@@ -39,9 +39,10 @@ def test_fig2_reactants_select_the_patches():
     assert set(sim.species) == {"(NH2)2CO", "NH4HCO3"}    # no field for absent species
 
 
-def test_resume_through_the_run_loop_is_bit_identical(tmp_path):
+@pytest.mark.parametrize("slip", [[], ["sheet.node_radius=1.3e-4"]])   # the slip keeps F^{n-1} as state
+def test_resume_through_the_run_loop_is_bit_identical(tmp_path, slip):
     small = ["domain.shape=[16, 16, 10]", "sheet.nodes=[6, 6]",
-             'sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [1, 4]}]', "sheet.sample_every=0.1"]
+             'sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [1, 4]}]', "sheet.sample_every=0.1"] + slip
     cfg = load_scene("fig1c", small + ["scene.steps=60"])
     full, _ = run(cfg, tmp_path / "a", progress=False)
     cfg = load_scene("fig1c", small + ["scene.steps=25"])
