@@ -36,6 +36,11 @@ __all__ = ["PAIRS", "Pair", "compare_pair", "dt_study", "run_comparison", "write
 
 PAPER_DT = 1.67e-3   # s, the paper's lattice time step
 
+# The comparison is an early-time one (8-25 s) against the lubrication model's c_ini = C0 and a
+# sheet settling from 1.2 r0: it keeps the sheet density and reactant concentration its numbers
+# (validation/README.md) were measured with, whatever the long-run scenes are tuned to.
+VALIDATION_SETS = ("sheet.excess_density=0.008", "species.H2O2.C_init=55.6")
+
 
 @dataclass(frozen=True)
 class Pair:
@@ -47,6 +52,8 @@ class Pair:
     time_scale: str          # "Ra" or "D~" (see module docstring)
     h_probes: tuple          # x/L at which the sheet shape is reported
     expected: str            # what the paper says, for the report
+    sets_3d: tuple = ()      # --set overrides of the 3D scene that every run of this pair uses
+
 
     def scales(self, model):
         from lubrication.params import PhysicalParameters
@@ -64,9 +71,9 @@ class Pair:
 PAIRS = {
     "fig6": Pair("fig6", "fig6", "fig2b", (0.004, 0.008, 0.012), 4e-3, "Ra",
                  (0.25, 0.3, 0.5, 0.7, 0.75),
-                 "edges and centre of the sheet move down, x/L ~ 0.3 and 0.7 move up"),
+                 "edges and centre of the sheet move down, x/L ~ 0.3 and 0.7 move up", VALIDATION_SETS),
     "fig8": Pair("fig8", "fig8", "fig4b", (0.004,), 10e-3, "D~", (),
-                 "four peaks in the sheet profile, periodic c~"),
+                 "four peaks in the sheet profile, periodic c~", VALIDATION_SETS),
 }
 
 
@@ -99,6 +106,7 @@ def compare_pair(pair, t_tilde=None, sets=(), threads=1, passive=True):
     tau, C0 = pair.scales(model)
     lub = run_lubrication(pair.lubrication, ts)
     times_s = [t * tau for t in ts]
+    sets = list(pair.sets_3d) + list(sets)
     tri = run_3d(pair.three_d, times_s, sets=sets, threads=threads)
     pas = run_3d(pair.three_d, times_s, sets=list(sets) + passive_sets(pair), threads=threads) if passive else None
     s0, s1 = lub.sheet_span

@@ -13,7 +13,8 @@ def test_compare_pair_tiny_budget(tmp_path):
     row = info["times"][0]
     assert row["step_3d"] == tri.steps[0] == 2        # 2e-5 * tau_Ra / dt = 2.5 -> 2 steps
     assert info["tau_s"] == pytest.approx(2.07e3, rel=5e-3)
-    assert info["c_ini_3d"] == 55.6
+    assert info["c_ini_3d"] == 55.6                           # pinned by the pair, not the scene file
+    assert info["sets_3d"][:len(PAIRS["fig6"].sets_3d)] == list(PAIRS["fig6"].sets_3d)
     c = row["c_tilde"]
     assert c["amplitude_a"] > 0 and c["amplitude_b"] > 0      # both models deplete H2O2 on the patch
     assert 0.3 < c["integral_ratio_b_over_a"] < 3.0           # same reaction rates within the layout differences
