@@ -6,7 +6,8 @@ Order of one step (time n -> n+1), all in lattice units:
      velocity of time n), conc (time n) and adds into body_force / source;
   3. enzyme-coated walls add their eqn (7) flux into source (only if a wall is coated);
   4. Boussinesq buoyancy  F_z += -g rho0 sum_i beta_i (C_i - C_i0)  and the constant
-     external force are added into body_force;
+     external force are added into body_force (buoyancy_reference = "plane_mean": the
+     horizontal mean of each z-plane is the reference instead of C_i0, see add_buoyancy_plane_mean);
   5. ADR (FTCS) update conc(n) -> conc(n+1) with u(n) and source;
   6. LBM: stream, collide with body_force (Guo), giving f(n+1), rho(n+1), u(n+1);
   7. time_step += 1.
@@ -37,6 +38,46 @@ def add_buoyancy(F, conc, beta, C_ref, g):
                 F[2, x, y, z] -= g * d
 
 
+@njit(cache=True)
+def add_buoyancy_plane_mean(F, conc, beta, g):
+    """Buoyancy relative to the horizontal mean of each z-plane:
+    F_z += -g rho0 [d(x, y, z) - <d>_xy(z)],  d = sum_i beta_i C_i.
+
+    A force that depends on z only is a gradient, so in incompressible flow it changes the pressure
+    and nothing else: this term drives exactly the velocity of the C_i0-referenced one.  But the
+    weakly compressible LBM must carry that hydrostatic pressure as a density stratification
+    3 g beta (C - C_i0) H (in lattice units, growing as dt^2), and in a closed box the stratification
+    drives a spurious current: measured for a uniform C_init - C_ref = -4.4 mol/m^3 of H2O2 in the
+    42 x 42 x 17 box, 2.3e-8 / 2.3e-7 / 4.8e-7 m/s at 1 / 10 / 20 x the paper's dt, the size of the
+    real flow late in a run, when the reactant has been depleted well below C_i0.  Sequential (the
+    plane sums are a reduction; the box is small)."""
+    ns, nx, ny, nz = conc.shape
+    for z in range(nz):
+        mean = 0.0
+        for x in range(nx):
+            for y in range(ny):
+                d = 0.0
+                for k in range(ns):
+                    d += beta[k] * conc[k, x, y, z]
+                mean += d
+        mean /= nx * ny
+        for x in range(nx):
+            for y in range(ny):
+                d = 0.0
+                for k in range(ns):
+                    d += beta[k] * conc[k, x, y, z]
+                F[2, x, y, z] -= g * (d - mean)
+
+
+def buoyancy_plane_mean_numpy(conc, beta, g):
+    """Reference implementation of add_buoyancy_plane_mean: the z-force it adds."""
+    d = np.tensordot(beta, conc, axes=(0, 0))
+    return -g * (d - d.mean(axis=(0, 1), keepdims=True))
+
+
+BUOYANCY_REFERENCES = ("fixed", "plane_mean")
+
+
 @dataclass
 class SpeciesSpec:
     name: str
@@ -64,7 +105,7 @@ class Simulation:
 
     def __init__(self, shape, units, tau, collision="trt", precision="double", periodic=(False, False, False),
                  gravity_lu=0.0, external_force=(0.0, 0.0, 0.0), species=(), wall_reactions=(),
-                 magic=lbm.MAGIC_TRT, check_every=500):
+                 magic=lbm.MAGIC_TRT, check_every=500, buoyancy_reference="fixed"):
         self.shape = tuple(int(n) for n in shape)
         if len(self.shape) != 3 or min(self.shape) < 1:
             raise SetupError(f"domain shape = {shape}; need three positive integers")
@@ -83,6 +124,12 @@ class Simulation:
         self.u = np.zeros((3,) + self.shape, dt)
         self.body_force = np.zeros((3,) + self.shape, dt)
         self.gravity_lu = float(gravity_lu)
+        if buoyancy_reference not in BUOYANCY_REFERENCES:
+            raise SetupError(f"buoyancy_reference = {buoyancy_reference!r}; allowed {BUOYANCY_REFERENCES}")
+        if buoyancy_reference == "plane_mean" and self.periodic[2]:
+            raise SetupError("buoyancy_reference = 'plane_mean' needs walls in z (periodic z given): a force "
+                             "f(z) is then not the gradient of a periodic pressure")
+        self.buoyancy_reference = buoyancy_reference
         self.external_force = np.asarray(external_force, dtype=float)
         self.time_step = 0
         self.couplers = []
@@ -161,7 +208,10 @@ class Simulation:
                               np.array(list(wr.products.values()), float), wr.r_max_lu, wr.K_M, wr.first_order)
         if self._buoyant:
             # F = rho0 g sum beta_i (C_i - C_i0), g = (0, 0, -g)
-            add_buoyancy(F, self.conc, self._beta, self._C_ref, self.gravity_lu)
+            if self.buoyancy_reference == "plane_mean":
+                add_buoyancy_plane_mean(F, self.conc, self._beta, self.gravity_lu)
+            else:
+                add_buoyancy(F, self.conc, self._beta, self._C_ref, self.gravity_lu)
         if self.external_force.any():
             F += self.external_force.reshape(3, 1, 1, 1)
         if self.conc is not None:

@@ -34,7 +34,8 @@ SCENE_DIR = Path(__file__).with_name("scenes")
 SCENE_KEYS = {"name": "", "description": "", "steps": None, "duration": None, "threads": 1, "progress": True}
 DOMAIN_KEYS = {"shape": REQUIRED, "dx": REQUIRED, "dt": REQUIRED, "periodic": [False, False, False]}
 FLUID_KEYS = {"nu": 1e-6, "rho0": 1000.0, "collision": "bgk", "magic": 3.0 / 16.0, "precision": "double",
-              "gravity": 9.81, "u_char": 1e-5, "force": [0.0, 0.0, 0.0], "check_every": 500}
+              "gravity": 9.81, "u_char": 1e-5, "force": [0.0, 0.0, 0.0], "check_every": 500,
+              "buoyancy_reference": "fixed"}
 SPECIES_KEYS = {"D": None, "beta": None, "C_init": 0.0, "C_ref": None, "advection": "central", "fixed": {}}
 WALL_KEYS = {"enzyme": REQUIRED, "r_max": REQUIRED, "K_M": None, "kinetics": "michaelis-menten"}
 OUTPUT_KEYS = {"fields": [], "every": 0}
@@ -229,7 +230,8 @@ def build_simulation(cfg):
     sim = Simulation(shape, un, tau, collision=f["collision"], precision=f["precision"],
                      periodic=tuple(d["periodic"]), gravity_lu=un.acceleration(float(f["gravity"])),
                      external_force=[un.force_density(float(x)) for x in f["force"]], species=specs,
-                     wall_reactions=reactions, magic=float(f["magic"]), check_every=int(f["check_every"]))
+                     wall_reactions=reactions, magic=float(f["magic"]), check_every=int(f["check_every"]),
+                     buoyancy_reference=f["buoyancy_reference"])
     sim.set_equilibrium()
     return sim
 

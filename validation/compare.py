@@ -38,8 +38,10 @@ PAPER_DT = 1.67e-3   # s, the paper's lattice time step
 
 # The comparison is an early-time one (8-25 s) against the lubrication model's c_ini = C0 and a
 # sheet settling from 1.2 r0: it keeps the sheet density and reactant concentration its numbers
-# (validation/README.md) were measured with, whatever the long-run scenes are tuned to.
-VALIDATION_SETS = ("sheet.excess_density=0.008", "species.H2O2.C_init=55.6")
+# (validation/README.md) were measured with, whatever the long-run scenes are tuned to, and the
+# C_init-referenced buoyancy they were measured with (at 8-25 s the reactant is still at C_init, so
+# the scenes' plane-mean reference would change them only at the compressibility-error level).
+VALIDATION_SETS = ("sheet.excess_density=0.008", "species.H2O2.C_init=55.6", "fluid.buoyancy_reference=fixed")
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,7 @@
 """Larger time step at the same physics: error against the paper's dt on a short run.
 
 python -m fullsim.sheet.dt_study [SCENE] [--seconds T] [--factors 1 5 10 20 40] [--out DIR]
+                                 [--from RUN]
 
 Runs SCENE for T simulated seconds with dt = factor x 1.67e-3 s (tau = 0.5 + 0.5 factor,
 TRT) and compares with factor 1 (the paper's dt, tau = 1) at the same physical time:
@@ -8,6 +9,14 @@ TRT) and compares with factor 1 (the paper's dt, tau = 1) at the same physical t
   flow:   |u - u_1| / |u_1| (L2 over the box, SI velocities)
   conc:   |dC - dC_1| / |dC_1| with dC = C(T) - C_init of every species (L2)
 and the wall time per simulated minute of each run.  Prints a table and writes DIR/dt_study.json.
+
+--from RUN starts every run from RUN/checkpoint.npz instead of the scene's initial state (the sheet's
+node positions and the concentrations as they are there, the fluid at rest): the error of the slow
+growth of a fold in mid-run, which the settling transient of a run from t = 0 hides.  The flow is
+creeping and its momentum diffusion time H^2/nu is ~2 s, so it is re-established from the
+concentrations and the sheet long before T (starting from the checkpoint's own flow would carry
+over whatever pressure field the checkpoint's buoyancy reference built up).  The table then
+also gives the change of the centre and mean corner heights over T.
 """
 import argparse
 import json
@@ -22,7 +31,29 @@ from ..sections import RunContext
 PAPER_DT = 1.67e-3
 
 
-def run_one(scene, factor, seconds, sets=()):
+def load_seed(run_dir):
+    """The state a seeded study starts from: RUN/checkpoint.npz and the dt it was written at."""
+    run_dir = Path(run_dir)
+    meta = json.loads((run_dir / "meta.json").read_text())
+    d = np.load(run_dir / "checkpoint.npz")
+    return {"dt": float(meta["units"]["dt"]), "conc": d["conc"],
+            "positions": d["coupler0.positions"], "time_s": float(d["time_step"]) * float(meta["units"]["dt"])}
+
+
+def apply_seed(sim, cp, seed):
+    """Put the seed's sheet and concentrations into sim (built at its own dt), the fluid at rest.
+    Positions are in dx and concentrations in SI: both independent of dt."""
+    if seed["positions"].shape != cp.positions.shape:
+        raise ValueError(f"--from: checkpoint sheet has {seed['positions'].shape[0]} nodes, scene has "
+                         f"{cp.positions.shape[0]}")
+    if seed["conc"].shape != sim.conc.shape:
+        raise ValueError(f"--from: checkpoint concentrations {seed['conc'].shape}, scene {sim.conc.shape}")
+    sim.set_equilibrium()
+    sim.conc[:] = seed["conc"]
+    cp.positions[:] = seed["positions"]
+
+
+def run_one(scene, factor, seconds, sets=(), seed=None):
     dt = PAPER_DT * factor
     cfg = load_scene(scene, [f"domain.dt={dt!r}", *sets])
     sim = build_simulation(cfg)
@@ -30,7 +61,10 @@ def run_one(scene, factor, seconds, sets=()):
     sec = section_for("sheet", builtin_sections())
     sec.attach(sim, cfg["sheet"], ctx)
     cp = sim.couplers[0]
+    if seed is not None:
+        apply_seed(sim, cp, seed)
     x0 = cp.positions.copy()
+    h0 = cp.heights()
     n = int(round(seconds / dt))
     sim.step(1)
     t0 = time.perf_counter()
@@ -41,7 +75,9 @@ def run_one(scene, factor, seconds, sets=()):
     wall = time.perf_counter() - t0
     u_si = sim.units.velocity_si(sim.u.astype(float))
     dC = sim.conc - np.array([s.C_init for s in sim.species_specs]).reshape(-1, 1, 1, 1)
+    h1 = cp.heights()
     return {"factor": factor, "dt": dt, "tau": sim.tau, "steps": n, "x0": x0, "x": cp.positions.copy(),
+            "d_centre": float(h1[0] - h0[0]), "d_corners": float(np.mean(h1[1]) - np.mean(h0[1])),
             "u": u_si, "dC": dC, "wall_per_sim_min": wall / ((n - 1) * dt / 60.0),
             "umax_um_s": float(np.sqrt((u_si ** 2).sum(0)).max() * 1e6)}
 
@@ -61,28 +97,37 @@ def main(argv=None):
     p.add_argument("--factors", type=float, nargs="+", default=[1, 5, 10, 20, 40])
     p.add_argument("--set", action="append", default=[])
     p.add_argument("--out", default=None)
+    p.add_argument("--from", dest="seed", default=None, metavar="RUN",
+                   help="start every run from RUN/checkpoint.npz (a run of the same scene)")
     a = p.parse_args(argv)
-    runs = [run_one(a.scene, f, a.seconds, a.set) for f in a.factors]
+    seed = load_seed(a.seed) if a.seed else None
+    if seed is not None:
+        print(f"seeded from {a.seed}/checkpoint.npz at t = {seed['time_s'] / 60:.2f} min (written at dt = "
+              f"{seed['dt']:.4g} s)")
+    runs = [run_one(a.scene, f, a.seconds, a.set, seed) for f in a.factors]
     ref = runs[0]
     rows = []
     print(f"{a.scene}: T = {a.seconds} s; errors relative to dt = {ref['dt']:.4g} s "
           f"(RMS sheet displacement {np.sqrt(((ref['x'] - ref['x0']) ** 2).sum(1).mean()):.3g} dx, "
           f"max |u| {ref['umax_um_s']:.3g} um/s)")
-    print(f"{'factor':>6} {'dt (s)':>9} {'tau':>6} {'steps':>7} {'sheet':>9} {'flow':>9} {'conc':>9} {'wall s/sim min':>14}")
+    print(f"{'factor':>6} {'dt (s)':>9} {'tau':>6} {'steps':>7} {'sheet':>9} {'flow':>9} {'conc':>9} "
+          f"{'wall s/sim min':>14} {'d centre':>9} {'d corners':>9}")
     for r in runs:
         if "failed" in r:
             rows.append(r)
             print(f"{r['factor']:6g} {r['dt']:9.4g} {r['tau']:6.2f} {r['steps']:7d}   unstable: {r['failed']}")
             continue
         c = compare(ref, r)
-        row = {k: r[k] for k in ("factor", "dt", "tau", "steps", "wall_per_sim_min", "umax_um_s")} | c
+        row = {k: r[k] for k in ("factor", "dt", "tau", "steps", "wall_per_sim_min", "umax_um_s",
+                                 "d_centre", "d_corners")} | c
         rows.append(row)
         print(f"{r['factor']:6g} {r['dt']:9.4g} {r['tau']:6.2f} {r['steps']:7d} {c['sheet_error']:9.2e} "
-              f"{c['flow_error']:9.2e} {c['conc_error']:9.2e} {r['wall_per_sim_min']:14.3g}")
+              f"{c['flow_error']:9.2e} {c['conc_error']:9.2e} {r['wall_per_sim_min']:14.3g} "
+              f"{r['d_centre']:9.4f} {r['d_corners']:9.4f}")
     if a.out:
         Path(a.out).mkdir(parents=True, exist_ok=True)
         (Path(a.out) / "dt_study.json").write_text(json.dumps({"scene": a.scene, "seconds": a.seconds,
-                                                              "rows": rows}, indent=2))
+                                                              "seed": a.seed, "rows": rows}, indent=2))
     return 0
 
 

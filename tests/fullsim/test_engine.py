@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from fullsim import cli
-from fullsim.engine import Simulation, SpeciesSpec
+from fullsim.engine import Simulation, SpeciesSpec, add_buoyancy_plane_mean, buoyancy_plane_mean_numpy
 from fullsim.scene import apply_sets, build_simulation, load_scene, run
 from fullsim.units import SetupError, Units
 
@@ -104,6 +104,7 @@ def test_couplers_see_fields_of_current_time_and_their_force_is_used():
     (["fluid.u_char=2e-4"], "Peclet"),
     (["fluid.bogus=1"], "unknown keys"),
     (["walls.x_lo.kinetics='zero-order'"], "kinetics"),
+    (["fluid.buoyancy_reference='mean'"], "buoyancy_reference"),
 ])
 def test_bad_setups_are_refused_with_the_number(sets, words):
     with pytest.raises(SetupError, match=words):
@@ -148,3 +149,40 @@ def test_runtime_check_stops_when_cell_peclet_is_exceeded():
     sim.set_equilibrium(u=np.array([0.05, 0.0, 0.0]).reshape(3, 1, 1, 1) * np.ones((3, 6, 6, 6)))
     with pytest.raises(FloatingPointError, match="cell Peclet number"):
         sim.step(10)
+
+
+def test_plane_mean_buoyancy_kernel_matches_numpy_reference():
+    rng = np.random.default_rng(3)
+    conc = rng.normal(size=(2, 7, 5, 4))
+    beta = np.array([1.3e-3, -4.0e-4])
+    F = np.zeros((3, 7, 5, 4))
+    add_buoyancy_plane_mean(F, conc, beta, 0.7)
+    np.testing.assert_allclose(F[2], buoyancy_plane_mean_numpy(conc, beta, 0.7), rtol=1e-12, atol=1e-15)
+    assert not F[:2].any()
+    np.testing.assert_allclose(F[2].mean(axis=(0, 1)), 0.0, atol=1e-15)
+
+
+def _depleted_box(reference):
+    """A closed box whose reactant is uniformly 4.4 mol/m^3 below C_ref (as late in a sheet run),
+    at 10 x the paper's dt: physically hydrostatic, no flow."""
+    dt = 1.67e-2
+    un = Units(dx=1e-4, dt=dt, rho0=1000.0)
+    sp = SpeciesSpec("H2O2", un.diffusivity(1.4e-9), 1.056e-5, 9.5, 13.9)
+    sim = Simulation((12, 12, 17), un, 0.5 + 3 * un.viscosity(1e-6), gravity_lu=un.acceleration(9.81),
+                     species=[sp], buoyancy_reference=reference)
+    sim.set_equilibrium()
+    sim.step(600)   # 10 s, several viscous times H^2/nu
+    return float(np.abs(un.velocity_si(sim.u)).max())
+
+
+def test_plane_mean_buoyancy_removes_the_hydrostatic_spurious_current():
+    # fixed reference: the LBM carries the hydrostatic load as a density stratification and a
+    # spurious current appears; plane-mean reference: the same physics, no load, no current
+    assert _depleted_box("fixed") > 1e-8
+    assert _depleted_box("plane_mean") < 1e-15
+
+
+def test_plane_mean_refused_with_periodic_z():
+    un = Units(dx=1e-4, dt=1e-2, rho0=1000.0)
+    with pytest.raises(SetupError, match="periodic z"):
+        Simulation((4, 4, 4), un, 1.0, periodic=(False, False, True), buoyancy_reference="plane_mean")
