@@ -23,6 +23,7 @@ import json
 import time
 from pathlib import Path
 
+import numba
 import numpy as np
 
 from ..scene import build_simulation, load_scene, section_for, builtin_sections
@@ -56,6 +57,9 @@ def apply_seed(sim, cp, seed):
 def run_one(scene, factor, seconds, sets=(), seed=None):
     dt = PAPER_DT * factor
     cfg = load_scene(scene, [f"domain.dt={dt!r}", *sets])
+    # the scene's thread count, as `python -m fullsim run` uses (numba's default, all cores, makes two
+    # studies or a study beside a run fight over the cores)
+    numba.set_num_threads(max(1, min(int(cfg["scene"]["threads"]), numba.config.NUMBA_NUM_THREADS)))
     sim = build_simulation(cfg)
     ctx = RunContext(None)
     sec = section_for("sheet", builtin_sections())
