@@ -33,6 +33,6 @@ def main(argv=None):
         print(f"done: {meta['time_step']} steps ({meta['stopped_by']}), {meta['timing']['mlups']:.1f} MLUPS")
         return 0
     if a.cmd == "bench":
-        from .bench import main as bench_main
+        from .tools.bench import main as bench_main
         return bench_main(a.out, quick=a.quick, with_lbmpy=a.lbmpy)
     return 1

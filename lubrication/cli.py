@@ -131,10 +131,10 @@ def main(argv=None) -> int:
             print(table4(PhysicalParameters(**kw)))
             return 0
         if args.cmd == "bench":
-            from .bench import main as bench_main
+            from .studies.bench import main as bench_main
             return bench_main(args.out, quick=args.quick)
         if args.cmd == "stability":
-            from .stability import main as stability_main
+            from .studies.stability import main as stability_main
             return stability_main(args.out, quick=args.quick)
     except (ValueError, TypeError) as exc:
         print(f"error: {exc}", file=sys.stderr)

@@ -4,7 +4,8 @@ import json
 import numpy as np
 import pytest
 
-from fullsim import bench, cli
+from fullsim import cli
+from fullsim.tools import bench
 from fullsim.cavity import REFERENCE
 
 

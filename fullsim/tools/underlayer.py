@@ -1,6 +1,6 @@
 """How much lighter is the fluid under the sheet than the fluid beside it, against the sheet's weight?
 
-    python -m fullsim.sheet.underlayer RUN [RUN ...]
+    python -m fullsim.tools.underlayer RUN [RUN ...]
 
 Reads RUN/checkpoint.npz (concentrations and node positions at the checkpoint) and
 RUN/meta.json, and prints, for the nodes still resting on the floor:
@@ -81,7 +81,7 @@ def run_underlayer(run_dir, cfg=None, **kw):
     betas = [s.beta for s in sim.species_specs]
     if len(betas) != conc.shape[0]:
         raise ValueError(f"{d}: checkpoint has {conc.shape[0]} species fields, the scene {len(betas)}")
-    from .spec import SheetSpec
+    from ..sheet.spec import SheetSpec
 
     sheet = cfg["sheet"]
     rho_excess = float(sheet.get("excess_density", SheetSpec.excess_density))
@@ -92,7 +92,7 @@ def run_underlayer(run_dir, cfg=None, **kw):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m fullsim.sheet.underlayer", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m fullsim.tools.underlayer", description=__doc__.splitlines()[0])
     add_running_run_options(p)
     p.add_argument("--far", type=float, default=4.0, help="far-field cells: farther than this (dx) from every node")
     a = p.parse_args(argv)

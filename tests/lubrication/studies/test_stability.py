@@ -6,7 +6,7 @@ from lubrication.discretisation import Discretisation
 from lubrication.model import SheetModel
 from lubrication.options import SolverOptions
 from lubrication.solvers import solve
-from lubrication.stability import (CASES, C_BALANCE_TOL, H_BALANCE_TOL, BalanceTracker,
+from lubrication.studies.stability import (CASES, C_BALANCE_TOL, H_BALANCE_TOL, BalanceTracker,
                                    fastest_mode_growth, run_case, tracked_balance_errors)
 
 

@@ -1,8 +1,8 @@
-"""Density deficit of the fluid under the sheet (fullsim.sheet.underlayer) on fields of known value."""
+"""Density deficit of the fluid under the sheet (fullsim.tools.underlayer) on fields of known value."""
 import numpy as np
 import pytest
 
-from fullsim.sheet.underlayer import density_field, underlayer
+from fullsim.tools.underlayer import density_field, underlayer
 
 BETA = 1.056e-5  # m^3/mol (H2O2)
 

@@ -1,6 +1,6 @@
 """Wall time per simulated minute of a sheet scene and where it goes (LBM, ADR, IBM, chemistry).
 
-python -m fullsim.sheet.perf [SCENE] [--steps N] [--set KEY=VALUE ...]
+python -m fullsim.tools.perf [SCENE] [--steps N] [--set KEY=VALUE ...]
 
 Times N steps of the full coupled step, then the parts on their own with the same
 arrays: the LBM stream+collide, the ADR update of every species (with its wall
@@ -56,7 +56,7 @@ def measure(scene, steps, sets=()):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m fullsim.sheet.perf")
+    p = argparse.ArgumentParser(prog="python -m fullsim.tools.perf")
     p.add_argument("scene", nargs="?", default="fig2b")
     p.add_argument("--steps", type=int, default=2000)
     p.add_argument("--set", action="append", default=[])

@@ -2,7 +2,7 @@
 from pathlib import Path
 
 
-from lubrication.bench import _errors, _fastest, _write
+from lubrication.studies.bench import _errors, _fastest, _write
 from lubrication.model import SheetModel
 from lubrication.options import SolverOptions
 from lubrication.solvers import solve

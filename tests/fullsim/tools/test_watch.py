@@ -1,10 +1,10 @@
-"""Height table of a run so far (fullsim.sheet.watch) from series of known values."""
+"""Height table of a run so far (fullsim.tools.watch) from series of known values."""
 import json
 
 import numpy as np
 import pytest
 
-from fullsim.sheet.watch import height_rows, main, read_run
+from fullsim.tools.watch import height_rows, main, read_run
 
 
 def _series(n=101, dt=0.5, every_steps=120):

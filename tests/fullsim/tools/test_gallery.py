@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from fullsim.sheet import diagnostics as dg
-from fullsim.sheet import gallery
+from fullsim.tools import gallery
 
 N, B0 = 16, 1.5
 

@@ -1,6 +1,6 @@
 """Larger time step at the same physics: error against the paper's dt on a short run.
 
-python -m fullsim.sheet.dt_study [SCENE] [--seconds T] [--factors 1 5 10 20 40] [--out DIR]
+python -m fullsim.tools.dt_study [SCENE] [--seconds T] [--factors 1 5 10 20 40] [--out DIR]
                                  [--from RUN]
 
 Runs SCENE for T simulated seconds with dt = factor x 1.67e-3 s (tau = 0.5 + 0.5 factor,
@@ -95,7 +95,7 @@ def compare(ref, r):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m fullsim.sheet.dt_study")
+    p = argparse.ArgumentParser(prog="python -m fullsim.tools.dt_study")
     p.add_argument("scene", nargs="?", default="fig2b")
     p.add_argument("--seconds", type=float, default=60.0)
     p.add_argument("--factors", type=float, nargs="+", default=[1, 5, 10, 20, 40])

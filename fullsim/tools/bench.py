@@ -19,7 +19,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from . import lbm
+from .. import lbm
 
 SHAPES = [(42, 42, 17), (128, 128, 128)]
 PRECISIONS = ["double", "single"]
@@ -134,7 +134,7 @@ print(json.dumps({"mlups": n / float(np.median(ts)) / 1e6, "compile_s": compile_
 FULLSIM_SCRIPT = r"""
 import json, sys
 import numba
-from fullsim import bench
+from fullsim.tools import bench
 numba.set_num_threads(int(sys.argv[3]))
 rec, extra = bench.bench_case(tuple(json.loads(sys.argv[1])), sys.argv[2], int(sys.argv[3]), reps=5)
 print(json.dumps({"mlups": rec["mlups"]}))

@@ -1,6 +1,6 @@
 """Side-by-side pictures and a shape table of several sheet runs (the README's Results).
 
-    python -m fullsim.sheet.gallery out/fig1c out/fig1d out/fig2b ... --out DIR
+    python -m fullsim.tools.gallery out/fig1c out/fig1d out/fig2b ... --out DIR
 
 For each run directory (written by ``python -m fullsim run``) it reads meta.json and the last
 snapshot, and writes DIR/gallery.png (3D sheets on one common scale, each titled with the scene,
@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import plots
+from ..sheet import plots
 
 
 def snapshot_path(d, at_minutes=None):
@@ -134,7 +134,7 @@ def profiles_png(runs, rows, path, dpi=90):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m fullsim.sheet.gallery", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m fullsim.tools.gallery", description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+", help="run directories (each with meta.json and snapshot_final.npz)")
     ap.add_argument("--out", required=True, help="directory for gallery.png, profiles.png, shapes.md")
     ap.add_argument("--at", type=float, default=None, metavar="MINUTES",

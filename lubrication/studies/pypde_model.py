@@ -14,10 +14,10 @@ import time
 import numpy as np
 import scipy.sparse as sp
 
-from .discretisation import Discretisation
-from .model import SheetModel
-from .reference import rhs_reference
-from .solution import Solution
+from ..discretisation import Discretisation
+from ..model import SheetModel
+from ..reference import rhs_reference
+from ..solution import Solution
 
 __all__ = ["solve_pypde"]
 

@@ -27,11 +27,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .model import SheetModel
-from .options import SolverOptions
+from ..model import SheetModel
+from ..options import SolverOptions
 from .pypde_model import solve_pypde
-from .scene import load_scene
-from .solvers import compile_kernels, solve
+from ..scene import load_scene
+from ..solvers import compile_kernels, solve
 
 __all__ = ["main", "run_bench"]
 

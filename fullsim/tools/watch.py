@@ -1,6 +1,6 @@
 """Centre and corner heights of a sheet run so far, from its last checkpoint (the run may still be going).
 
-    python -m fullsim.sheet.watch RUN [RUN ...] [--every MINUTES] [--scene S --set KEY=VALUE ...]
+    python -m fullsim.tools.watch RUN [RUN ...] [--every MINUTES] [--scene S --set KEY=VALUE ...]
 
 A long run writes DIR/checkpoint.npz every few wall-minutes but its meta.json and height plot
 only at the end; this reads the coupler's height series from the checkpoint and prints, every
@@ -10,7 +10,7 @@ fullsim/sheet/README.md, Results) shows as the centre height leaving ~1.3 dx.
 
 The step-to-time factor is the run's dt: from RUN/meta.json when the run has finished, else
 from the scene and the --set values it was started with (--scene, --set), as in
-``fullsim.sheet.underlayer``.
+``fullsim.tools.underlayer``.
 """
 import argparse
 import json
@@ -56,7 +56,7 @@ def read_run(run_dir, cfg=None):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m fullsim.sheet.watch", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m fullsim.tools.watch", description=__doc__.splitlines()[0])
     add_running_run_options(p)
     p.add_argument("--every", type=float, default=30.0, help="simulated minutes between rows (default 30)")
     a = p.parse_args(argv)

@@ -6,7 +6,7 @@ import pytest
 
 from fullsim.scene import build_simulation, builtin_sections, load_scene, section_for
 from fullsim.sections import RunContext
-from fullsim.sheet.dt_study import apply_seed, load_seed
+from fullsim.tools.dt_study import apply_seed, load_seed
 
 
 def _sim(dt=3.34e-2):

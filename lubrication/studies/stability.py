@@ -26,11 +26,11 @@ from pathlib import Path
 import numpy as np
 from scipy.integrate import simpson
 
-from .discretisation import Discretisation
-from .model import SheetModel
-from .reference import sheet_flux_reference
-from .scene import load_scene
-from .solvers import solve
+from ..discretisation import Discretisation
+from ..model import SheetModel
+from ..reference import sheet_flux_reference
+from ..scene import load_scene
+from ..solvers import solve
 
 __all__ = ["CASES", "run_case", "main", "balance_errors", "tracked_balance_errors",
            "BalanceTracker", "fastest_mode_growth"]
@@ -204,7 +204,7 @@ def fastest_mode_growth(cini: float = 10.0, n: int = 256, eps: float = 1e-6) -> 
     disc = Discretisation(model, n)
     import sksundae as sun
 
-    from . import kernels
+    from .. import kernels
     args = disc.arrays()
     y0 = disc.pack(1 + eps * np.cos(k * disc.x), np.zeros(n))
     ts = np.linspace(0, t_end, 21)
