@@ -19,6 +19,8 @@ import math
 
 import numpy as np
 
+from chemomorph.trackers import StopRun, Tracker
+
 from .sections import Section
 from .units import CS, SetupError
 
@@ -88,31 +90,34 @@ def nusselt(sim, table):
             "nusselt_hot_scheme_flux": float(2.0 * (Tw_h - T[0]).mean() * n / dT)}
 
 
+class NusseltTracker(Tracker):
+    """Ends the run (StopRun 'converged') when Nu changes by less than tol (relative) between
+    two checks; at the end, the Nusselt numbers and the published references."""
+
+    def __init__(self, table):
+        self.table, self.interval, self.history = table, int(table["check_every"]), []
+
+    def handle(self, sim, step):
+        self.history.append((step, nusselt(sim, self.table)["nusselt_hot"]))
+        h = self.history
+        if len(h) >= 2 and step >= int(self.table["min_steps"]) and \
+                abs(h[-1][1] - h[-2][1]) < float(self.table["tol"]) * abs(h[-1][1]):
+            raise StopRun("converged")
+
+    def finish(self, sim, step):
+        table = self.table
+        out = nusselt(sim, table)
+        Ra = float(table["Ra"])
+        ref = {k: v[Ra] for k, v in REFERENCE.items() if Ra in v}
+        out.update({"Ra": Ra, "Pr": float(table["Pr"]), "reference_nusselt_mean_hot": ref,
+                    "nusselt_history": self.history[-20:], "lattice_cavity": table.get("_lattice")})
+        print(f"cavity Ra = {Ra:g}: mean Nusselt number on the hot wall = {out['nusselt_hot']:.4f} "
+              f"(cold wall {out['nusselt_cold']:.4f}; references {ref})")
+        return out
+
+
 def attach(sim, table, ctx):
-    """Monitor: stop when Nu changes by less than tol (relative) between two checks."""
-    every = int(table["check_every"])
-    hist = []
-
-    def converged(s):
-        hist.append((s.time_step, nusselt(s, table)["nusselt_hot"]))
-        if len(hist) < 2 or s.time_step < int(table["min_steps"]):
-            return False
-        return abs(hist[-1][1] - hist[-2][1]) < float(table["tol"]) * abs(hist[-1][1])
-
-    ctx.monitors.append((every, converged))
-    ctx.meta["_cavity_history"] = hist
+    ctx.trackers.append(NusseltTracker(table))
 
 
-def finish(sim, table, ctx):
-    out = nusselt(sim, table)
-    Ra = float(table["Ra"])
-    ref = {k: v[Ra] for k, v in REFERENCE.items() if Ra in v}
-    hist = ctx.meta.pop("_cavity_history", [])
-    out.update({"Ra": Ra, "Pr": float(table["Pr"]), "reference_nusselt_mean_hot": ref,
-                "nusselt_history": hist[-20:], "lattice_cavity": table.get("_lattice")})
-    print(f"cavity Ra = {Ra:g}: mean Nusselt number on the hot wall = {out['nusselt_hot']:.4f} "
-          f"(cold wall {out['nusselt_cold']:.4f}; references {ref})")
-    return out
-
-
-SCENE_SECTION = Section("cavity", dict(KEYS, _lattice=None), prepare=prepare, attach=attach, finish=finish)
+SCENE_SECTION = Section("cavity", dict(KEYS, _lattice=None), prepare=prepare, attach=attach)

@@ -6,8 +6,11 @@ A scene is a set of tables. Each table is handled by a `Section`:
   named       True for tables of named subtables ([species.H2O2], [walls.x_lo]);
   prepare     prepare(cfg) may edit the resolved config before the build
               (e.g. derive fluid values, declare species or reactions);
-  attach      attach(sim, table, ctx) after the build: add couplers / monitors;
-  finish      finish(sim, table, ctx) -> dict merged into meta.json at the end.
+  attach      attach(sim, table, ctx) after the build: add couplers to sim and trackers
+              (chemomorph.trackers) to ctx.trackers; a tracker's finish() returns what it
+              adds to meta.json.
+setup_run builds, attaches and resumes (every tool that steps a scene calls it); run adds
+the progress bar and the wall-clock limit, steps, and writes meta.json and checkpoint.npz.
 Built-in tables: scene, domain, fluid, species, walls, output, cavity.
 Extension point: a table [NAME] that is not built in is looked up as the
 attribute SCENE_SECTION of the module fullsim.NAME (e.g. [sheet] ->
@@ -21,9 +24,14 @@ import tomllib
 from pathlib import Path
 import numpy as np
 
-from . import chemistry, units as U
+from chemomorph.config import dumps
+from chemomorph.io import savez_atomic, write_text_atomic
+from chemomorph.trackers import ProgressTracker, StopRun, Tracker, WallClockTracker, finish_all, start_all
+
+from . import checkpoint, chemistry, units as U
 from .adr import FACES
-from .engine import Simulation, SpeciesSpec, WallReaction
+from .engine import BUOYANCY_REFERENCES, Simulation, SpeciesSpec, WallReaction
+from .lbm import COLLISIONS, PRECISIONS
 from .sections import REQUIRED, RunContext, Section
 from .units import SetupError, Units
 
@@ -40,6 +48,7 @@ SPECIES_KEYS = {"D": None, "beta": None, "C_init": 0.0, "C_ref": None, "advectio
 WALL_KEYS = {"enzyme": REQUIRED, "r_max": REQUIRED, "K_M": None, "kinetics": "michaelis-menten"}
 OUTPUT_KEYS = {"fields": [], "every": 0}
 OUTPUT_FIELDS = ("rho", "u", "conc")
+WALL_KINETICS = ("michaelis-menten", "first-order")
 
 
 def builtin_sections():
@@ -50,7 +59,7 @@ def builtin_sections():
         "fluid": Section("fluid", FLUID_KEYS),
         "species": Section("species", SPECIES_KEYS, named=True),
         "walls": Section("walls", WALL_KEYS, named=True),
-        "output": Section("output", OUTPUT_KEYS, attach=_attach_output, finish=_finish_output),
+        "output": Section("output", OUTPUT_KEYS, attach=_attach_output),
         "cavity": cavity.SCENE_SECTION,
     }
 
@@ -101,8 +110,10 @@ def apply_sets(cfg, sets):
                 raise SetupError(f"--set {key}: bare key found in tables {owners}; write TABLE.{key}")
             parts = [owners[0], parts[0]]
         d = cfg
-        for p in parts[:-1]:
+        for k, p in enumerate(parts[:-1]):
             d = d.setdefault(p, {})
+            if not isinstance(d, dict):
+                raise SetupError(f"--set {key.strip()}: {'.'.join(parts[:k + 1])} is a value, not a table")
         d[parts[-1]] = parse_value(val.strip())
     return cfg
 
@@ -110,8 +121,13 @@ def apply_sets(cfg, sets):
 def load_scene(scene, sets=()):
     """Read a scene (built-in name or path), apply --set overrides, validate, fill defaults."""
     path = resolve_path(scene)
-    with open(path, "rb") as fh:
-        cfg = tomllib.load(fh)
+    try:
+        with open(path, "rb") as fh:
+            cfg = tomllib.load(fh)
+    except tomllib.TOMLDecodeError as e:   # its message carries the line and column
+        raise SetupError(f"scene file {path} is not valid TOML: {e}") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise SetupError(f"scene file {path} cannot be read: {e}") from None
     cfg.setdefault("scene", {}).setdefault("name", path.stem)
     apply_sets(cfg, sets)
     return validate(cfg)
@@ -142,10 +158,77 @@ def validate(cfg):
     for name, table in cfg.items():
         sec = section_for(name, builtins)
         if sec.named:
+            if not isinstance(table, dict):
+                raise SetupError(f"[{name}] must be a table of named tables ([{name}.NAME])")
             out[name] = {sub: _fill(t, sec.keys, f"{name}.{sub}") for sub, t in table.items()}
         else:
             out[name] = _fill(table, sec.keys, name)
+    _check_values(out)
     return out
+
+
+def _integers(lo):
+    return lambda v: U.is_number(v) and np.isfinite(v) and float(v).is_integer() and v >= lo
+
+
+def _finite(v):
+    return U.is_number(v) and np.isfinite(v)
+
+
+def _check_values(cfg):
+    """Types and ranges of the built-in tables, so that a bad value is refused with its key and range
+    before anything is built.  Stability and accuracy limits follow in build_simulation."""
+    num, choice = U.check_number, U.check_choice
+    sc = cfg["scene"]
+    for k in ("name", "description"):
+        if not isinstance(sc[k], str):
+            U.refuse("scene", k, sc[k], "a string")
+    num("scene", "steps", sc["steps"], lo=0, integer=True, optional=True)
+    num("scene", "duration", sc["duration"], lo=0, unit="s", optional=True)
+    num("scene", "threads", sc["threads"], lo=1, integer=True)
+    U.check_bool("scene", "progress", sc["progress"])
+    d = cfg["domain"]
+    U.check_list("domain", "shape", d["shape"], 3, "integers >= 2", _integers(2))
+    num("domain", "dx", d["dx"], lo=0, lo_open=True, unit="m")
+    num("domain", "dt", d["dt"], lo=0, lo_open=True, unit="s")
+    U.check_list("domain", "periodic", d["periodic"], 3, "booleans", lambda v: isinstance(v, bool))
+    f = cfg["fluid"]
+    num("fluid", "nu", f["nu"], lo=0, lo_open=True, unit="m^2/s")
+    num("fluid", "rho0", f["rho0"], lo=0, lo_open=True, unit="kg/m^3")
+    choice("fluid", "collision", f["collision"], COLLISIONS)
+    num("fluid", "magic", f["magic"], lo=0, lo_open=True)
+    choice("fluid", "precision", f["precision"], tuple(PRECISIONS))
+    num("fluid", "gravity", f["gravity"], lo=0, unit="m/s^2, along -z; 0 switches buoyancy off")
+    num("fluid", "u_char", f["u_char"], lo=0, unit="m/s")
+    U.check_list("fluid", "force", f["force"], 3, "finite numbers (N/m^3)", _finite)
+    num("fluid", "check_every", f["check_every"], lo=0, integer=True, unit="steps; 0 switches the checks off")
+    choice("fluid", "buoyancy_reference", f["buoyancy_reference"], BUOYANCY_REFERENCES)
+    for n, t in cfg.get("species", {}).items():
+        w = f"species.{n}"
+        num(w, "D", t["D"], lo=0, unit="m^2/s", optional=True)
+        num(w, "beta", t["beta"], unit="m^3/mol", optional=True)   # < 0: the solute lightens the fluid
+        num(w, "C_init", t["C_init"], lo=0, unit="mol/m^3")
+        num(w, "C_ref", t["C_ref"], lo=0, unit="mol/m^3", optional=True)
+        choice(w, "advection", t["advection"], U.ADVECTIONS)
+        if not isinstance(t["fixed"], dict):
+            U.refuse(w, "fixed", t["fixed"], "a table {face = mol/m^3} with faces " + ", ".join(FACES))
+        for face, v in t["fixed"].items():
+            if face not in FACES:
+                U.refuse(w, "fixed", t["fixed"], "a table {face = mol/m^3} with faces " + ", ".join(FACES))
+            num(w, f"fixed.{face}", v, lo=0, unit="mol/m^3")
+    for face, t in cfg.get("walls", {}).items():
+        w = f"walls.{face}"
+        if face not in FACES:
+            raise SetupError(f"[{w}] is not allowed: the wall must be one of " + ", ".join(FACES))
+        choice(w, "enzyme", t["enzyme"], tuple(chemistry.ENZYMES))
+        num(w, "r_max", t["r_max"], lo=0, unit="mol m^-2 s^-1")
+        num(w, "K_M", t["K_M"], lo=0, lo_open=True, unit="mol/m^3", optional=True)
+        choice(w, "kinetics", t["kinetics"], WALL_KINETICS)
+    if "output" in cfg:
+        o = cfg["output"]
+        if not (isinstance(o["fields"], list) and all(v in OUTPUT_FIELDS for v in o["fields"])):
+            U.refuse("output", "fields", o["fields"], "a list of names from " + ", ".join(OUTPUT_FIELDS))
+        num("output", "every", o["every"], lo=0, integer=True, unit="steps; 0 writes the fields at the end only")
 
 
 # ---------------------------------------------------------------- building
@@ -222,8 +305,7 @@ def build_simulation(cfg):
         if w["enzyme"] not in active:
             continue  # substrate never present: no wall kernel
         enz = chemistry.enzyme(w["enzyme"])
-        if w["kinetics"] not in ("michaelis-menten", "first-order"):
-            raise SetupError(f"[walls.{face}] kinetics = {w['kinetics']!r}; allowed 'michaelis-menten', 'first-order'")
+        U.check_choice(f"walls.{face}", "kinetics", w["kinetics"], WALL_KINETICS)
         K_M = float(w["K_M"]) if w["K_M"] is not None else enz.K_M_si
         reactions.append(WallReaction(face, enz.name, enz.substrate, enz.product_yield(),
                                       un.areal_rate(float(w["r_max"])), K_M, w["kinetics"] == "first-order"))
@@ -232,6 +314,9 @@ def build_simulation(cfg):
                      external_force=[un.force_density(float(x)) for x in f["force"]], species=specs,
                      wall_reactions=reactions, magic=float(f["magic"]), check_every=int(f["check_every"]),
                      buoyancy_reference=f["buoyancy_reference"])
+    if "conc" in cfg.get("output", {}).get("fields", ()) and sim.conc is None:
+        # refused here, not only when the output is attached: the run has not made its directory yet
+        raise SetupError("[output] fields = ['conc'] is not allowed: the scene has no species")
     sim.set_equilibrium()
     return sim
 
@@ -250,29 +335,33 @@ def lattice_summary(sim):
 
 
 # ---------------------------------------------------------------- output section
+class FieldWriter(Tracker):
+    """[output]: the requested fields every `every` steps (fields_<step>.npz) and at the end (fields.npz)."""
+
+    def __init__(self, fields, every, outdir):
+        self.fields, self.outdir = list(fields), Path(outdir)
+        self.interval = every if every > 0 else 0
+
+    def _write(self, sim, name):
+        savez_atomic(self.outdir / name, compressed=True, time_step=sim.time_step,
+                     **{k: getattr(sim, k) for k in self.fields})
+
+    def handle(self, sim, step):
+        self._write(sim, f"fields_{step:09d}.npz")
+
+    def finish(self, sim, step):
+        self._write(sim, "fields.npz")
+        return {"fields_file": "fields.npz"}
+
+
 def _attach_output(sim, table, ctx):
     bad = sorted(set(table["fields"]) - set(OUTPUT_FIELDS))
     if bad:
         raise SetupError(f"[output] fields {bad} unknown; allowed {OUTPUT_FIELDS}")
     if "conc" in table["fields"] and sim.conc is None:
         raise SetupError("[output] asks for conc, but the scene has no species")
-    every = int(table["every"])
-    if table["fields"] and every > 0 and ctx.outdir is not None:
-        ctx.monitors.append((every, lambda s: _write_fields(s, table["fields"], ctx.outdir, s.time_step) and False))
-
-
-def _write_fields(sim, fields, outdir, tag=None):
-    name = "fields.npz" if tag is None else f"fields_{tag:09d}.npz"
-    arrays = {k: getattr(sim, k) for k in fields}
-    np.savez_compressed(Path(outdir) / name, time_step=sim.time_step, **arrays)
-    return True
-
-
-def _finish_output(sim, table, ctx):
     if table["fields"] and ctx.outdir is not None:
-        _write_fields(sim, table["fields"], ctx.outdir)
-        return {"fields_file": "fields.npz"}
-    return {}
+        ctx.trackers.append(FieldWriter(table["fields"], int(table["every"]), ctx.outdir))
 
 
 # ---------------------------------------------------------------- running
@@ -293,76 +382,94 @@ PROGRESS_STRIDE = 1000   # steps between progress-bar updates and until-deadline
 
 
 def steps_to_next_event(step, intervals, stride=None):
-    """Steps from `step` to the next multiple of any monitor interval, at most the progress stride.
+    """Steps from `step` to the next multiple of any tracker interval, at most the progress stride.
 
-    The run loop advances by this many steps and then calls the monitors whose interval divides
-    the step count, so every monitor runs at every multiple of its interval (an interval above
+    The run loop advances by this many steps and then calls the trackers whose interval divides
+    the step count, so every tracker runs at every multiple of its interval (an interval above
     the stride, e.g. 10 s of samples at a small dt, is reached in several strides).
     """
     stride = PROGRESS_STRIDE if stride is None else stride
-    return min([stride] + [e - step % e for e in intervals])
+    return min([stride] + [e - step % e for e in intervals if e > 0])
+
+
+def set_threads(cfg):
+    """numba's thread count from scene.threads (numba's own default, every core, makes two runs
+    side by side fight over the cores)."""
+    import numba
+    numba.set_num_threads(max(1, min(int(cfg["scene"]["threads"]), numba.config.NUMBA_NUM_THREADS)))
+
+
+def setup_run(cfg, outdir=None, resume=None):
+    """The one way to set up a 3D run: build the simulation (every check runs here), set the
+    thread count, attach every table's couplers and trackers, and load --resume's checkpoint
+    (refused if another configuration made it). Writes nothing. Returns (sim, ctx)."""
+    sim = build_simulation(cfg)
+    set_threads(cfg)
+    ctx = RunContext(Path(outdir) if outdir is not None else None, config=cfg)
+    for name in cfg:
+        if name.startswith("_"):
+            continue
+        sec = section_for(name, builtin_sections())
+        if sec.attach:
+            sec.attach(sim, cfg[name], ctx)
+    if resume is not None:
+        sim.load_state(checkpoint.load(resume, cfg))
+    return sim, ctx
+
+
+def advance(sim, trackers, n_total):
+    """Step sim to n_total, calling each tracker's handle at every multiple of its interval.
+    Returns why it stopped: 'steps', or the reason of a tracker's StopRun."""
+    intervals = [int(tr.interval) for tr in trackers]
+    while sim.time_step < n_total:
+        sim.step(min(steps_to_next_event(sim.time_step, intervals), n_total - sim.time_step))
+        try:
+            for tr, e in zip(trackers, intervals):
+                if e > 0 and sim.time_step % e == 0:
+                    tr.handle(sim, sim.time_step)
+        except StopRun as stop:
+            return stop.reason
+    return "steps"
 
 
 def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
-    """Build, run with a progress bar, write meta.json (and requested outputs) into outdir."""
-    import numba
-    from tqdm import tqdm
-
+    """Set up (setup_run), step to the scene's end or until a tracker stops the run (the
+    wall-clock limit `until_minutes` is one), and write meta.json and checkpoint.npz into outdir."""
     t0 = time.perf_counter()
-    sim = build_simulation(cfg)
+    sim, ctx = setup_run(cfg, outdir, resume)
     n_total = total_steps(cfg, sim.units)
-    numba.set_num_threads(max(1, min(int(cfg["scene"]["threads"]), numba.config.NUMBA_NUM_THREADS)))
-    ctx = RunContext(Path(outdir) if outdir else None)
-    if ctx.outdir:
+    prior_wall = _prior_wall_seconds(Path(resume)) if resume is not None else 0.0
+    if ctx.outdir is not None:
         ctx.outdir.mkdir(parents=True, exist_ok=True)
-    sections = [(section_for(n, builtin_sections()), n) for n in cfg if not n.startswith("_")]
-    for sec, name in sections:
-        if sec.attach:
-            sec.attach(sim, cfg[name], ctx)
-    prior_wall = 0.0
-    if resume:
-        with np.load(Path(resume) / "checkpoint.npz") as z:
-            sim.load_state({k: z[k] for k in z.files})
-        prior_wall = _prior_wall_seconds(Path(resume))
     t_build = time.perf_counter() - t0
     t1 = time.perf_counter()
-    sim.step(1) if sim.time_step < n_total else None  # first step compiles / loads cached kernels
+    if sim.time_step < n_total:
+        sim.step(1)   # the first step compiles / loads the cached kernels: timed apart
     t_first = time.perf_counter() - t1
-    show = cfg["scene"]["progress"] if progress is None else progress
-    deadline = None if until_minutes is None else time.perf_counter() + 60.0 * float(until_minutes)
-    stopped_by = "steps"
-    intervals = [int(e) for e, _ in ctx.monitors]
+    trackers = list(ctx.trackers)
+    if cfg["scene"]["progress"] if progress is None else progress:
+        trackers.append(ProgressTracker(n_total, PROGRESS_STRIDE, unit="step", postfix=lambda s, t: (
+            f"sim {s.units.time_si(t) / 60.0:.2f} min")))
+    if until_minutes is not None:
+        trackers.append(WallClockTracker(until_minutes, PROGRESS_STRIDE))
     t2 = time.perf_counter()
     s_start = sim.time_step
-    with tqdm(total=n_total, initial=sim.time_step, disable=not show, unit="step") as bar:
-        while sim.time_step < n_total:
-            k = min(steps_to_next_event(sim.time_step, intervals), n_total - sim.time_step)
-            sim.step(k)
-            bar.update(k)
-            bar.set_postfix_str(f"sim {sim.units.time_si(sim.time_step) / 60.0:.2f} min", refresh=False)
-            if any(sim.time_step % e == 0 and fn(sim) for e, fn in ctx.monitors):
-                stopped_by = "monitor"
-                break
-            if deadline is not None and time.perf_counter() > deadline:
-                stopped_by = "until"
-                break
+    start_all(trackers, sim, sim.time_step)
+    stopped_by = advance(sim, trackers, n_total)
     t_run = time.perf_counter() - t2
-    meta = {"scene": cfg.get("scene", {}).get("name"), "config": {k: v for k, v in cfg.items() if not k.startswith("_")},
+    meta = {"scene": cfg["scene"]["name"], "config": {k: v for k, v in cfg.items() if not k.startswith("_")},
             "units": sim.units.as_dict(), "lattice": lattice_summary(sim), "time_step": sim.time_step,
             "time_s": sim.units.time_si(sim.time_step), "stopped_by": stopped_by,
             "timing": {"build_s": t_build, "first_step_s": t_first, "run_s": t_run,
-                       "mlups": np.prod(sim.shape) * (sim.time_step - s_start) / max(t_run, 1e-12) / 1e6,
-                       # wall time of the whole run, over every --resume (the README's "wall" column)
-                       "wall_total_s": prior_wall + time.perf_counter() - t0}}
-    for sec, name in sections:
-        if sec.finish:
-            meta.update(sec.finish(sim, cfg[name], ctx) or {})
-    meta.update(ctx.meta)
-    if ctx.outdir:
-        if stopped_by == "until":
-            np.savez(ctx.outdir / "checkpoint.npz", **sim.state())
-            meta["checkpoint"] = "checkpoint.npz"
-        (ctx.outdir / "meta.json").write_text(json.dumps(meta, indent=2, default=_json_default))
+                       "mlups": np.prod(sim.shape) * (sim.time_step - s_start) / max(t_run, 1e-12) / 1e6}}
+    meta.update(finish_all(trackers, sim, sim.time_step))
+    if ctx.outdir is not None:
+        checkpoint.write(sim, ctx.outdir, cfg)
+        meta["checkpoint"] = checkpoint.FILENAME
+    # wall time of the whole run, over every --resume (the README's "wall" column)
+    meta["timing"]["wall_total_s"] = prior_wall + time.perf_counter() - t0
+    if ctx.outdir is not None:
+        write_text_atomic(ctx.outdir / "meta.json", dumps(meta))
     return sim, meta
 
 
@@ -375,11 +482,3 @@ def _prior_wall_seconds(resume_dir):
     if "wall_total_s" in timing:
         return float(timing["wall_total_s"])
     return float(timing.get("build_s", 0.0) + timing.get("first_step_s", 0.0) + timing.get("run_s", 0.0))
-
-
-def _json_default(o):
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    return str(o)

@@ -8,18 +8,21 @@ REQUIRED = object()  # marks a key without default
 
 @dataclass(frozen=True)
 class Section:
-    """keys: allowed keys -> default; named: table of named subtables;
-    prepare(cfg); attach(sim, table, ctx); finish(sim, table, ctx) -> dict for meta.json."""
+    """keys: allowed keys -> default; named: a table of named subtables;
+    prepare(cfg) edits the resolved config before the build;
+    attach(sim, table, ctx) after the build adds couplers to sim and trackers to ctx
+    (chemomorph.trackers: their finish() returns what goes into meta.json)."""
     name: str
     keys: dict
     named: bool = False
     prepare: Callable | None = None
     attach: Callable | None = None
-    finish: Callable | None = None
 
 
 @dataclass
 class RunContext:
+    """What the attach functions see: where outputs go (None: write nothing), the scene's
+    resolved configuration (checkpoints store it) and the run's trackers."""
     outdir: Path | None
-    meta: dict = field(default_factory=dict)
-    monitors: list = field(default_factory=list)  # (every, fn(sim) -> True to stop the run)
+    config: dict = field(default_factory=dict)
+    trackers: list = field(default_factory=list)

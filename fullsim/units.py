@@ -3,6 +3,7 @@
 Lattice units: length dx, time dt, density rho0 (so rho_lu = 1), concentration
 in mol/m^3 unchanged (1 lattice concentration unit = 1 mol/m^3).
 """
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,10 +17,65 @@ TAU_MAX_TRT = 60.0
 MACH_MAX = 0.1
 D_FTCS_MAX = 1.0 / 6.0  # 3D FTCS diffusion limit: 6 D dt/dx^2 <= 1
 PECLET_CENTRAL_MAX = 2.0  # cell Peclet limit for central advection (no spurious oscillation)
+ADVECTIONS = ("central", "upwind", "minmod")
 
 
 class SetupError(ValueError):
     """A scene that would be unstable or inaccurate; the message names the number."""
+
+
+# ---------------------------------------------------------------- input checks
+def refuse(where, key, value, rule):
+    raise SetupError(f"[{where}] {key} = {value!r} is not allowed: it must be {rule}")
+
+
+def is_number(v):
+    # bool is an int subclass; a TOML true is not a number
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
+
+
+def _range_text(lo, lo_open, hi):
+    if lo is not None and hi is not None:
+        return f" in {'(' if lo_open else '['}{lo:g}, {hi:g}]"
+    if lo is not None:
+        return f" {'>' if lo_open else '>='} {lo:g}"
+    return f" <= {hi:g}" if hi is not None else ""
+
+
+def check_number(where, key, value, lo=None, lo_open=False, hi=None, unit="", integer=False, optional=False):
+    """Refuse anything but a finite number (an integer if `integer`) in the range; returns the value.
+    `where` is the table ('species.H2O2'); `unit` is added to the message; None passes if `optional`."""
+    if value is None and optional:
+        return value
+    ok = is_number(value) and math.isfinite(value)
+    if ok and integer:
+        ok = float(value).is_integer()
+    if ok:
+        ok = ((lo is None or (value > lo if lo_open else value >= lo))
+              and (hi is None or value <= hi))
+    if not ok:
+        kind = "an integer" if integer else "a finite number"
+        refuse(where, key, value, kind + _range_text(lo, lo_open, hi) + (f" ({unit})" if unit else ""))
+    return value
+
+
+def check_choice(where, key, value, allowed):
+    if not (isinstance(value, str) and value in allowed):
+        refuse(where, key, value, "one of " + ", ".join(allowed))
+    return value
+
+
+def check_bool(where, key, value):
+    if not isinstance(value, bool):
+        refuse(where, key, value, "true or false")
+    return value
+
+
+def check_list(where, key, value, n, item_rule, item_ok):
+    """A list of exactly n items, each passing item_ok; item_rule describes one item in the message."""
+    if not (isinstance(value, (list, tuple)) and len(value) == n and all(item_ok(v) for v in value)):
+        refuse(where, key, value, f"a list of {n} {item_rule}")
+    return value
 
 
 @dataclass(frozen=True)
@@ -112,4 +168,4 @@ def check_species(name, D_lu, u_lu, advection):
         if s > 1.0:
             raise SetupError(f"species {name!r}: 6 D_lu + 6 |u|_lu = {s:.3g} > 1, minmod FTCS not TVD; reduce dt")
     else:
-        raise SetupError(f"species {name!r}: advection = {advection!r}; allowed 'central', 'upwind', 'minmod'")
+        check_choice(f"species.{name}", "advection", advection, ADVECTIONS)

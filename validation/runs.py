@@ -1,10 +1,9 @@
 """Run the two models at the same physical times and return their profiles.
 
 Lubrication: ``lubrication.solvers.solve`` on a built-in scene (fig6, fig8) at the requested t~.
-3D: a fullsim scene (fig2b, fig4b) built with ``fullsim.scene.build_simulation`` and its
-sections attached (the [sheet] coupler and the incompressible-advection correction, exactly
-as ``fullsim.scene.run`` does), then stepped to the step nearest each physical time; at each
-time the depth-averaged depletion in the mid-plane and the sheet mid-line profile are taken
+3D: a fullsim scene (fig2b, fig4b) set up by ``fullsim.scene.setup_run`` (as ``python -m
+fullsim run`` does: the [sheet] coupler, the incompressible-advection correction), then
+stepped to the step nearest each physical time; at each time the depth-averaged depletion in the mid-plane and the sheet mid-line profile are taken
 (validation.extract).  No files are written by the 3D run.
 """
 from __future__ import annotations
@@ -77,24 +76,9 @@ def run_lubrication(scene_name, t_tilde, overrides=()):
                                {k: v for k, v in sol.stats.items() if isinstance(v, (int, float, str))})
 
 
-def _attach_sections(cfg, sim):
-    from fullsim.scene import builtin_sections, section_for
-    from fullsim.sections import RunContext
-
-    ctx = RunContext(None)
-    for name in cfg:
-        if name.startswith("_"):
-            continue
-        sec = section_for(name, builtin_sections())
-        if sec.attach:
-            sec.attach(sim, cfg[name], ctx)
-    return ctx
-
-
 def run_3d(scene_name, times_s, sets=(), species="H2O2", threads=1):
     """Run a fullsim scene to each physical time (s) and extract the comparison profiles."""
-    import numba
-    from fullsim.scene import build_simulation, load_scene
+    from fullsim.scene import load_scene, setup_run
     from fullsim.sheet.coupler import SheetCoupler
 
     ts = sorted(float(t) for t in times_s)
@@ -103,9 +87,8 @@ def run_3d(scene_name, times_s, sets=(), species="H2O2", threads=1):
     sets = list(sets) + ["scene.progress=false"]
     t0 = time.perf_counter()
     cfg = load_scene(scene_name, sets=sets)
-    sim = build_simulation(cfg)
-    _attach_sections(cfg, sim)
-    numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+    cfg["scene"]["threads"] = int(threads)
+    sim, _ = setup_run(cfg)
     build = time.perf_counter() - t0
     sheets = [c for c in sim.couplers if isinstance(c, SheetCoupler)]
     if len(sheets) != 1:

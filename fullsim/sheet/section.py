@@ -18,19 +18,22 @@ sheet_final.png (3D sheet coloured by Gaussian curvature), heights.png, checkpoi
 A resumed run (--resume DIR) restores the sheet and its time series with the engine
 state, so it continues bit for bit.
 """
-import os
 import time
 from pathlib import Path
 
 import numpy as np
 
+from chemomorph.io import savez_atomic
+from chemomorph.trackers import Tracker
+
+from .. import checkpoint
 from ..scene import declare_reaction
 from ..sections import Section
-from ..units import SetupError
+from ..units import SetupError, Units, check_bool, check_number, is_number, refuse, tau_from_viscosity
 from . import plots
-from .coupler import SheetCoupler
+from .coupler import SheetCoupler, node_mobility
 from .incompressible import IncompressibleAdvection
-from .spec import SheetSpec, parse_sheet
+from .spec import SheetSpec, parse_sheet, to_lattice
 
 OUTPUT_KEYS = {"sample_every": 10.0, "snapshots": [], "checkpoint_every": 10.0, "incompressible_advection": False}
 _SPEC_KEYS = {k: f.default if not callable(f.default_factory) else f.default_factory()
@@ -47,57 +50,86 @@ def _spec(table):
 
 
 def prepare(cfg):
-    spec = _spec(cfg["sheet"])
+    t = cfg["sheet"]
+    spec = _spec(t)
     for enz in sorted({p.enzyme for p in spec.patches}):
         declare_reaction(cfg, enz)
-    for key in ("sample_every", "checkpoint_every"):
-        v = cfg["sheet"][key]
-        if not (isinstance(v, (int, float)) and v > 0):
-            raise SetupError(f"[sheet] {key} = {v!r}; must be > 0")
-    snaps = cfg["sheet"]["snapshots"]
-    if any(not (isinstance(s, (int, float)) and s >= 0) for s in snaps):
-        raise SetupError(f"[sheet] snapshots = {snaps!r}; need simulated minutes >= 0")
+    check_number("sheet", "sample_every", t["sample_every"], lo=0, lo_open=True, unit="simulated s")
+    check_number("sheet", "checkpoint_every", t["checkpoint_every"], lo=0, lo_open=True, unit="wall-clock min")
+    snaps = t["snapshots"]
+    if not (isinstance(snaps, list) and all(is_number(v) and np.isfinite(v) and v >= 0 for v in snaps)):
+        refuse("sheet", "snapshots", snaps, "a list of simulated minutes >= 0")
+    check_bool("sheet", "incompressible_advection", t["incompressible_advection"])
+    _check_fit(spec, cfg)
 
 
-class _Recorder:
-    """Monitor: height series, snapshots, wall-clock checkpoints."""
+def _check_fit(spec, cfg):
+    """The geometry and slip checks of SheetCoupler, from the config alone: they then refuse a sheet
+    before the run makes its output directory."""
+    d, f = cfg["domain"], cfg["fluid"]
+    un = Units(dx=float(d["dx"]), dt=float(d["dt"]), rho0=float(f["rho0"]))
+    tau = tau_from_viscosity(un.viscosity(float(f["nu"])))
+    try:
+        lat = to_lattice(spec, un, tuple(int(n) for n in d["shape"]))
+        if tau > 0.5:   # otherwise the tau check of build_simulation refuses the scene
+            node_mobility(lat, tau)
+    except ValueError as e:
+        raise SetupError(str(e)) from None
+
+
+class SheetRecorder(Tracker):
+    """The sheet's outputs: height series samples, snapshots at the requested minutes,
+    wall-clock checkpoints; at the end the series, the final snapshot, the plots and the
+    sheet's entries of meta.json."""
 
     def __init__(self, sim, coupler, table, ctx):
-        self.sim, self.cp, self.ctx = sim, coupler, ctx
+        self.cp, self.ctx, self.units = coupler, ctx, sim.units
         dt = sim.units.dt
-        self.every = max(1, int(round(float(table["sample_every"]) / dt)))
+        self.interval = max(1, int(round(float(table["sample_every"]) / dt)))
         self.snap_steps = sorted({int(round(60.0 * m / dt)) for m in table["snapshots"]})
         self.ckpt_wall = 60.0 * float(table["checkpoint_every"])
-        self.last_ckpt = time.perf_counter()
-        self.t_start = time.perf_counter()
+        self.last_ckpt = self.t_start = time.perf_counter()
 
-    def __call__(self, sim):
-        self.cp.record(sim.time_step)
+    def start(self, sim, step):
+        self.last_ckpt = self.t_start = time.perf_counter()
+
+    def handle(self, sim, step):
+        self.cp.record(step)
         outdir = self.ctx.outdir
-        if outdir is not None:
-            for s in self.snap_steps:
-                if sim.time_step - self.every < s <= sim.time_step and not self._snap_path(s).exists():
-                    self.write_snapshot(self._snap_path(s))
-            if time.perf_counter() - self.last_ckpt > self.ckpt_wall:
-                write_checkpoint(sim, outdir)
-                self.last_ckpt = time.perf_counter()
-        return False
+        if outdir is None:
+            return
+        for s in self.snap_steps:
+            if step - self.interval < s <= step and not self._snap_path(s).exists():
+                self.write_snapshot(sim, self._snap_path(s))
+        if time.perf_counter() - self.last_ckpt > self.ckpt_wall:
+            checkpoint.write(sim, outdir, self.ctx.config)
+            self.last_ckpt = time.perf_counter()
 
     def _snap_path(self, step):
-        minutes = self.sim.units.time_si(step) / 60.0
+        minutes = self.units.time_si(step) / 60.0
         return Path(self.ctx.outdir) / f"snapshot_{minutes:08.2f}min.npz"
 
-    def write_snapshot(self, path):
+    def write_snapshot(self, sim, path):
         snap = self.cp.snapshot()
-        t = self.sim.units.time_si(self.sim.time_step)
-        np.savez_compressed(path, time_s=t, time_step=self.sim.time_step, **snap)
+        t = sim.units.time_si(sim.time_step)
+        savez_atomic(path, compressed=True, time_s=t, time_step=sim.time_step, **snap)
         plots.sheet_png(snap, self.cp.spec.nodes, t, path.with_suffix(".png"))
 
-
-def write_checkpoint(sim, outdir):
-    tmp = Path(outdir) / "checkpoint.tmp.npz"
-    np.savez(tmp, **sim.state())
-    os.replace(tmp, Path(outdir) / "checkpoint.npz")   # atomic: a kill never leaves half a file
+    def finish(self, sim, step):
+        cp = self.cp
+        out = cp.metadata()
+        out["sheet_timing"] = {"wall_s_since_attach": time.perf_counter() - self.t_start, **cp.timers}
+        c, corners = cp.heights()
+        out["sheet_final"] = {"time_s": sim.units.time_si(sim.time_step), "centre_height_dx": c,
+                              "corner_heights_dx": corners.tolist(), "energies_lu": cp.last_energies}
+        if self.ctx.outdir is not None:
+            d = Path(self.ctx.outdir)
+            series = cp.series_arrays(sim.units.dt)
+            savez_atomic(d / "series.npz", **series)
+            self.write_snapshot(sim, d / "snapshot_final.npz")
+            plots.heights_png(series, d / "heights.png", cp.lat.r0)
+            out["sheet_outputs"] = ["series.npz", "snapshot_final.npz", "snapshot_final.png", "heights.png"]
+        return out
 
 
 def attach(sim, table, ctx):
@@ -110,30 +142,7 @@ def attach(sim, table, ctx):
     if table["incompressible_advection"] and sim.conc is not None:
         sim.couplers.append(IncompressibleAdvection())
     cp.record(sim.time_step)   # t = 0 row (replaced by the checkpoint's series on --resume)
-    rec = _Recorder(sim, cp, table, ctx)
-    ctx.monitors.append((rec.every, rec))
-    ctx.meta["_sheet_recorder"] = rec
+    ctx.trackers.append(SheetRecorder(sim, cp, table, ctx))
 
 
-def finish(sim, table, ctx):
-    rec = ctx.meta.pop("_sheet_recorder")
-    cp = rec.cp
-    out = cp.metadata()
-    wall = time.perf_counter() - rec.t_start
-    out["sheet_timing"] = {"wall_s_since_attach": wall, **cp.timers}
-    c, corners = cp.heights()
-    out["sheet_final"] = {"time_s": sim.units.time_si(sim.time_step), "centre_height_dx": c,
-                          "corner_heights_dx": corners.tolist(), "energies_lu": cp.last_energies}
-    if ctx.outdir is not None:
-        d = Path(ctx.outdir)
-        series = cp.series_arrays(sim.units.dt)
-        np.savez(d / "series.npz", **series)
-        rec.write_snapshot(d / "snapshot_final.npz")
-        plots.heights_png(series, d / "heights.png", cp.lat.r0)
-        write_checkpoint(sim, d)
-        out["sheet_outputs"] = ["series.npz", "snapshot_final.npz", "snapshot_final.png", "heights.png",
-                                "checkpoint.npz"]
-    return out
-
-
-SCENE_SECTION = Section("sheet", KEYS, prepare=prepare, attach=attach, finish=finish)
+SCENE_SECTION = Section("sheet", KEYS, prepare=prepare, attach=attach)

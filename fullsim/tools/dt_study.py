@@ -23,11 +23,9 @@ import json
 import time
 from pathlib import Path
 
-import numba
 import numpy as np
 
-from ..scene import build_simulation, load_scene, section_for, builtin_sections
-from ..sections import RunContext
+from ..scene import load_scene, setup_run
 
 PAPER_DT = 1.67e-3
 
@@ -57,13 +55,7 @@ def apply_seed(sim, cp, seed):
 def run_one(scene, factor, seconds, sets=(), seed=None):
     dt = PAPER_DT * factor
     cfg = load_scene(scene, [f"domain.dt={dt!r}", *sets])
-    # the scene's thread count, as `python -m fullsim run` uses (numba's default, all cores, makes two
-    # studies or a study beside a run fight over the cores)
-    numba.set_num_threads(max(1, min(int(cfg["scene"]["threads"]), numba.config.NUMBA_NUM_THREADS)))
-    sim = build_simulation(cfg)
-    ctx = RunContext(None)
-    sec = section_for("sheet", builtin_sections())
-    sec.attach(sim, cfg["sheet"], ctx)
+    sim, _ = setup_run(cfg)
     cp = sim.couplers[0]
     if seed is not None:
         apply_seed(sim, cp, seed)

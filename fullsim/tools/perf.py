@@ -13,16 +13,11 @@ import time
 import numpy as np
 
 from .. import adr
-from ..scene import build_simulation, builtin_sections, load_scene, section_for
-from ..sections import RunContext
+from ..scene import load_scene, setup_run
 
 
 def measure(scene, steps, sets=()):
-    import numba
-    cfg = load_scene(scene, list(sets))
-    numba.set_num_threads(max(1, min(int(cfg["scene"]["threads"]), numba.config.NUMBA_NUM_THREADS)))
-    sim = build_simulation(cfg)
-    section_for("sheet", builtin_sections()).attach(sim, cfg["sheet"], RunContext(None))
+    sim, _ = setup_run(load_scene(scene, list(sets)))
     cp = sim.couplers[0]
     sim.step(5)                                          # compile / load caches
     for k in cp.timers:

@@ -34,7 +34,7 @@ def test_cavity_nusselt_against_tric2000(tmp_path, Ra, n):
                    "--out", str(tmp_path), "--no-progress"])
     assert rc == 0
     meta = json.loads((tmp_path / "meta.json").read_text())
-    assert meta["stopped_by"] == "monitor"
+    assert meta["stopped_by"] == "converged"
     assert abs(meta["nusselt_hot"] - meta["nusselt_cold"]) < 1e-3 * meta["nusselt_hot"]  # steady: same heat through both
     assert abs(meta["nusselt_hot"] / REFERENCE["tric2000"][Ra] - 1) < 0.01
 

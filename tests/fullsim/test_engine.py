@@ -131,12 +131,14 @@ def test_cli_run_writes_meta_and_fields(tmp_path, capsys):
 
 
 def test_until_and_resume_continue_the_run(tmp_path):
-    sets = ["domain.shape=[8,8,6]", "scene.steps=60"]
+    # the wall-clock limit is checked every PROGRESS_STRIDE (1000) steps: 0 minutes stops at 1000
+    sets = ["domain.shape=[8,8,6]", "scene.steps=1500"]
     _, m1 = run(load_scene("urease_walls", sets), tmp_path / "a", until_minutes=0.0, progress=False)
-    assert m1["stopped_by"] == "until" and (tmp_path / "a" / "checkpoint.npz").exists()
+    assert m1["stopped_by"] == "until" and m1["time_step"] == 1000
+    assert (tmp_path / "a" / "checkpoint.npz").exists()
     sim_b, m2 = run(load_scene("urease_walls", sets), tmp_path / "b", resume=tmp_path / "a", progress=False)
     sim_c, _ = run(load_scene("urease_walls", sets), tmp_path / "c", progress=False)
-    assert m2["time_step"] == 60
+    assert m2["time_step"] == 1500 and m2["stopped_by"] == "steps"
     assert np.array_equal(sim_b.conc, sim_c.conc) and np.array_equal(sim_b.u, sim_c.u)
     # the resumed run's total wall time includes the first part's
     assert m2["timing"]["wall_total_s"] > m1["timing"]["wall_total_s"] > 0

@@ -4,15 +4,13 @@ import json
 import numpy as np
 import pytest
 
-from fullsim.scene import build_simulation, builtin_sections, load_scene, section_for
-from fullsim.sections import RunContext
+from fullsim.scene import load_scene, setup_run
 from fullsim.tools.dt_study import apply_seed, load_seed
 
 
 def _sim(dt=3.34e-2):
     cfg = load_scene("fig1c", [f"domain.dt={dt!r}"])
-    sim = build_simulation(cfg)
-    section_for("sheet", builtin_sections()).attach(sim, cfg["sheet"], RunContext(None))
+    sim, _ = setup_run(cfg)
     return sim, sim.couplers[0]
 
 

@@ -1,0 +1,86 @@
+"""DIR/checkpoint.npz: the engine state plus the scene configuration it was made with.
+
+Written atomically (chemomorph.io), so a run killed at any moment leaves either the previous
+checkpoint or the new one. ``load`` refuses a checkpoint made by another configuration and
+names the keys that differ; keys that only steer the run (how long, how many threads, which
+outputs when) may change between the parts of a run.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from chemomorph.config import dumps
+from chemomorph.io import savez_atomic
+
+from .units import SetupError
+
+__all__ = ["FILENAME", "RUN_CONTROL_KEYS", "write", "load", "config_differences"]
+
+FILENAME = "checkpoint.npz"
+CONFIG_KEY = "scene_config_json"
+RUN_CONTROL_KEYS = frozenset({
+    "scene.name", "scene.description", "scene.steps", "scene.duration", "scene.threads",
+    "scene.progress", "output.every", "output.fields",
+    "sheet.snapshots", "sheet.checkpoint_every", "sheet.sample_every",
+})
+
+
+def _public(cfg: dict) -> dict:
+    """The configuration as written to JSON, without the keys the build derives (leading _)."""
+    def strip(d):
+        return {k: strip(v) if isinstance(v, dict) else v for k, v in d.items() if not k.startswith("_")}
+    return json.loads(dumps(strip(cfg), indent=None))
+
+
+def _flatten(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict) and v:
+            out.update(_flatten(v, key + "."))
+        else:
+            out[key] = v
+    return out
+
+
+def config_differences(a: dict, b: dict) -> list[str]:
+    """Dotted keys whose values differ between two configurations (run-control keys aside)."""
+    fa, fb = _flatten(_public(a)), _flatten(_public(b))
+    keys = (set(fa) | set(fb)) - RUN_CONTROL_KEYS
+    return sorted(k for k in keys if fa.get(k, "<absent>") != fb.get(k, "<absent>"))
+
+
+def write(sim, outdir, cfg: dict) -> Path:
+    state = sim.state()
+    state[CONFIG_KEY] = np.array(dumps(_public(cfg), indent=None))
+    return savez_atomic(Path(outdir) / FILENAME, **state)
+
+
+def load(run_dir, cfg: dict) -> dict:
+    """The state saved in run_dir/checkpoint.npz, after checking it was made by cfg."""
+    path = Path(run_dir) / FILENAME
+    if not path.is_file():
+        raise SetupError(f"--resume {run_dir}: no {FILENAME} there (a run writes it at its end, "
+                         "when --until stops it, and every sheet.checkpoint_every wall minutes)")
+    try:
+        with np.load(path) as z:
+            state = {k: z[k] for k in z.files}
+    except (OSError, ValueError) as e:
+        raise SetupError(f"--resume {run_dir}: {FILENAME} cannot be read ({e})") from None
+    saved = state.pop(CONFIG_KEY, None)
+    if saved is None:
+        raise SetupError(f"--resume {run_dir}: {FILENAME} carries no scene configuration, so it "
+                         "cannot be checked against this scene; rerun from the start")
+    diff = config_differences(json.loads(str(saved)), cfg)
+    if diff:
+        old, new = _flatten(json.loads(str(saved))), _flatten(_public(cfg))
+        shown = ", ".join(f"{k} (checkpoint {old.get(k, '<absent>')!r}, now {new.get(k, '<absent>')!r})"
+                          for k in diff[:6])
+        more = f" and {len(diff) - 6} more" if len(diff) > 6 else ""
+        raise SetupError(f"--resume {run_dir}: the checkpoint was made by another configuration: "
+                         f"{shown}{more}; only {sorted(RUN_CONTROL_KEYS)} may change on resume")
+    return state
