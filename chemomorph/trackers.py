@@ -45,18 +45,17 @@ class Tracker:
 class ProgressTracker(Tracker):
     """A tqdm bar over the run's time; ``value(state, t)`` maps to the bar's units."""
 
-    def __init__(self, total, interval: int = 1, unit: str = "", desc: str | None = None,
-                 value=None, postfix=None, initial=0.0):
-        self.total, self.interval, self.unit, self.desc = total, int(interval), unit, desc
+    def __init__(self, total, interval: int = 1, value=None, postfix=None, **tqdm_options):
+        self.total, self.interval, self.options = total, int(interval), tqdm_options
         self.value = value or (lambda state, t: t)
-        self.postfix, self.initial, self.bar = postfix, initial, None
+        self.postfix, self.bar = postfix, None
 
     def start(self, state, t):
         import sys
 
         from tqdm import tqdm
-        self.bar = tqdm(total=self.total, initial=self.value(state, t), unit=self.unit,
-                        desc=self.desc, mininterval=0.5, file=sys.stderr)
+        self.bar = tqdm(total=self.total, initial=self.value(state, t),
+                        **{"mininterval": 0.5, "file": sys.stderr, **self.options})
 
     def handle(self, state, t):
         self.bar.update(self.value(state, t) - self.bar.n)   # update() honours tqdm's refresh rate

@@ -17,7 +17,6 @@ from numba import njit, prange
 
 FACES = ("x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi")
 ZERO_FLUX, FIXED, PERIODIC = 0, 1, 2
-ADVECTION = {"central": 0, "upwind": 1}
 
 
 @njit(inline="always")

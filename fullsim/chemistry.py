@@ -91,8 +91,3 @@ def enzyme(name):
     if name not in ENZYMES:
         raise KeyError(f"unknown enzyme {name!r}; known: {sorted(ENZYMES)}")
     return ENZYMES[name]
-
-
-def michaelis_menten(r_max, K_M, C):
-    """Eqn (6): rate r_max C / (K_M + C); r_max per area (or volume), K_M and C in the same units."""
-    return r_max * C / (K_M + C)

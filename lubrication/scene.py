@@ -12,11 +12,13 @@ from dataclasses import dataclass, field, fields
 from importlib import resources
 from pathlib import Path
 
+from chemomorph.config import parse_assignment
+
 from .model import Patch, SheetModel
 from .options import SolverOptions
 from .params import TIME_SCALES, PhysicalParameters
 
-__all__ = ["Scene", "load_scene", "builtin_scenes", "parse_assignment"]
+__all__ = ["Scene", "load_scene", "builtin_scenes"]
 
 TOP_KEYS = {"name", "description", "n_chamber", "t_end", "outputs", "flow", "time_scale",
             "model", "solver", "physical", "sweep"}
@@ -41,19 +43,6 @@ class Scene:
 def builtin_scenes() -> list[str]:
     return sorted(p.name[:-5] for p in resources.files("lubrication.scenes").iterdir()
                   if p.name.endswith(".toml"))
-
-
-def parse_assignment(text: str) -> tuple[str, object]:
-    """'KEY=VALUE' with VALUE a TOML literal (bare words are strings)."""
-    if "=" not in text:
-        raise ValueError(f"--set {text!r} is not allowed: it must be KEY=VALUE")
-    key, value = text.split("=", 1)
-    key, value = key.strip(), value.strip()
-    try:
-        v = tomllib.loads(f"v = {value}")["v"]
-    except tomllib.TOMLDecodeError:
-        v = value
-    return key, v
 
 
 def _apply_override(cfg: dict, key: str, value) -> None:

@@ -8,7 +8,7 @@ import numpy as np
 
 __all__ = ["Solution", "TerminalEvent"]
 
-STATUSES = ("completed", "touchdown", "ceiling", "failed")
+STATUSES = ("completed", "touchdown", "ceiling", "stopped", "failed")
 
 
 @dataclass(frozen=True)
@@ -30,10 +30,10 @@ class Solution:
     """t [n_t]; x [n_x] sheet cell centres and h [n_t, n_x]; xc [n_c] chamber cell centres
     and c [n_t, n_c] (all x in x/L from the left chamber wall).
 
-    ``status`` is one of ``completed``, ``touchdown``, ``ceiling`` (named terminal events)
-    or ``failed`` (the integrator gave up: ``message`` says what, where and when).  A run
-    that stops early keeps every output reached, and its last row is the last accepted
-    state at ``t[-1]`` (not necessarily a requested output time).
+    ``status`` is one of ``completed``, ``touchdown``, ``ceiling`` (named terminal events),
+    ``stopped`` (a tracker ended the run) or ``failed`` (the integrator gave up: ``message``
+    says what, where and when).  A run that stops early keeps every output reached, and its
+    last row is the last accepted state at ``t[-1]`` (not necessarily a requested output time).
     """
 
     t: np.ndarray

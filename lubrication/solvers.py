@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import time
 import warnings
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 
 import numpy as np
+
+from chemomorph.trackers import StopRun, finish_all, start_all
 
 from . import kernels
 from .discretisation import Discretisation
@@ -22,7 +24,7 @@ from .options import SolverOptions
 from .reference import rhs_reference
 from .solution import Solution, TerminalEvent
 
-__all__ = ["solve", "compile_kernels", "validate_times"]
+__all__ = ["solve", "compile_kernels", "validate_times", "StepState"]
 
 BAND_MAX_SIZE = 6000  # dense N x N Jacobian template of scikit-sundae's band path: <= 0.27 GiB
 _COMPILED: dict = {}  # kernel name -> first-call seconds in this process (compile or cache load)
@@ -37,17 +39,22 @@ def compile_kernels() -> float:
     for form in ("ode", "dae"):
         d = Discretisation(SheetModel(sheet_start=0.25, sheet_end=0.75,
                                       patches=()), 32, form=form)
-        y = d.initial_state()
         out = np.empty(d.size)
+        y_rw = d.initial_state()
+        y_ro = y_rw.copy()
+        y_ro.setflags(write=False)     # scikit-sundae hands the callbacks a read-only y
+        for y in (y_rw, y_ro):
+            if form == "ode":
+                kernels.rhs_ode(y, out, *d.arrays())
+                J = np.zeros(d.jac_cols.shape)
+                kernels.jac_ode(y, J, d.jac_cols, *d.arrays())
+                kernels.sheet_extremes(y, d.h_index)
+            else:
+                kernels.residual_dae(y, np.zeros(d.size), out, *_dae_args(d))
+                kernels.residual_dae(y, y, out, *_dae_args(d))
         if form == "ode":
-            kernels.rhs_ode(y, out, *d.arrays())
-            J = np.zeros(d.jac_cols.shape)
-            kernels.jac_ode(y, J, d.jac_cols, *d.arrays())
             kernels.jac_to_dense(J, d.jac_cols, np.zeros((d.size, d.size)))
             kernels.jac_to_csc(J, d.jac_csc_pos, np.zeros(d.sparsity.nnz))
-            kernels.sheet_extremes(y, d.h_index)
-        else:
-            kernels.residual_dae(y, np.zeros(d.size), out, *_dae_args(d))
     _COMPILED["all"] = time.perf_counter() - t0
     return _COMPILED["all"]
 
@@ -69,13 +76,21 @@ def _dae_args(d: Discretisation) -> tuple:
             d.p_window, d.p_coef, d.face_pl, d.face_pr, d.face_psign)
 
 
-class _Run:
-    """The shared stepping loop and its checks (a tracker in py-pde's sense)."""
+@dataclass(frozen=True)
+class StepState:
+    """What a tracker sees at an accepted step: the discretisation (it owns the layout of y:
+    ``disc.unpack(y)`` gives h~, c~) and the state vector."""
+    disc: Discretisation
+    y: np.ndarray
 
-    def __init__(self, disc: Discretisation, times: np.ndarray, opts: SolverOptions,
-                 progress=None, tracker=None):
-        self.disc, self.times, self.opts, self.progress = disc, times, opts, progress
-        self.tracker = tracker
+
+class _Run:
+    """The shared stepping loop and its checks; calls the trackers (chemomorph.trackers) at
+    every ``interval``-th accepted step."""
+
+    def __init__(self, disc: Discretisation, times: np.ndarray, opts: SolverOptions, trackers=()):
+        self.disc, self.times, self.opts = disc, times, opts
+        self.trackers = list(trackers)
         self.G = disc.model.ceiling
         m = disc.model
         # With the contact regularisation on, the sheet may rest inside the repulsive layer;
@@ -115,6 +130,18 @@ class _Run:
         self.event = TerminalEvent(name, float(t), float(self.disc.x[i]), float(h[i]))
         self.message = self.event.describe()
 
+    def track(self, t, y) -> bool:
+        """Call the trackers due at this accepted step; False (status 'stopped') if one
+        raised StopRun."""
+        try:
+            for tr in self.trackers:
+                if self.steps % tr.interval == 0:
+                    tr.handle(StepState(self.disc, y), t)
+        except StopRun as stop:
+            self.status, self.message = "stopped", f"stopped by a tracker at t~ = {t:.6g}: {stop.reason}"
+            return False
+        return True
+
     def events(self, y, out):
         lo, _, hi, _ = kernels.sheet_extremes(y, self.disc.h_index)
         out[0] = lo - self.touchdown
@@ -129,8 +156,6 @@ class _Run:
             return r
         self.record(0.0, y0)
         t, y_last = 0.0, np.array(y0)
-        if self.tracker is not None:
-            self.tracker.update(0.0, y_last)
         for t_target in self.times[1:]:
             n_here = 0
             while t < t_target:
@@ -155,8 +180,7 @@ class _Run:
                     ev = np.atleast_2d(r.i_events)[-1]
                     self.set_event("touchdown" if ev[0] != 0 else "ceiling", t_new, y)
                     self.record(t_new, y)
-                    if self.tracker is not None:
-                        self.tracker.update(t_new, y)
+                    self.track(t_new, y)
                     return r
                 if n_here > self.opts.max_num_steps or self.steps > self.opts.max_total_steps:
                     self.fail(t_new, f"more than {self.opts.max_num_steps} steps before the output "
@@ -165,10 +189,9 @@ class _Run:
                     self.record(t_new, y)
                     return r
                 t, y_last = t_new, y
-                if self.tracker is not None:
-                    self.tracker.update(t, y)
-                if self.progress is not None:
-                    self.progress(t)
+                if not self.track(t, y):
+                    self.record(t, y)
+                    return r
             self.record(t_target, y_last)
         return r
 
@@ -186,11 +209,13 @@ def _collect(run: _Run, disc: Discretisation, method: str, stats: dict) -> Solut
 
 
 def solve(model: SheetModel, n_chamber: int, t_out, options: SolverOptions | None = None,
-          progress=None, tracker=None) -> Solution:
+          trackers=()) -> Solution:
     """Integrate the model from h~ = 1, c~ = 0 and return the states at the output times.
 
-    ``progress(t)`` is called after every accepted step; ``tracker.update(t, y)`` too (CVODE
-    and IDA only), with ``tracker.bind(disc)`` called once before the run.
+    ``trackers`` (chemomorph.trackers): start(StepState, 0) before the run, handle(StepState, t)
+    at every ``interval``-th accepted step (CVODE and IDA; the scipy methods hand over no
+    steps), finish() at the end, its dict merged into ``Solution.stats``.  A StopRun raised in
+    handle ends the run with status 'stopped' and the outputs so far.
     """
     opts = options or SolverOptions()
     times = validate_times(t_out)
@@ -198,18 +223,17 @@ def solve(model: SheetModel, n_chamber: int, t_out, options: SolverOptions | Non
     t_setup = time.perf_counter()
     form = "dae" if opts.method == "ida" else "ode"
     disc = Discretisation(model, n_chamber, form=form)
-    if tracker is not None:
-        tracker.bind(disc)
-    run = _Run(disc, times, opts, progress, tracker)
+    run = _Run(disc, times, opts, trackers)
     builder = {"cvode": _cvode, "cvode-plain": _cvode_plain, "ida": _ida,
                "scipy-bdf": _scipy, "scipy-radau": _scipy}[opts.method]
     integrate = builder(disc, run, opts)
     setup_seconds = time.perf_counter() - t_setup
+    start_all(run.trackers, StepState(disc, disc.initial_state()), 0.0)
     t0 = time.perf_counter()
     counters = integrate()
     solve_seconds = time.perf_counter() - t0
-    if tracker is not None:
-        counters.update(tracker.results())
+    t_end = run.out_t[-1] if run.out_t else 0.0
+    counters.update(finish_all(run.trackers, StepState(disc, run.out_y[-1] if run.out_y else None), t_end))
     stats = dict(steps=run.steps, solve_seconds=solve_seconds, setup_seconds=setup_seconds,
                  compile_seconds=compile_seconds, n_state=disc.size, n_sheet=disc.n_sheet,
                  n_chamber=disc.n_chamber, options=asdict(opts), **counters)

@@ -43,14 +43,6 @@ def _median_time(fn, reps, inner):
     return float(np.median(ts))
 
 
-def measure_bandwidth(a, b, reps=7):
-    fa, fb = a.reshape(-1), b.reshape(-1)
-    stream_copy(fa, fb)
-    inner = max(1, int(2e8 // a.nbytes))
-    t = _median_time(lambda: stream_copy(fa, fb), reps, inner)
-    return 2.0 * a.nbytes / t
-
-
 def bench_case(shape, precision, threads, reps=9):
     numba.set_num_threads(threads)
     dtype = lbm.PRECISIONS[precision]

@@ -24,7 +24,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.integrate import simpson
+from scipy.integrate import simpson, trapezoid
+
+from chemomorph.trackers import Tracker
 
 from ..discretisation import Discretisation
 from ..model import SheetModel
@@ -32,7 +34,7 @@ from ..reference import sheet_flux_reference
 from ..scene import load_scene
 from ..solvers import solve
 
-__all__ = ["CASES", "run_case", "main", "balance_errors", "tracked_balance_errors",
+__all__ = ["CASES", "run_case", "main", "tracked_balance_errors",
            "BalanceTracker", "fastest_mode_growth"]
 
 # Stated tolerances for the suite's solver settings (CVODE, rtol 1e-6, atol 1e-9); the
@@ -78,35 +80,36 @@ CASES = [
 ]
 
 
-class BalanceTracker:
+class BalanceTracker(Tracker):
     """Integrals over time of the reaction term of eqn (24) and of the end fluxes of
     eqn (23), the right-hand sides of the two balances: the rates are sampled at every
     accepted integrator step and integrated by Simpson's rule on the (uneven) step times."""
 
-    def bind(self, disc):
-        self.disc = disc
+    def start(self, state, t):
+        self.disc = disc = state.disc
         m = disc.model
         self.w = m.Q * disc.patch_fraction * disc.dx
         self.ci, self.kmci = m.cini_over_C0, m.KM_over_C0 + m.cini_over_C0
         self.t, self.rates = [], []
+        self.handle(state, t)
 
-    def update(self, t, y):
-        h, c = self.disc.unpack(y)
+    def handle(self, state, t):
+        if self.t and t <= self.t[-1]:
+            return
+        h, c = self.disc.unpack(state.y)
         r = float(np.sum(self.w * (self.ci - c) / (self.kmci - c)))
         if self.disc.periodic:
             q = (0.0, 0.0)
         else:
             f = sheet_flux_reference(self.disc, h, c)
             q = (f[0], f[-1])
-        if self.t and t <= self.t[-1]:
-            return
         self.t.append(t)
         self.rates.append((r, q[1] - q[0], abs(q[0]) + abs(q[1])))
 
-    def results(self) -> dict:
-        t, r = np.array(self.t), np.array(self.rates)
-        if t.size < 3:
-            integ = np.trapz(r, t, axis=0) if t.size == 2 else np.zeros(3)
+    def finish(self, state, t) -> dict:
+        t, r = np.array(self.t), np.array(self.rates).reshape(-1, 3)
+        if t.size < 3:   # Simpson needs three samples; the trapezoid rule for two
+            integ = trapezoid(r, t, axis=0) if t.size == 2 else np.zeros(3)
         else:
             integ = simpson(r, x=t, axis=0)
         return dict(reaction_integral=float(integ[0]), end_flux_integral=float(integ[1]),
@@ -125,33 +128,13 @@ def tracked_balance_errors(sol, disc: Discretisation) -> tuple[float, float]:
     return ec, eh
 
 
-def balance_errors(sol, disc: Discretisation) -> tuple[float, float]:
-    """(c~ balance error, h~ balance error), relative, over the outputs of ``sol``."""
-    m, dx = disc.model, disc.dx
-    if sol.t.size < 3:
-        return math.nan, math.nan
-    react = (m.Q * disc.patch_fraction[None, :] * (m.cini_over_C0 - sol.c)
-             / (m.KM_over_C0 + m.cini_over_C0 - sol.c)).sum(axis=1) * dx
-    produced = simpson(react, x=sol.t)
-    gained = (sol.c[-1] - sol.c[0]).sum() * dx
-    ec = abs(gained - produced) / produced if produced > 0 else abs(gained)
-    if disc.periodic:
-        return ec, abs((sol.h[-1] - sol.h[0]).sum() * dx)
-    ends = np.array([sheet_flux_reference(disc, sol.h[k], sol.c[k])[[0, -1]]
-                     for k in range(sol.t.size)])
-    inflow = simpson(ends[:, 1] - ends[:, 0], x=sol.t)
-    scale = simpson(np.abs(ends).sum(axis=1), x=sol.t)
-    eh = abs((sol.h[-1] - sol.h[0]).sum() * dx - inflow) / scale if scale > 0 else 0.0
-    return ec, eh
-
-
 def run_case(case: Case, out: Path | None = None) -> dict:
     base = load_scene("fig6")
     model = base.runs[0][1].replace(**case.changes)
     opts = base.solver.replace(**case.options)
     times = np.linspace(0, case.t_end, case.n_out + 1)[1:]
     t0 = time.perf_counter()
-    sol = solve(model, case.n_chamber, times, opts, tracker=BalanceTracker())
+    sol = solve(model, case.n_chamber, times, opts, trackers=[BalanceTracker()])
     wall = time.perf_counter() - t0
     disc = Discretisation(model, case.n_chamber)
     ec, eh = tracked_balance_errors(sol, disc)

@@ -27,7 +27,7 @@ def test_case_ends_in_an_honest_outcome(case, tmp_path):
 def test_balance_tracker_detects_a_broken_balance():
     """The check can fail: a solution whose c~ was tampered with breaks the c~ balance."""
     m = SheetModel()
-    sol = solve(m, 128, [0.006, 0.012], SolverOptions(), tracker=BalanceTracker())
+    sol = solve(m, 128, [0.006, 0.012], SolverOptions(), trackers=[BalanceTracker()])
     disc = Discretisation(m, 128)
     ec, eh = tracked_balance_errors(sol, disc)
     assert ec < C_BALANCE_TOL and eh < H_BALANCE_TOL
@@ -55,3 +55,16 @@ def test_fastest_mode_grows_at_the_dispersion_rate(cini):
     g = fastest_mode_growth(cini)
     assert abs(g["k"] - g["k_max"]) < np.pi          # the integer mode nearest k_max
     assert g["relative_error"] < 5e-3, g
+
+
+def test_balance_tracker_integrates_two_samples_by_the_trapezoid_rule():
+    """A run that tracks exactly two steps: the integral of a linear rate is exact."""
+    from lubrication.solvers import StepState
+    disc = Discretisation(SheetModel(), 64)
+    tr = BalanceTracker()
+    y = disc.initial_state()
+    tr.start(StepState(disc, y), 0.0)
+    r0 = tr.rates[0][0]
+    tr.handle(StepState(disc, y), 0.5)
+    out = tr.finish(StepState(disc, y), 0.5)
+    assert out["tracked_steps"] == 2 and out["reaction_integral"] == pytest.approx(0.5 * r0, rel=1e-12)
