@@ -35,11 +35,12 @@ def make_lubrication(out: Path, figures=LUBRICATION_FIGURES) -> None:
 
 
 def make_3d(out: Path, minutes: float, scenes=SCENES_3D) -> int:
-    """Each 3D scene in its own process (the CLI), so one failure does not stop the rest."""
+    """Each 3D scene for `minutes` of simulated time (scene.duration, in s), in its own process
+    (the CLI), so one failure does not stop the rest."""
     worst = 0
     for name in scenes:
         cmd = [sys.executable, "-m", "fullsim", "run", name, "--out", str(out / "3d" / name),
-               "--until", str(minutes)]
+               "--no-progress", "--set", f"scene.duration={60.0 * minutes!r}"]
         print(" ".join(cmd), flush=True)
         worst = max(worst, subprocess.call(cmd))
     return worst

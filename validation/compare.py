@@ -21,13 +21,14 @@ Pairs (model notes 1.1 and the scene files):
 """
 from __future__ import annotations
 
-import json
-import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from chemomorph.config import dumps
+from chemomorph.io import write_text_atomic
 
 from . import metrics
 from .runs import run_3d, run_lubrication
@@ -249,7 +250,7 @@ def _fmt(v, spec=".3g"):
 def write_report(report, out):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "comparison.json").write_text(json.dumps(report, indent=2, default=_json_default))
+    write_text_atomic(out / "comparison.json", dumps(report))
     lines = ["# Lubrication vs 3D: numbers", "",
              "a = lubrication, b = 3D.  c~ = (c_ini - c)/C0 depth averaged in y = L/2; h~ - 1 on the sheet "
              "mid-line (shape: each profile minus its mean on the common x range).  L2 = rms of the "
@@ -364,12 +365,3 @@ def plot_pair(info, curves, path):
     fig.tight_layout()
     fig.savefig(path, dpi=80)
 
-
-def _json_default(o):
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, float) and not math.isfinite(o):
-        return None
-    return str(o)
