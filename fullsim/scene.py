@@ -24,7 +24,7 @@ import tomllib
 from pathlib import Path
 import numpy as np
 
-from chemomorph.config import dumps
+from chemomorph.config import dumps, parse_assignment
 from chemomorph.io import savez_atomic, write_text_atomic
 from chemomorph.trackers import ProgressTracker, StopRun, Tracker, WallClockTracker, finish_all, start_all
 
@@ -90,20 +90,14 @@ def resolve_path(scene):
     raise SetupError(f"scene {scene!r} is neither a .toml file nor a built-in scene; built-ins: {known}")
 
 
-def parse_value(text):
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text
-
-
 def apply_sets(cfg, sets):
     """--set KEY=VALUE: KEY is table.key (table.sub.key for named tables) or a bare key found in one table."""
     for item in sets or ():
-        if "=" not in item:
-            raise SetupError(f"--set {item!r}: expected KEY=VALUE")
-        key, val = item.split("=", 1)
-        parts = key.strip().split(".")
+        try:
+            key, value = parse_assignment(item)
+        except ValueError as e:
+            raise SetupError(str(e)) from None
+        parts = key.split(".")
         if len(parts) == 1:
             owners = [t for t, tab in cfg.items() if isinstance(tab, dict) and parts[0] in tab]
             if len(owners) != 1:
@@ -113,8 +107,8 @@ def apply_sets(cfg, sets):
         for k, p in enumerate(parts[:-1]):
             d = d.setdefault(p, {})
             if not isinstance(d, dict):
-                raise SetupError(f"--set {key.strip()}: {'.'.join(parts[:k + 1])} is a value, not a table")
-        d[parts[-1]] = parse_value(val.strip())
+                raise SetupError(f"--set {key}: {'.'.join(parts[:k + 1])} is a value, not a table")
+        d[parts[-1]] = value
     return cfg
 
 

@@ -1,7 +1,7 @@
 """The `[sheet]` section of a scene: SI parameters, validation, conversion to lattice units.
 
 Everything the paper gives comes from its Methods and captions; everything it leaves
-open (model notes, section 2) has a default here, is a scene parameter, and goes into
+open (docs/model-notes.md, 2.1) has a default here, is a scene parameter, and goes into
 each run's metadata (`SheetSpec.as_dict`).
 
 Defaults chosen here (not in the paper):
@@ -44,6 +44,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .. import chemistry
+from ..units import check_bool, check_number, is_number, refuse
 
 G = 9.81  # m/s^2
 
@@ -84,9 +85,14 @@ class SheetSpec:
 _KEYS = {f for f in SheetSpec.__dataclass_fields__}
 
 
-def _positive(name, v):
-    if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
-        raise ValueError(f"[sheet] {name} = {v!r}; must be a positive number")
+# (key, unit) of the values that must be > 0: moduli, lengths, the Morse wall
+_POSITIVE = (("spacing_dx", "dx"), ("thickness", "m"), ("kappa_s", "N"), ("kappa_b", "N m^2"), ("r0_dx", "dx"),
+             ("epsilon", "J"), ("omega", "1/m"), ("initial_height_r0", "r0"))
+
+
+def _int_pair(v, lo=None):
+    return (isinstance(v, (list, tuple)) and len(v) == 2
+            and all(isinstance(m, int) and not isinstance(m, bool) and (lo is None or m >= lo) for m in v))
 
 
 def parse_sheet(table):
@@ -96,45 +102,65 @@ def parse_sheet(table):
     unknown = set(table) - allowed
     if unknown:
         raise ValueError(f"[sheet]: unknown key(s) {sorted(unknown)}; allowed {sorted(allowed)}")
-    patches = tuple(_parse_patch(k, p) for k, p in enumerate(table.pop("patch", [])))
+    # shapes and types first, so that building the SheetSpec cannot fail on them
+    if "nodes" in table and not _int_pair(table["nodes"], 3):
+        refuse("sheet", "nodes", table["nodes"], "two integers >= 3")
+    if table.get("centre_xy") is not None:
+        c = table["centre_xy"]
+        if not (isinstance(c, (list, tuple)) and len(c) == 2 and all(is_number(v) and np.isfinite(v) for v in c)):
+            refuse("sheet", "centre_xy", c, "two finite numbers (m), the sheet centre in x and y")
+        table["centre_xy"] = tuple(c)
+    if "rates" in table and not isinstance(table["rates"], dict):
+        refuse("sheet", "rates", table["rates"], "a table {ENZYME = mol m^-2 s^-1}")
+    patches = table.pop("patch", [])
+    if not isinstance(patches, list):
+        refuse("sheet", "patch", patches, "an array of tables {enzyme, i = [first, last], j = [first, last]}")
+    patches = tuple(_parse_patch(k, p) for k, p in enumerate(patches))
     if "nodes" in table:
         table["nodes"] = tuple(table["nodes"])
-    if table.get("centre_xy") is not None:
-        table["centre_xy"] = tuple(table["centre_xy"])
     spec = SheetSpec(**table, patches=patches)
     validate(spec)
     return spec
 
 
 def _parse_patch(k, p):
+    if not isinstance(p, dict):
+        raise ValueError(f"[[sheet.patch]] #{k} = {p!r} is not allowed: it must be a table "
+                         "{enzyme, i = [first, last], j = [first, last]}")
     missing = {"enzyme", "i", "j"} - set(p)
     if missing:
         raise ValueError(f"[[sheet.patch]] #{k}: missing {sorted(missing)} (need enzyme, i = [first, last], j = [first, last])")
+    unknown = set(p) - {"enzyme", "i", "j"}
+    if unknown:
+        raise ValueError(f"[[sheet.patch]] #{k}: unknown key(s) {sorted(unknown)}; allowed ['enzyme', 'i', 'j']")
+    for ax in ("i", "j"):
+        if not _int_pair(p[ax]):
+            refuse(f"sheet.patch #{k}", ax, p[ax], "[first, last], two node indices (integers)")
     return Patch(p["enzyme"], tuple(p["i"]), tuple(p["j"]))
 
 
 def validate(spec):
     n = spec.nodes
-    if len(n) != 2 or any(not isinstance(m, int) or m < 3 for m in n):
-        raise ValueError(f"[sheet] nodes = {n!r}; need two integers >= 3")
-    for name in ("spacing_dx", "thickness", "kappa_s", "kappa_b", "r0_dx", "epsilon", "omega",
-                 "initial_height_r0"):
-        _positive(name, getattr(spec, name))
-    if not (np.isfinite(spec.excess_density) and spec.excess_density >= 0):
-        raise ValueError(f"[sheet] excess_density = {spec.excess_density}; must be >= 0 kg/m^3 "
-                         "(the sheet is denser than the solvent)")
-    if not (np.isfinite(spec.node_radius) and spec.node_radius >= 0):
-        raise ValueError(f"[sheet] node_radius = {spec.node_radius}; must be >= 0 m (0 switches the node slip off)")
-    if spec.coated_faces not in (1, 2):
-        raise ValueError(f"[sheet] coated_faces = {spec.coated_faces}; allowed 1 or 2")
-    if not (np.isfinite(spec.reaction_offset_dx) and 0.0 <= spec.reaction_offset_dx <= 2.0):
-        raise ValueError(f"[sheet] reaction_offset_dx = {spec.reaction_offset_dx}; allowed 0 .. 2 (dx)")
+    if not _int_pair(n, 3):
+        refuse("sheet", "nodes", n, "two integers >= 3")
+    for name, unit in _POSITIVE:
+        check_number("sheet", name, getattr(spec, name), lo=0, lo_open=True, unit=unit)
+    # rho_s - rho0 of either sign: a lighter sheet rises and the Morse potential of the lid holds it
+    check_number("sheet", "excess_density", spec.excess_density, unit="kg/m^3, rho_s - rho0")
+    check_number("sheet", "node_radius", spec.node_radius, lo=0, unit="m; 0 switches the node slip off")
+    if not (is_number(spec.coated_faces) and spec.coated_faces in (1, 2)):
+        refuse("sheet", "coated_faces", spec.coated_faces, "1 or 2")
+    check_number("sheet", "reaction_offset_dx", spec.reaction_offset_dx, lo=0, hi=2, unit="dx")
+    check_bool("sheet", "shear_bonds", spec.shear_bonds)
+    known = ", ".join(chemistry.ENZYMES)
     for name, r in spec.rates.items():
-        chemistry.enzyme(name)
-        if not (np.isfinite(r) and r >= 0):
-            raise ValueError(f"[sheet.rates] {name} = {r}; must be >= 0 mol m^-2 s^-1")
+        if name not in chemistry.ENZYMES:
+            raise KeyError(f"[sheet.rates] unknown enzyme {name!r} is not allowed: it must be one of {known}")
+        check_number("sheet.rates", name, r, lo=0, unit="mol m^-2 s^-1")
     for k, p in enumerate(spec.patches):
-        chemistry.enzyme(p.enzyme)  # KeyError naming the known enzymes
+        if not (isinstance(p.enzyme, str) and p.enzyme in chemistry.ENZYMES):
+            raise KeyError(f"[[sheet.patch]] #{k}: unknown enzyme {p.enzyme!r} is not allowed: "
+                           f"it must be one of {known}")
         if p.enzyme not in spec.rates:
             raise ValueError(f"[[sheet.patch]] #{k}: enzyme {p.enzyme!r} has no rate in [sheet.rates]")
         for ax, rng, m in (("i", p.i, n[0]), ("j", p.j, n[1])):
