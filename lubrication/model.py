@@ -122,7 +122,7 @@ class SheetModel:
         return SheetModel(**d)
 
     def growth_rate(self, k: float) -> float:
-        """Linear growth rate s(k) of a mode exp(ikx + st) about h = 1, c = 0 (notes 1.2)."""
+        """Linear growth rate s(k) of a mode exp(ikx + st) about h = 1, c = 0 (docs/model-notes.md, 1.2)."""
         return mobility(1.0, self.ceiling) * (
             2 * self.Ra * self.h0_over_H * self.cini_over_C0 * k**2 - self.B * k**6)
 

@@ -15,7 +15,7 @@ TIME_SCALES = ("B", "Ra", "D", "Q")
 @dataclass(frozen=True)
 class PhysicalParameters:
     """SI values; defaults are the Methods' list (Fig 6).  ``c_ini`` None means c_ini = C0
-    (our default, notes 1); ``C0`` None means C0 = r L^2 / D as in the Methods."""
+    (our default, docs/model-notes.md, 1); ``C0`` None means C0 = r L^2 / D as in the Methods."""
 
     K_M: float = 100.0        # mol/m^3
     h0: float = 0.15e-3       # m

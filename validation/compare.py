@@ -1,6 +1,6 @@
 """Lubrication model vs 3D simulation: the comparisons of the paper's Figs 6 and 8, as numbers.
 
-Pairs (model notes 1.1 and the scene files):
+Pairs (docs/model-notes.md, 1.1, and the scene files):
 
 * ``fig6``: lubrication scene fig6 (central catalase patch 0.3..0.7, t~ = 0.004, 0.008, 0.012)
   vs 3D scene fig2b (catalase on the central 12 x 12 nodes of the 16 x 16 sheet, AP rim, urease

@@ -1,6 +1,6 @@
 """Quantities of the paper's Fig 6 / Fig 8 comparison, extracted from a 3D (fullsim) state.
 
-Geometry of the 3D engine (fullsim/ENGINE_READY): lattice units, cell (i, j, k) centred at
+Geometry of the 3D engine (docs/fullsim-api.md): lattice units, cell (i, j, k) centred at
 (i + 1/2, j + 1/2, k + 1/2), walls at x = 0 and x = nx (same for y, z), z vertical.  So the
 chamber length is L = nx (x/L from the left wall = x / nx) and the chamber height is nz.
 

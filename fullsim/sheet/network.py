@@ -232,7 +232,7 @@ def _steric(pos, box, eps, omega, r0, force):
 def make_sheet_forces(network, kappa_s, kappa_b, eps, omega, r0, box, weight):
     """Build force(pos) -> (force[n,3], energies dict, per-node stretch, per-node bend).
 
-    All arguments in lattice units; weight = V (rho_s - rho_0) g per node (>= 0),
+    All arguments in lattice units; weight = V (rho_s - rho_0) g per node (negative for a sheet lighter than the fluid),
     acting along -z.
     """
     bonds, rest, triplets = network.bonds, network.rest, network.triplets

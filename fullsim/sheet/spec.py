@@ -25,7 +25,7 @@ Defaults chosen here (not in the paper):
 * ``reaction_offset_dx`` = 0 (the paper's eqn 4: each node reacts at its own position).  A value
   d > 0 moves every node's reaction point (substrate sampled and products released there) d dx
   along the sheet's unit normal, the side that faces up in the flat sheet: the top face of a
-  sheet of half-thickness d.  A probe option (fullsim/sheet/README.md, Results): it tested
+  sheet of half-thickness d.  A probe option (docs/results/log.md): it tested
   whether the underside's reaction, depleting the one-cell gap under the sheet, is what floats
   the sheet off.  It is not: with d = 1.3 the gap fluid was as light (species diffuse through
   the IB sheet) and fig1c lifted off as before.
@@ -34,7 +34,7 @@ Defaults chosen here (not in the paper):
   mu = (6 pi eta a)^-1"; "the effective thickness of the elastic sheet is equal to the diameter 2a",
   so the paper's sheets have a = 0.13 mm).  With a > 0 a node moves with the fluid plus the slip of
   its own force, dr/dt = u(r) + mu F (the frictional point-particle coupling; the force F still goes
-  to the fluid); a = 0 is eqn (5) as printed, dr/dt = u.  See fullsim/sheet/README.md, Results.
+  to the fluid); a = 0 is eqn (5) as printed, dr/dt = u.  See docs/results/log.md.
 * ``shear_bonds`` = true: diagonal rods (same kappa_s) give the square network in-plane
   shear stiffness (see fullsim.sheet.network).
 * Patch layouts of Figs 2-4 (the paper shows them only in schematics): in the scene files.

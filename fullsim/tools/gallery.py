@@ -1,4 +1,4 @@
-"""Side-by-side pictures and a shape table of several sheet runs (the README's Results).
+"""Side-by-side pictures and a shape table of several sheet runs (docs/results/log.md shows them).
 
     python -m fullsim.tools.gallery out/fig1c out/fig1d out/fig2b ... --out DIR
 

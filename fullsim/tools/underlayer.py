@@ -18,7 +18,7 @@ Why this number: a catalytic sheet on the floor makes the fluid at and under it 
 (catalase and AP do: H2O2 and PNPP are denser than their products; urease makes denser
 fluid), so the sheet sits at the foot of its own buoyant plume.  The sheet moves with the fluid
 (eqn 5), so whether it stays down is a contest between that light fluid's buoyancy and the
-sheet's weight; in the runs of fullsim/sheet/README.md (Results) sheets lifted off once the
+sheet's weight; in the runs of docs/results/log.md sheets lifted off once the
 index reached ~0.8 and stayed flat at 0.5 or less.
 """
 import argparse

@@ -6,7 +6,7 @@ A long run writes DIR/checkpoint.npz every few wall-minutes but its meta.json an
 only at the end; this reads the coupler's height series from the checkpoint and prints, every
 ``--every`` simulated minutes and at the last sample, the centre height and the four corner
 heights in dx, and the highest and lowest node now.  Lift-off (the whole sheet leaving the floor,
-fullsim/sheet/README.md, Results) shows as the centre height leaving ~1.3 dx.
+docs/results/log.md) shows as the centre height leaving ~1.3 dx.
 
 The step-to-time factor is the run's dt: from RUN/meta.json when the run has finished, else
 from the scene and the --set values it was started with (--scene, --set), as in
