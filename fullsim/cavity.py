@@ -62,6 +62,8 @@ def prepare(cfg):
     cfg["domain"]["shape"] = [n, n, n]
     dx, dt = float(cfg["domain"]["dx"]), float(cfg["domain"]["dt"])
     g = float(cfg["fluid"]["gravity"])
+    if not g > 0:   # Ra sets g beta dT through beta / g: without gravity Ra means nothing
+        raise SetupError(f"[fluid] gravity = {g} is not allowed with [cavity]: it must be > 0 (m/s^2)")
     lat = lattice_numbers(Ra, Pr, n, float(c["mach"]))
     dT = float(c["T_hot"]) - float(c["T_cold"])
     g_lu = g * dt * dt / dx

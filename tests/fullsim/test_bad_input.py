@@ -134,3 +134,7 @@ def test_valid_tiny_scene_still_runs(capsys, tmp_path):
                    *_sets("domain.shape=[8, 8, 6]", "scene.steps=5")])
     assert rc == 0, capsys.readouterr().err
     assert json.loads((out / "meta.json").read_text())["time_step"] == 5
+
+
+def test_cavity_without_gravity_is_refused(capsys, tmp_path):
+    _refused(capsys, tmp_path, ["cavity", *_sets("fluid.gravity=0")], "gravity = 0", "> 0")
