@@ -17,8 +17,6 @@ Tric et al. 2000 (Int. J. Heat Mass Transfer 43, 4043): 1.0700, 2.0542, 4.3370.
 """
 import math
 
-import numpy as np
-
 from chemomorph.trackers import StopRun, Tracker
 
 from .sections import Section

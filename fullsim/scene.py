@@ -22,13 +22,15 @@ import math
 import time
 import tomllib
 from pathlib import Path
+
 import numpy as np
 
 from chemomorph.config import dumps, parse_assignment
 from chemomorph.io import savez_atomic, write_text_atomic
 from chemomorph.trackers import ProgressTracker, StopRun, Tracker, WallClockTracker, finish_all, start_all
 
-from . import checkpoint, chemistry, units as U
+from . import checkpoint, chemistry
+from . import units as U
 from .adr import FACES
 from .engine import BUOYANCY_REFERENCES, Simulation, SpeciesSpec, WallReaction
 from .lbm import COLLISIONS, PRECISIONS

@@ -1,7 +1,7 @@
 """What a scene table is made of (see fullsim.scene for how tables are used)."""
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 REQUIRED = object()  # marks a key without default
 

@@ -158,7 +158,8 @@ def check_species(name, D_lu, u_lu, advection):
         if u_lu > 0 and (D_lu == 0 or u_lu / D_lu > PECLET_CENTRAL_MAX):
             pe = np.inf if D_lu == 0 else u_lu / D_lu
             raise SetupError(f"species {name!r}: cell Peclet number u dx/D = {pe:.3g} too high for central "
-                             f"advection (limit {PECLET_CENTRAL_MAX}); use advection = \"upwind\" or \"minmod\", or refine dx")
+                             f'advection (limit {PECLET_CENTRAL_MAX}); use advection = "upwind" or "minmod", '
+                             "or refine dx")
     elif advection == "upwind":
         s = 6.0 * D_lu + 3.0 * u_lu
         if s > 1.0:

@@ -112,7 +112,7 @@ class SheetModel:
         """H/h0: the height of the chamber ceiling in units of h0."""
         return 1.0 / self.h0_over_H
 
-    def replace(self, **changes) -> "SheetModel":
+    def replace(self, **changes) -> SheetModel:
         names = {f.name for f in fields(self)}
         unknown = set(changes) - names
         if unknown:

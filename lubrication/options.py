@@ -72,14 +72,14 @@ class SolverOptions:
             bad("ceiling_gap", "> 0")
 
     @classmethod
-    def from_dict(cls, d: dict) -> "SolverOptions":
+    def from_dict(cls, d: dict) -> SolverOptions:
         names = {f.name for f in fields(cls)}
         unknown = set(d) - names
         if unknown:
             raise ValueError(f"unknown solver option(s) {sorted(unknown)}; allowed: {sorted(names)}")
         return cls(**d)
 
-    def replace(self, **changes) -> "SolverOptions":
+    def replace(self, **changes) -> SolverOptions:
         d = asdict(self)
         d.update(changes)
         return self.from_dict(d)

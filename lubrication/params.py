@@ -77,7 +77,7 @@ class PhysicalParameters:
             KM_over_C0=p.K_M / C0,
         )
 
-    def with_(self, **changes) -> "PhysicalParameters":
+    def with_(self, **changes) -> PhysicalParameters:
         return replace(self, **changes)
 
 

@@ -1,6 +1,6 @@
 """Test-wide settings: fail on floating-point errors, draw off-screen."""
-import matplotlib
+import matplotlib as mpl
 import numpy as np
 
-matplotlib.use("Agg")
+mpl.use("Agg")
 np.seterr(all="raise", under="ignore")

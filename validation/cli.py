@@ -1,8 +1,10 @@
-"""python -m validation compare [--out DIR] [--quick] [--pairs fig6 fig8] [--dt-factors F ...] [--no-passive] [--threads N]"""
+"""python -m validation compare [--out DIR] [--quick] [--pairs fig6 fig8] [--dt-factors F ...]
+                              [--no-passive] [--threads N]"""
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 
 def main(argv=None):
@@ -31,10 +33,10 @@ def main(argv=None):
         ap.error(f"--dt-factors {args.dt_factors}: each must be > 0")
     if args.threads < 1:
         ap.error(f"--threads = {args.threads}; must be >= 1")
-    report = run_comparison(args.out, quick=args.quick, pairs=tuple(args.pairs), dt_factors=tuple(args.dt_factors), passive=not args.no_passive,
-                            threads=args.threads,
+    report = run_comparison(args.out, quick=args.quick, pairs=tuple(args.pairs), dt_factors=tuple(args.dt_factors),
+                            passive=not args.no_passive, threads=args.threads,
                             command="python -m validation " + " ".join(sys.argv[1:] if argv is None else argv))
-    print(open(f"{args.out}/comparison.md").read())
+    print(Path(args.out, "comparison.md").read_text())
     print(f"wrote {args.out}/comparison.json, comparison.md, "
           + ", ".join(i["png"] for i in report["pairs"].values()))
     return 0

@@ -222,7 +222,7 @@ def run_comparison(out, quick=False, pairs=("fig6", "fig8"), dt_factors=(5.0, 1.
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     report = {"command": command, "quick": bool(quick), "pairs": {}, "dt_study": {}}
-    for n, name in enumerate(pairs):
+    for name in pairs:
         if name not in PAIRS:
             raise ValueError(f"pairs: {name!r} unknown; known {sorted(PAIRS)}")
         pair = PAIRS[name]
@@ -263,7 +263,8 @@ def write_report(report, out):
                   f"3D h0 = {info['h0_3d_lu']:.4g} dx.  Total depletion (integral of c~ over x in m) 3D / lubrication: "
                   + ", ".join(f"{_fmt(r['c_tilde']['integral_ratio_b_over_a'])} (t~ = {r['t_tilde']:g})"
                               for r in info["times"]) + ".", "",
-                  "| t~ | t (s) 3D | quantity | amp a | amp b | b/a | L2 | r | maxima a | maxima b | minima a | minima b |",
+                  "| t~ | t (s) 3D | quantity | amp a | amp b | b/a | L2 | r "
+                  "| maxima a | maxima b | minima a | minima b |",
                   "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for row in info["times"]:
             keys = [("c~", "c_tilde"), ("h~-1 shape", "h_shape")]
@@ -298,21 +299,25 @@ def write_report(report, out):
         lines += [f"## 3D time-step study ({name}): dt = {st['dt_alt_s']:.4g} s vs {st['dt_ref_s']:.4g} s", "",
                   st["note"] + f"; the dt = {st['dt_alt_s']:.4g} s run took {st['wall_alt_s']:.4g} s "
                   f"({st['steps_alt']} steps).", "",
-                  "| t~ | h~-1 | h~-1 shape | h~-1 chem | c~ | shape amp (alt, ref) | chem amp (alt, ref) | c~ amp (alt, ref) |",
+                  "| t~ | h~-1 | h~-1 shape | h~-1 chem | c~ "
+                  "| shape amp (alt, ref) | chem amp (alt, ref) | c~ amp (alt, ref) |",
                   "|---|---|---|---|---|---|---|---|"]
         for r in st["rows"]:
             chem = (f"{r['h_chem_amplitude_alt']:.3g}, {r['h_chem_amplitude_ref']:.3g}"
                     if "h_chem_rel_diff" in r else "n/a")
             lines.append(f"| {r['t_tilde']:g} | {_fmt(r['h_rel_diff'])} | {_fmt(r['h_shape_rel_diff'])} | "
                          f"{_fmt(r.get('h_chem_rel_diff'))} | "
-                         f"{_fmt(r['c_rel_diff'])} | {r['h_shape_amplitude_alt']:.3g}, {r['h_shape_amplitude_ref']:.3g} | "
+                         f"{_fmt(r['c_rel_diff'])} | "
+                         f"{r['h_shape_amplitude_alt']:.3g}, {r['h_shape_amplitude_ref']:.3g} | "
                          f"{chem} | {r['c_amplitude_alt']:.3g}, {r['c_amplitude_ref']:.3g} |")
         lines.append("")
         lines += [f"Against the lubrication model at dt = {st['dt_alt_s']:.4g} s (tau = {st['tau_alt']:.3g}):", "",
-                  "| t~ | quantity | amp a | amp b | b/a | L2 | r | maxima b | minima b |", "|---|---|---|---|---|---|---|---|---|"]
+                  "| t~ | quantity | amp a | amp b | b/a | L2 | r | maxima b | minima b |",
+                  "|---|---|---|---|---|---|---|---|---|"]
         for r in st["rows"]:
             for q, m in r["vs_lubrication"].items():
-                lines.append(f"| {r['t_tilde']:g} | {q} | {_fmt(m['shape_amplitude_a'])} | {_fmt(m['shape_amplitude_b'])} | "
+                lines.append(f"| {r['t_tilde']:g} | {q} | {_fmt(m['shape_amplitude_a'])} | "
+                             f"{_fmt(m['shape_amplitude_b'])} | "
                              f"{_fmt(m['amplitude_ratio_b_over_a'])} | {_fmt(m['normalised_l2'])} | "
                              f"{_fmt(m['correlation'])} | {_fmt(m['extrema_b']['maxima'])} | "
                              f"{_fmt(m['extrema_b']['minima'])} |")
@@ -324,7 +329,7 @@ def write_report(report, out):
 
 
 def plot_pair(info, curves, path):
-    from matplotlib.figure import Figure   # no pyplot: no global backend or figure state
+    from matplotlib.figure import Figure  # no pyplot: no global backend or figure state
 
     n = len(curves)
     ncol = 4 if "tri_dh" in curves[0] else 3

@@ -3,8 +3,8 @@
 Lubrication: ``lubrication.solvers.solve`` on a built-in scene (fig6, fig8) at the requested t~.
 3D: a fullsim scene (fig2b, fig4b) set up by ``fullsim.scene.setup_run`` (as ``python -m
 fullsim run`` does: the [sheet] coupler, the incompressible-advection correction), then
-stepped to the step nearest each physical time; at each time the depth-averaged depletion in the mid-plane and the sheet mid-line profile are taken
-(validation.extract).  No files are written by the 3D run.
+stepped to the step nearest each physical time; at each time the depth-averaged depletion in
+the mid-plane and the sheet mid-line profile are taken (validation.extract).  No files are written by the 3D run.
 """
 from __future__ import annotations
 

@@ -17,8 +17,8 @@ def face_curvature(gaussian_curvature, nodes):
 
 
 def sheet_png(snap, nodes, time_s, path, dpi=80):
-    import matplotlib
-    matplotlib.use("Agg")
+    import matplotlib as mpl
+    mpl.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib import cm, colors
 
@@ -47,8 +47,8 @@ def sheet_png(snap, nodes, time_s, path, dpi=80):
 
 
 def heights_png(series, path, r0, dpi=80):
-    import matplotlib
-    matplotlib.use("Agg")
+    import matplotlib as mpl
+    mpl.use("Agg")
     import matplotlib.pyplot as plt
 
     t = series["time_s"] / 60.0

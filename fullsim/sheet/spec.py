@@ -82,7 +82,7 @@ class SheetSpec:
         return d
 
 
-_KEYS = {f for f in SheetSpec.__dataclass_fields__}
+_KEYS = set(SheetSpec.__dataclass_fields__)
 
 
 # (key, unit) of the values that must be > 0: moduli, lengths, the Morse wall
@@ -129,7 +129,8 @@ def _parse_patch(k, p):
                          "{enzyme, i = [first, last], j = [first, last]}")
     missing = {"enzyme", "i", "j"} - set(p)
     if missing:
-        raise ValueError(f"[[sheet.patch]] #{k}: missing {sorted(missing)} (need enzyme, i = [first, last], j = [first, last])")
+        raise ValueError(f"[[sheet.patch]] #{k}: missing {sorted(missing)} "
+                         "(need enzyme, i = [first, last], j = [first, last])")
     unknown = set(p) - {"enzyme", "i", "j"}
     if unknown:
         raise ValueError(f"[[sheet.patch]] #{k}: unknown key(s) {sorted(unknown)}; allowed ['enzyme', 'i', 'j']")

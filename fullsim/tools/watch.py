@@ -36,7 +36,7 @@ def height_rows(series, dt, every):
         raise ValueError(f"every = {every}: must be > 0 simulated minutes")
     t = s[:, 0] * dt / 60.0
     picks = [int(np.searchsorted(t, tm)) for tm in np.arange(every, t[-1] + 1e-9, every)]
-    picks = sorted(set(i for i in picks if i < len(t)) | {len(t) - 1})
+    picks = sorted({i for i in picks if i < len(t)} | {len(t) - 1})
     return [(float(t[i]), *map(float, s[i, 1:6])) for i in picks]
 
 

@@ -29,9 +29,9 @@ import numpy as np
 
 from ..model import SheetModel
 from ..options import SolverOptions
-from .pypde_model import solve_pypde
 from ..scene import load_scene
 from ..solvers import compile_kernels, solve
+from .pypde_model import solve_pypde
 
 __all__ = ["main", "run_bench"]
 
@@ -166,9 +166,9 @@ def _aligned(model, n):
 def _fastest(points, case, level):
     best = {}
     for p in points:
-        if p["case"] == case and p["err"] <= level and p["status"] == "completed":
-            if p["method"] not in best or p["seconds"] < best[p["method"]]:
-                best[p["method"]] = p["seconds"]
+        if p["case"] == case and p["err"] <= level and p["status"] == "completed" and \
+                (p["method"] not in best or p["seconds"] < best[p["method"]]):
+            best[p["method"]] = p["seconds"]
     return best
 
 
@@ -202,7 +202,7 @@ def _write(out: Path, points, spatial, compile_seconds):
             mine = [m for m in OURS if m in best]
             ours = min(mine, key=best.get) if mine else None
 
-            def ratio(m):
+            def ratio(m, best=best, ours=ours):
                 return f"{best[m] / best[ours]:.1f}" if ours and m in best else "n/a"
             lines.append(f"| {level:.0e} | {name} | {best[name]:.4f} | {ours or 'n/a'} | "
                          f"{ratio('scipy-bdf')} | {ratio('scipy-radau')} | {ratio('cvode-plain')} | "

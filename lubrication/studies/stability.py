@@ -225,7 +225,8 @@ def main(out: Path, quick: bool = False) -> int:
              "CVODE, banded (sparse for the finest grid), rtol 1e-6, atol 1e-9.", "",
              "Where round-off in B h_xxxxx (32 eps B / dx^5) exceeds 1% of the mean end flux the h~ "
              f"balance is not measurable (n/m); such a run is compared with the 256-cell grid "
-             f"instead (grid check against 256 cells, or 512 for the 256-cell cases, within {GRID_CHECK_TOL:g} of the amplitude of h~ - 1).", "",
+             "instead (grid check against 256 cells, or 512 for the 256-cell cases, "
+             f"within {GRID_CHECK_TOL:g} of the amplitude of h~ - 1).", "",
              "| case | outcome | t~ reached / end | wall s | steps | sheet cells | h~ min | h~ max | "
              "c~ balance | h~ balance | grid check | honest | event |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]

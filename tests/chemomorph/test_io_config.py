@@ -47,7 +47,7 @@ def test_savez_atomic_keeps_the_old_file_when_writing_fails(tmp_path, monkeypatc
         raise OSError("disk full")
 
     monkeypatch.setattr(np, "savez", broken)
-    with pytest.raises(OSError):
+    with pytest.raises(OSError, match="disk full"):
         io.savez_atomic(p, a=np.zeros(4))
     with np.load(p) as z:                       # the previous checkpoint is intact
         assert np.array_equal(z["a"], np.arange(4))

@@ -7,4 +7,3 @@ import pytest
 @pytest.fixture(autouse=True, scope="session")
 def _one_numba_thread():
     numba.set_num_threads(1)
-    yield

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from fullsim import cli
-from fullsim.tools import bench
 from fullsim.cavity import REFERENCE
+from fullsim.tools import bench
 
 
 def test_bench_case_record():
@@ -35,7 +35,8 @@ def test_cavity_nusselt_against_tric2000(tmp_path, Ra, n):
     assert rc == 0
     meta = json.loads((tmp_path / "meta.json").read_text())
     assert meta["stopped_by"] == "converged"
-    assert abs(meta["nusselt_hot"] - meta["nusselt_cold"]) < 1e-3 * meta["nusselt_hot"]  # steady: same heat through both
+    # steady: the same heat through both walls
+    assert abs(meta["nusselt_hot"] - meta["nusselt_cold"]) < 1e-3 * meta["nusselt_hot"]
     assert abs(meta["nusselt_hot"] / REFERENCE["tric2000"][Ra] - 1) < 0.01
 
 

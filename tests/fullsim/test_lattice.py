@@ -14,8 +14,9 @@ def test_d3q19_generated_properties():
     assert np.allclose(np.einsum("q,qa,qb->ab", w, c, c), CS2 * np.eye(3))
     assert np.allclose(np.einsum("q,qa,qb,qc->abc", w, c, c, c), 0.0)
     # fourth moment isotropic: cs^4 (d_ab d_cd + d_ac d_bd + d_ad d_bc)
-    I = np.eye(3)
-    iso = CS2**2 * (np.einsum("ab,cd->abcd", I, I) + np.einsum("ac,bd->abcd", I, I) + np.einsum("ad,bc->abcd", I, I))
+    eye = np.eye(3)
+    iso = CS2**2 * (np.einsum("ab,cd->abcd", eye, eye) + np.einsum("ac,bd->abcd", eye, eye)
+                    + np.einsum("ad,bc->abcd", eye, eye))
     assert np.allclose(np.einsum("q,qa,qb,qc,qd->abcd", w, c, c, c, c), iso)
     # TRT pairs are neighbours in the ordering
     assert all(vs.opp[i] == i + 1 for i in range(1, 19, 2))

@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from lubrication.model import SheetModel
-from lubrication.discretisation import Discretisation
 from lubrication import kernels
+from lubrication.discretisation import Discretisation
+from lubrication.model import SheetModel
 
 
 def _growth_rate(model, n, mode, t_end):

@@ -1,5 +1,6 @@
 """Scenes, overrides, bad input, and the CLI's outputs."""
 import json
+import re
 
 import numpy as np
 import pytest
@@ -38,11 +39,13 @@ def test_overrides_reach_the_model_solver_and_times():
     (["method=euler"], "method"),
 ])
 def test_bad_input_is_rejected_with_the_parameter_named(override, words):
-    with pytest.raises(ValueError, match=None) as exc:
+    def build():
         s = load_scene("fig6", override)
         for _, m in s.runs:
             Discretisation(m, s.n_chamber)
-    assert words in str(exc.value)
+
+    with pytest.raises(ValueError, match=re.escape(words)):
+        build()
 
 
 def test_grid_too_coarse_for_a_patch():

@@ -1,11 +1,10 @@
 """The work-precision bookkeeping (timings themselves are measured, not tested)."""
 from pathlib import Path
 
-
-from lubrication.studies.bench import _errors, _fastest, _write
 from lubrication.model import SheetModel
 from lubrication.options import SolverOptions
 from lubrication.solvers import solve
+from lubrication.studies.bench import _errors, _fastest, _write
 
 
 def test_error_measure_is_zero_against_itself_and_positive_for_a_looser_run():

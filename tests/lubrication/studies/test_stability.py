@@ -6,8 +6,15 @@ from lubrication.discretisation import Discretisation
 from lubrication.model import SheetModel
 from lubrication.options import SolverOptions
 from lubrication.solvers import solve
-from lubrication.studies.stability import (CASES, C_BALANCE_TOL, H_BALANCE_TOL, BalanceTracker,
-                                   fastest_mode_growth, run_case, tracked_balance_errors)
+from lubrication.studies.stability import (
+    C_BALANCE_TOL,
+    CASES,
+    H_BALANCE_TOL,
+    BalanceTracker,
+    fastest_mode_growth,
+    run_case,
+    tracked_balance_errors,
+)
 
 
 @pytest.mark.parametrize("case", [pytest.param(c, id=c.name, marks=pytest.mark.slow if c.slow else ())
@@ -16,7 +23,7 @@ def test_case_ends_in_an_honest_outcome(case, tmp_path):
     row = run_case(case, tmp_path)
     assert row["honest"], row
     assert row["outcome"] in ("completed", "touchdown", "ceiling")
-    assert 0 < row["h_min"] and row["h_max"] < 1 / SheetModel(**{
+    assert row["h_min"] > 0 and row["h_max"] < 1 / SheetModel(**{
         k: v for k, v in case.changes.items() if k == "h0_over_H"}).h0_over_H
     saved = list(tmp_path.glob("*/solution.npz"))
     assert len(saved) == 1
