@@ -1,6 +1,8 @@
 """python -m fullsim run SCENE [--out DIR] [--set KEY=VALUE ...] [--until MINUTES] [--resume DIR]
 python -m fullsim bench [--out DIR] [--quick]
-python -m fullsim export RUN --vtk [--out DIR] [--scene SCENE --set KEY=VALUE ...]"""
+python -m fullsim export RUN --vtk [--out DIR] [--scene SCENE --set KEY=VALUE ...]
+python -m fullsim sweep SCENE --grid KEY=V1,V2,... [--set ...] [--out DIR] [--workers N]
+                        [--threads-per-run T] [--scheduler ADDRESS] [--until MINUTES]"""
 import argparse
 import sys
 
@@ -32,6 +34,11 @@ def main(argv=None):
     x.add_argument("--out", default=None, help="output directory (default RUN/vtk)")
     x.add_argument("--scene", default=None, help="the scene RUN was run with, for a run without meta.json")
     x.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="with --scene: as in run")
+    from .sweep import add_arguments as sweep_arguments
+    w = sub.add_parser("sweep", help="parameter sweep on Dask (every combination of --grid values)",
+                       description="Run SCENE at every combination of the --grid values on a Dask "
+                                   "cluster; DIR/results.csv, phase.png (docs/sweeps.md).")
+    sweep_arguments(w)
     a = p.parse_args(argv)
     if a.cmd == "run":
         import math
@@ -50,6 +57,9 @@ def main(argv=None):
             return 2
         print(f"done: {meta['time_step']} steps ({meta['stopped_by']}), {meta['timing']['mlups']:.1f} MLUPS")
         return 0
+    if a.cmd == "sweep":
+        from .sweep import main as sweep_main
+        return sweep_main(a)
     if a.cmd == "bench":
         from .tools.bench import main as bench_main
         return bench_main(a.out, quick=a.quick, with_lbmpy=a.lbmpy)

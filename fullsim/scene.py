@@ -438,20 +438,21 @@ def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
     if ctx.outdir is not None:
         ctx.outdir.mkdir(parents=True, exist_ok=True)
     t_build = time.perf_counter() - t0
-    t1 = time.perf_counter()
-    if sim.time_step < n_total:
-        sim.step(1)   # the first step compiles / loads the cached kernels: timed apart
-    t_first = time.perf_counter() - t1
     trackers = list(ctx.trackers)
     if cfg["scene"]["progress"] if progress is None else progress:
         trackers.append(ProgressTracker(n_total, PROGRESS_STRIDE, unit="step", postfix=lambda s, t: (
             f"sim {s.units.time_si(t) / 60.0:.2f} min")))
     if until_minutes is not None:
         trackers.append(WallClockTracker(until_minutes, PROGRESS_STRIDE))
+    start_all(trackers, sim, sim.time_step)
+    t1 = time.perf_counter()
+    # the first step compiles / loads the cached kernels: timed apart
+    stopped_by = advance(sim, trackers, min(n_total, sim.time_step + 1))
+    t_first = time.perf_counter() - t1
     t2 = time.perf_counter()
     s_start = sim.time_step
-    start_all(trackers, sim, sim.time_step)
-    stopped_by = advance(sim, trackers, n_total)
+    if stopped_by == "steps":
+        stopped_by = advance(sim, trackers, n_total)
     t_run = time.perf_counter() - t2
     meta = {"scene": cfg["scene"]["name"], "config": {k: v for k, v in cfg.items() if not k.startswith("_")},
             "units": sim.units.as_dict(), "lattice": lattice_summary(sim), "time_step": sim.time_step,

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import json
+import os
+from dataclasses import asdict, dataclass, field, is_dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -72,3 +75,73 @@ class Solution:
         elif self.status == "failed":
             line += "; " + self.message
         return line
+
+    def to_xarray(self, model=None, solver=None, **attrs):
+        """The solution as an ``xarray.Dataset``: coordinates t (t~), x (sheet cells) and xc
+        (chamber cells, both x/L); variables h(t, x) = h/h0 and c(t, xc) = c/C0, plus the
+        solver's extra variables (``p`` of the IDA form) on the dimensions their shape matches.
+
+        Attributes (netCDF-legal: numbers and strings): status, message, method, the
+        terminal event (``event_*``), the statistics (``stats_*``), the model (``model_*``,
+        from the SheetModel given) and the solver options (``solver_*``, from the
+        SolverOptions given, else from stats["options"]), and any keyword given.  A nested
+        value (list, tuple, dict, dataclass) and None become JSON strings, a bool 0 or 1.
+        """
+        import xarray as xr
+
+        nt, nx, nc = self.t.size, self.x.size, self.xc.size
+        data = {"h": (("t", "x"), self.h, {"long_name": "sheet height h/h0", "units": "1"}),
+                "c": (("t", "xc"), self.c, {"long_name": "chamber concentration c/C0", "units": "1"})}
+        for name, a in self.variables.items():
+            a = np.asarray(a)
+            dims = {(nt, nx): ("t", "x"), (nt, nc): ("t", "xc")}.get(a.shape)
+            data[name] = (dims or tuple(f"{name}_dim{k}" for k in range(a.ndim)), a)
+        coords = {"t": ("t", self.t, {"long_name": "time t~ (dimensionless)", "units": "1"}),
+                  "x": ("x", self.x, {"long_name": "sheet cell centre x/L", "units": "1"}),
+                  "xc": ("xc", self.xc, {"long_name": "chamber cell centre x/L", "units": "1"})}
+        flat = {"status": self.status, "message": self.message, "method": self.method}
+        if self.event is not None:
+            flat.update(_flatten("event", asdict(self.event)))
+        stats = dict(self.stats)
+        options = stats.pop("options", None)
+        flat.update(_flatten("stats", stats))
+        if model is not None:
+            flat.update(_flatten("model", asdict(model)))
+        if solver is not None or options is not None:
+            flat.update(_flatten("solver", asdict(solver) if solver is not None else options))
+        flat.update({k: _attr(v) for k, v in attrs.items()})
+        return xr.Dataset(data, coords=coords, attrs=flat)
+
+    def to_netcdf(self, path, model=None, solver=None, **attrs):
+        """Write :meth:`to_xarray` to ``path`` as netCDF3 (xarray's scipy engine); returns path.
+
+        netCDF3 through scipy: no C library beyond scipy (already a dependency), and the
+        classic format that every netCDF reader opens; the fields are float64, which it holds.
+        """
+        path = Path(path)
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")   # same folder: os.replace is atomic
+        self.to_xarray(model, solver, **attrs).to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
+        os.replace(tmp, path)
+        return path
+
+
+_INT32 = 2**31 - 1
+
+
+def _attr(v):
+    """A netCDF3 attribute value: int (int32 range), float, str; bool -> 0/1; anything else -> JSON."""
+    if is_dataclass(v) and not isinstance(v, type):
+        v = asdict(v)
+    if isinstance(v, (bool, np.bool_)):
+        return int(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v) if abs(int(v)) <= _INT32 else float(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v)
+    if isinstance(v, str):
+        return v
+    return json.dumps(v, default=lambda o: o.tolist() if isinstance(o, (np.ndarray, np.generic)) else str(o))
+
+
+def _flatten(prefix, d):
+    return {f"{prefix}_{k}": _attr(v) for k, v in d.items()}

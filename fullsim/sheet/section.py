@@ -5,9 +5,12 @@ Keys: every SheetSpec field (fullsim.sheet.spec; SI units), `patch` (array of ta
 and the output controls
 
 * ``sample_every``      simulated seconds between samples of the height time series
-                        (also the granularity of snapshots and wall-clock checks);
+                        (also the granularity of the wall-clock checkpoint checks);
 * ``snapshots``         simulated minutes at which node positions and all per-node
-                        diagnostics are written (snapshot_MMMMMM.npz, plus a PNG);
+                        diagnostics are written (snapshot_MMMMM.MMmin.npz, plus a PNG), at
+                        the time step nearest to each;
+* ``snapshot_fields``   also write the fluid (density, velocity, species; SI) at each
+                        snapshot, fluid_MMMMM.MMmin.npz (fullsim.export reads both);
 * ``checkpoint_every``  wall-clock minutes between checkpoints (DIR/checkpoint.npz,
                         written atomically; also written at the end of every run);
 * ``incompressible_advection``  add the C div(u) correction of fullsim.sheet.incompressible
@@ -35,7 +38,8 @@ from .coupler import SheetCoupler, node_mobility
 from .incompressible import IncompressibleAdvection
 from .spec import SheetSpec, parse_sheet, to_lattice
 
-OUTPUT_KEYS = {"sample_every": 10.0, "snapshots": [], "checkpoint_every": 10.0, "incompressible_advection": False}
+OUTPUT_KEYS = {"sample_every": 10.0, "snapshots": [], "checkpoint_every": 10.0, "snapshot_fields": False,
+               "incompressible_advection": False}
 _SPEC_KEYS = {k: f.default if not callable(f.default_factory) else f.default_factory()
               for k, f in SheetSpec.__dataclass_fields__.items() if k != "patches"}
 KEYS = dict(_SPEC_KEYS, patch=[], **OUTPUT_KEYS)
@@ -60,6 +64,7 @@ def prepare(cfg):
     if not (isinstance(snaps, list) and all(is_number(v) and np.isfinite(v) and v >= 0 for v in snaps)):
         refuse("sheet", "snapshots", snaps, "a list of simulated minutes >= 0")
     check_bool("sheet", "incompressible_advection", t["incompressible_advection"])
+    check_bool("sheet", "snapshot_fields", t["snapshot_fields"])
     _check_fit(spec, cfg)
 
 
@@ -78,15 +83,13 @@ def _check_fit(spec, cfg):
 
 
 class SheetRecorder(Tracker):
-    """The sheet's outputs: height series samples, snapshots at the requested minutes,
-    wall-clock checkpoints; at the end the series, the final snapshot, the plots and the
-    sheet's entries of meta.json."""
+    """The sheet's outputs: height series samples and wall-clock checkpoints; at the end the
+    series, the final snapshot, the plots and the sheet's entries of meta.json."""
 
     def __init__(self, sim, coupler, table, ctx):
         self.cp, self.ctx, self.units = coupler, ctx, sim.units
-        dt = sim.units.dt
-        self.interval = max(1, int(round(float(table["sample_every"]) / dt)))
-        self.snap_steps = sorted({int(round(60.0 * m / dt)) for m in table["snapshots"]})
+        self.interval = max(1, int(round(float(table["sample_every"]) / sim.units.dt)))
+        self.with_fluid = bool(table["snapshot_fields"])
         self.ckpt_wall = 60.0 * float(table["checkpoint_every"])
         self.last_ckpt = self.t_start = time.perf_counter()
 
@@ -95,25 +98,18 @@ class SheetRecorder(Tracker):
 
     def handle(self, sim, step):
         self.cp.record(step)
-        outdir = self.ctx.outdir
-        if outdir is None:
-            return
-        for s in self.snap_steps:
-            if step - self.interval < s <= step and not self._snap_path(s).exists():
-                self.write_snapshot(sim, self._snap_path(s))
-        if time.perf_counter() - self.last_ckpt > self.ckpt_wall:
-            checkpoint.write(sim, outdir, self.ctx.config)
+        if self.ctx.outdir is not None and time.perf_counter() - self.last_ckpt > self.ckpt_wall:
+            checkpoint.write(sim, self.ctx.outdir, self.ctx.config)
             self.last_ckpt = time.perf_counter()
-
-    def _snap_path(self, step):
-        minutes = self.units.time_si(step) / 60.0
-        return Path(self.ctx.outdir) / f"snapshot_{minutes:08.2f}min.npz"
 
     def write_snapshot(self, sim, path):
         snap = self.cp.snapshot()
         t = sim.units.time_si(sim.time_step)
         savez_atomic(path, compressed=True, time_s=t, time_step=sim.time_step, **snap)
         plots.sheet_png(snap, self.cp.spec.nodes, t, path.with_suffix(".png"))
+        if self.with_fluid:
+            from ..export import write_fluid_snapshot   # VTK-free, but only runs that ask need it
+            write_fluid_snapshot(sim, path)
 
     def finish(self, sim, step):
         cp = self.cp
@@ -132,6 +128,25 @@ class SheetRecorder(Tracker):
         return out
 
 
+class SnapshotWriter(Tracker):
+    """One requested snapshot: the run loop stops at multiples of its time step, and it writes
+    at the step itself (once; a resumed run keeps the snapshots already written)."""
+
+    def __init__(self, recorder, step, outdir):
+        self.rec, self.step, self.interval = recorder, step, step
+        self.path = Path(outdir) / f"snapshot_{recorder.units.time_si(step) / 60.0:08.2f}min.npz"
+
+    def _write(self, sim, step):
+        if step == self.step and not self.path.exists():
+            self.rec.write_snapshot(sim, self.path)
+
+    def start(self, sim, step):
+        self._write(sim, step)   # a snapshot at t = 0
+
+    def handle(self, sim, step):
+        self._write(sim, step)
+
+
 def attach(sim, table, ctx):
     spec = _spec(table)
     try:
@@ -142,7 +157,11 @@ def attach(sim, table, ctx):
     if table["incompressible_advection"] and sim.conc is not None:
         sim.couplers.append(IncompressibleAdvection())
     cp.record(sim.time_step)   # t = 0 row (replaced by the checkpoint's series on --resume)
-    ctx.trackers.append(SheetRecorder(sim, cp, table, ctx))
+    rec = SheetRecorder(sim, cp, table, ctx)
+    ctx.trackers.append(rec)
+    if ctx.outdir is not None:
+        steps = sorted({int(round(60.0 * m / sim.units.dt)) for m in table["snapshots"]})
+        ctx.trackers += [SnapshotWriter(rec, s, ctx.outdir) for s in steps]
 
 
 SCENE_SECTION = Section("sheet", KEYS, prepare=prepare, attach=attach)

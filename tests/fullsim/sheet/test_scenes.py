@@ -68,3 +68,19 @@ def test_resume_through_the_run_loop_is_bit_identical(tmp_path, slip):
 def test_bad_scenes_refused(sets, match):
     with pytest.raises(SetupError, match=match):
         run(load_scene("fig1c", sets + ["scene.steps=1"]), None, progress=False)
+
+
+def test_snapshots_land_on_their_own_time_step(tmp_path):
+    # dt = 1.67e-2 s; sample_every = 0.5 s = 30 steps; snapshots at 0, 0.01 min (36 steps) and 0.02 min
+    # (72 steps), not multiples of the sample interval: each file holds the state of its own step
+    small = ["domain.shape=[16, 16, 10]", "sheet.nodes=[6, 6]", "sheet.sample_every=0.5",
+             'sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [1, 4]}]', "scene.steps=80",
+             "sheet.snapshots=[0, 0.01, 0.02]", "sheet.snapshot_fields=true"]
+    run(load_scene("fig1c", small), tmp_path, progress=False)
+    steps = {}
+    for f in sorted(tmp_path.glob("snapshot_0*min.npz")):
+        with np.load(f) as z:
+            steps[f.name] = int(z["time_step"])
+    assert steps == {"snapshot_00000.00min.npz": 0, "snapshot_00000.01min.npz": 36, "snapshot_00000.02min.npz": 72}
+    with np.load(tmp_path / "fluid_00000.02min.npz") as z:   # the fluid beside the sheet, same step
+        assert int(z["time_step"]) == 72 and z["velocity"].shape == (3, 16, 16, 10)
