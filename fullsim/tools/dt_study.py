@@ -25,6 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
+from chemomorph.config import dumps
+from chemomorph.io import write_text_atomic
+
 from ..scene import load_scene, setup_run
 
 PAPER_DT = 1.67e-3
@@ -122,8 +125,8 @@ def main(argv=None):
               f"{r['d_centre']:9.4f} {r['d_corners']:9.4f}")
     if a.out:
         Path(a.out).mkdir(parents=True, exist_ok=True)
-        (Path(a.out) / "dt_study.json").write_text(json.dumps({"scene": a.scene, "seconds": a.seconds,
-                                                              "seed": a.seed, "rows": rows}, indent=2))
+        write_text_atomic(Path(a.out) / "dt_study.json",
+                          dumps({"scene": a.scene, "seconds": a.seconds, "seed": a.seed, "rows": rows}))
     return 0
 
 
