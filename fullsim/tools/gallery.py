@@ -8,9 +8,10 @@ simulated time and the wall time the run took, over every --resume), DIR/profile
 along the middle row, the middle column and the diagonal: the side view that tells a dome from a
 bowl from a roll) and DIR/shapes.md (a Markdown table of the numbers below).
 
-Shape numbers, all in dx: centre height, mean corner height, mean edge-midpoint height (x edges and
-y edges apart), the sheet's height range and in-plane spans; the mean curvature at the centre and
-the Gaussian curvature at the centre (1/dx^2).
+Shape numbers: the label of fullsim.sheet.shape (the paper's word for the shape), then, all in dx:
+centre height, mean corner height, mean edge-midpoint height (x edges and y edges apart), the
+sheet's height range and in-plane spans; the mean curvature at the centre and the Gaussian
+curvature at the centre (1/dx^2).
 """
 import argparse
 import json
@@ -18,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..sheet import plots
+from ..sheet import plots, shape
 
 
 def snapshot_path(d, at_minutes=None):
@@ -56,16 +57,21 @@ def shape_numbers(run):
     y_edges = float(np.mean([Z[i0:i1 + 1, 0].mean(), Z[i0:i1 + 1, -1].mean()]))   # edges j = 0, n-1
     H = s["mean_curvature"].reshape(n_i, n_j) if "mean_curvature" in s else np.full((n_i, n_j), np.nan)
     K = s["gaussian_curvature"].reshape(n_i, n_j)
+    sheet = run["meta"]["config"]["sheet"]
+    label = shape.label(P.reshape(-1, 3), (n_i, n_j), r0=float(sheet.get("r0_dx", shape.R0_DEFAULT)),
+                        b0=float(sheet.get("spacing_dx", shape.B0_DEFAULT)))
     t = run["meta"]["timing"]
     wall = t.get("wall_total_s", t.get("build_s", 0) + t.get("first_step_s", 0) + t.get("run_s", 0))
-    return {"scene": run["scene"], "time_min": float(s["time_s"]) / 60.0, "steps": int(s["time_step"]),
+    return {"scene": run["scene"], "label": label, "time_min": float(s["time_s"]) / 60.0,
+            "steps": int(s["time_step"]),
             "dt_s": float(run["meta"]["config"]["domain"]["dt"]), "wall_min": wall / 60.0,
             "centre": centre, "corners": corners, "x_edges": x_edges, "y_edges": y_edges,
             "z_range": float(np.ptp(Z)), "span_x": float(np.ptp(P[..., 0])), "span_y": float(np.ptp(P[..., 1])),
             "H_centre": float(H[i0:i1 + 1, j0:j1 + 1].mean()), "K_centre": float(K[i0:i1 + 1, j0:j1 + 1].mean())}
 
 
-COLUMNS = [("scene", "scene", "{}"), ("time_min", "simulated (min)", "{:.0f}"), ("steps", "steps", "{}"),
+COLUMNS = [("scene", "scene", "{}"), ("label", "shape", "{}"), ("time_min", "simulated (min)", "{:.0f}"),
+           ("steps", "steps", "{}"),
            ("dt_s", "dt (s)", "{:.3g}"), ("wall_min", "wall (min)", "{:.1f}"), ("centre", "centre", "{:.2f}"),
            ("corners", "corners", "{:.2f}"), ("x_edges", "mid-edges i=0,n", "{:.2f}"),
            ("y_edges", "mid-edges j=0,n", "{:.2f}"), ("z_range", "height range", "{:.2f}"),
@@ -81,8 +87,8 @@ def markdown_table(rows):
 
 
 def gallery_png(runs, rows, path, dpi=90):
-    import matplotlib
-    matplotlib.use("Agg")
+    import matplotlib as mpl
+    mpl.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib import cm, colors
 
@@ -110,8 +116,8 @@ def gallery_png(runs, rows, path, dpi=90):
 
 
 def profiles_png(runs, rows, path, dpi=90):
-    import matplotlib
-    matplotlib.use("Agg")
+    import matplotlib as mpl
+    mpl.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.2), sharey=True)
