@@ -33,7 +33,7 @@ from .. import checkpoint
 from ..scene import declare_reaction
 from ..sections import Section
 from ..units import SetupError, Units, check_bool, check_number, is_number, refuse, tau_from_viscosity
-from . import plots
+from . import plots, shape
 from .coupler import SheetCoupler, node_mobility
 from .incompressible import IncompressibleAdvection
 from .spec import SheetSpec, parse_sheet, to_lattice
@@ -102,10 +102,16 @@ class SheetRecorder(Tracker):
             checkpoint.write(sim, self.ctx.outdir, self.ctx.config)
             self.last_ckpt = time.perf_counter()
 
+    def shape(self):
+        """The sheet's shape now, in the paper's words (fullsim.sheet.shape.classify)."""
+        lat = self.cp.lat
+        return shape.classify(self.cp.positions, self.cp.spec.nodes, r0=lat.r0, b0=lat.b0)
+
     def write_snapshot(self, sim, path):
         snap = self.cp.snapshot()
         t = sim.units.time_si(sim.time_step)
-        savez_atomic(path, compressed=True, time_s=t, time_step=sim.time_step, **snap)
+        savez_atomic(path, compressed=True, time_s=t, time_step=sim.time_step, nodes=np.array(self.cp.spec.nodes),
+                     label=np.array(self.shape()["label"]), **snap)
         plots.sheet_png(snap, self.cp.spec.nodes, t, path.with_suffix(".png"))
         if self.with_fluid:
             from ..export import write_fluid_snapshot   # VTK-free, but only runs that ask need it
@@ -117,7 +123,8 @@ class SheetRecorder(Tracker):
         out["sheet_timing"] = {"wall_s_since_attach": time.perf_counter() - self.t_start, **cp.timers}
         c, corners = cp.heights()
         out["sheet_final"] = {"time_s": sim.units.time_si(sim.time_step), "centre_height_dx": c,
-                              "corner_heights_dx": corners.tolist(), "energies_lu": cp.last_energies}
+                              "corner_heights_dx": corners.tolist(), "energies_lu": cp.last_energies,
+                              "shape": self.shape()}
         if self.ctx.outdir is not None:
             d = Path(self.ctx.outdir)
             series = cp.series_arrays(sim.units.dt)

@@ -76,11 +76,13 @@ def test_snapshots_land_on_their_own_time_step(tmp_path):
     small = ["domain.shape=[16, 16, 10]", "sheet.nodes=[6, 6]", "sheet.sample_every=0.5",
              'sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [1, 4]}]', "scene.steps=80",
              "sheet.snapshots=[0, 0.01, 0.02]", "sheet.snapshot_fields=true"]
-    run(load_scene("fig1c", small), tmp_path, progress=False)
+    _, meta = run(load_scene("fig1c", small), tmp_path, progress=False)
     steps = {}
     for f in sorted(tmp_path.glob("snapshot_0*min.npz")):
         with np.load(f) as z:
             steps[f.name] = int(z["time_step"])
+            assert str(z["label"]) == "flat" and list(z["nodes"]) == [6, 6]   # 1.3 s: nothing has moved yet
+    assert meta["sheet_final"]["shape"]["label"] == "flat"
     assert steps == {"snapshot_00000.00min.npz": 0, "snapshot_00000.01min.npz": 36, "snapshot_00000.02min.npz": 72}
     with np.load(tmp_path / "fluid_00000.02min.npz") as z:   # the fluid beside the sheet, same step
         assert int(z["time_step"]) == 72 and z["velocity"].shape == (3, 16, 16, 10)
