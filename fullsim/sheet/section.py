@@ -114,7 +114,7 @@ class SheetRecorder(Tracker):
                      label=np.array(self.shape()["label"]), **snap)
         plots.sheet_png(snap, self.cp.spec.nodes, t, path.with_suffix(".png"))
         if self.with_fluid:
-            from ..export import write_fluid_snapshot   # VTK-free, but only runs that ask need it
+            from ..export import write_fluid_snapshot  # VTK-free, but only runs that ask need it
             write_fluid_snapshot(sim, path)
 
     def finish(self, sim, step):
