@@ -16,8 +16,9 @@ Pieces
 * :class:`Results`: ``DIR/results.csv``, rewritten whole to a temporary file, fsync'ed and
   moved over the old one with ``os.replace`` after every finished batch: a kill at any moment
   leaves the previous complete file.  Workers also leave ``DIR/runs/<id>/row.json``
-  (written the same way) as soon as a point ends, and a rerun takes those rows first, so a
-  kill loses at most the points still running.
+  (written the same way) as soon as a point ends; a rerun takes the rows written after the
+  last results.csv (those the killed client never recorded), so a kill loses at most the
+  points still running.  A row deleted from results.csv by hand is run again.
 * :func:`open_client`: a ``distributed.LocalCluster`` (processes, one thread per worker) or
   the cluster of a running scheduler (``--scheduler ADDRESS``); the same code drives both.
   Workers must see the same file system as the client (the run folders are written by them).
@@ -40,11 +41,13 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from .io import write_text_atomic
 
 __all__ = ["Grid", "parse_grid", "expand", "point_id", "assignments", "Results", "SweepError",
-           "open_client", "run_batches", "check_sweep_record", "write_json_atomic",
-           "read_run_row", "auto_batch", "GRID_HELP", "add_common_arguments", "float_text"]
+           "WarmupError", "open_client", "run_batches", "check_sweep_record", "write_json_atomic",
+           "read_run_row", "auto_batch", "plot_phase", "MARKERS", "GRID_HELP", "add_common_arguments", "float_text"]
 
 GRID_HELP = ("KEY=V1,V2,...  (TOML values; repeat --grid for more keys: every combination "
              "is run), KEY=lin:A:B:N  (N evenly spaced values from A to B), "
@@ -53,6 +56,10 @@ GRID_HELP = ("KEY=V1,V2,...  (TOML values; repeat --grid for more keys: every co
 
 class SweepError(ValueError):
     """A refused sweep (bad grid, bad point, foreign results folder): exit status 2."""
+
+
+class WarmupError(RuntimeError):
+    """The worker warm-up raised: nothing was run (exit status 3)."""
 
 
 def _literal(text: str):
@@ -186,23 +193,26 @@ def check_sweep_record(out: Path, record: dict) -> None:
 class Results:
     """DIR/results.csv: one row per point, keyed by ``id``; always written whole and atomically."""
 
+    TAIL = ("run_dir", "message")     # always the last columns; new ones go before them
+
     def __init__(self, path: Path, columns: list[str]):
         self.path = Path(path)
-        self.columns = list(columns)
+        self.columns = [c for c in columns if c not in self.TAIL] + list(self.TAIL)
         self.rows: dict[str, dict] = {}
         if self.path.exists():
             with open(self.path, newline="") as fh:
                 for row in csv.DictReader(fh):
                     if row.get("id"):
                         self.rows[row["id"]] = row
-                        for k in row:
-                            if k not in self.columns and k is not None:
-                                self.columns.append(k)
+                        self._columns(row)
+
+    def _columns(self, row) -> None:
+        for k in row:
+            if k is not None and k not in self.columns:
+                self.columns.insert(self.columns.index(self.TAIL[0]), k)
 
     def add(self, row: dict) -> None:
-        for k in row:
-            if k not in self.columns:
-                self.columns.append(k)
+        self._columns(row)
         self.rows[row["id"]] = {k: "" if v is None else v for k, v in row.items()}
 
     def write(self, order: list[str] | None = None) -> None:
@@ -234,8 +244,13 @@ def open_client(workers: int | None = None, scheduler: str | None = None,
             client.close()
         return
     n = workers or os.cpu_count() or 1
+    import logging
+
+    kw = dict(host="127.0.0.1") if processes else {}     # loopback only; in-process: inproc://
+    # silence_logs: errors only (on a loaded machine the workers' slow exit at close() is
+    # reported as warnings that say nothing about the sweep)
     cluster = LocalCluster(n_workers=n, threads_per_worker=threads_per_worker, processes=processes,
-                           dashboard_address=None, host="127.0.0.1")
+                           dashboard_address=None, silence_logs=logging.ERROR, **kw)
     client = Client(cluster)
     try:
         yield client
@@ -256,6 +271,12 @@ def warm_workers(client, fn) -> float:
     futs = [client.submit(fn, pure=False, workers=[w], allow_other_workers=False)
             for w in client.scheduler_info()["workers"]]
     wait(futs)
+    for f in futs:
+        if f.status == "error":
+            exc = f.exception()
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+            raise WarmupError(f"worker warm-up failed, nothing run: {type(exc).__name__}: "
+                              f"{first[:500]}")
     return max([f.result() or 0.0 for f in futs], default=0.0)
 
 
@@ -287,8 +308,95 @@ def run_batches(client, fn, items: list, batch: int, on_rows, desc: str = "sweep
             bar.close()
 
 
+# --------------------------------------------------------------------- plots
+def _numeric(texts):
+    vals = [_literal(t) for t in texts]
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals):
+        return [float(v) for v in vals], True
+    return list(range(len(vals))), False
+
+
+def _float(s):
+    try:
+        return float(s)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+MARKERS = {"completed": "o", "touchdown": "v", "ceiling": "^", "stopped": "P", "unfinished": "s",
+           "failed": "X"}
+
+
+def plot_phase(rows: list[dict], grids, path: Path, qty: str, label: str, title: str = "") -> None:
+    """Outcome over the first two swept keys: colour the column ``qty`` (log scale when it is
+    positive and spans more than a factor 20), marker the status; further keys are held at
+    their first value.  With one key: ``qty`` against the key."""
+    from matplotlib.colors import LogNorm, Normalize
+    from matplotlib.figure import Figure
+
+    g0 = grids[0]
+    others = grids[2:]
+    keep = [r for r in rows if all(r.get(g.key) == g.texts[0] for g in others)]
+    fig = Figure(figsize=(6.4, 4.8), layout="constrained")
+    ax = fig.add_subplot()
+    xv, xnum = _numeric(g0.texts)
+    xmap = dict(zip(g0.texts, xv))
+    c = np.array([_float(r.get(qty)) for r in keep])
+    finite = c[np.isfinite(c)]
+    norm = None
+    if finite.size:
+        pos = finite[finite > 0]
+        if pos.size == finite.size and pos.max() / pos.min() > 20:
+            norm = LogNorm(pos.min(), pos.max())
+        else:
+            norm = Normalize(finite.min(), finite.max() if finite.max() > finite.min() else finite.min() + 1)
+    if len(grids) >= 2:
+        g1 = grids[1]
+        yv, ynum = _numeric(g1.texts)
+        ymap = dict(zip(g1.texts, yv))
+        y_of = lambda r: ymap.get(r.get(g1.key), math.nan)   # noqa: E731
+        ax.set_ylabel(g1.key)
+        _axis_scale(ax, "y", g1, yv, ynum)
+    else:
+        y_of = lambda r: _float(r.get(qty))                   # noqa: E731
+        ax.set_ylabel(label)
+        if norm is not None and isinstance(norm, LogNorm):
+            ax.set_yscale("log")
+    sc = None
+    for status, marker in MARKERS.items():
+        sel = [(r, ci) for r, ci in zip(keep, c) if r.get("status") == status]
+        if not sel:
+            continue
+        xs = [xmap.get(r.get(g0.key), math.nan) for r, _ in sel]
+        ys = [y_of(r) for r, _ in sel]
+        cs = [ci for _, ci in sel]
+        sc = ax.scatter(xs, ys, c=cs, marker=marker, s=90, norm=norm, cmap="viridis",
+                        edgecolors="k", linewidths=0.5, label=status, plotnonfinite=True)
+    _axis_scale(ax, "x", g0, xv, xnum)
+    ax.set_xlabel(g0.key)
+    if sc is not None and len(grids) >= 2:
+        fig.colorbar(sc, ax=ax, label=label)
+    leg = fig.legend(loc="outside lower center", ncols=len(ax.collections) or 1, fontsize=8,
+                     scatterpoints=1, title="marker: status", title_fontsize=8)
+    for h in leg.legend_handles:
+        h.set_facecolor("0.8")
+        h.set_array(None)
+    sub = f" ({', '.join(f'{g.key} = {g.texts[0]}' for g in others)})" if others else ""
+    ax.set_title((title + sub).strip(), fontsize=9)
+    fig.savefig(path, dpi=120)
+
+
+def _axis_scale(ax, which, grid, vals, numeric):
+    if not numeric:
+        getattr(ax, f"set_{which}ticks")(vals, list(grid.texts))
+        return
+    pos = [v for v in vals if v > 0]
+    if grid.form == "log" or (len(pos) == len(vals) and len(vals) > 2 and max(pos) / min(pos) > 50):
+        getattr(ax, f"set_{which}scale")("log")
+
+
 # --------------------------------------------------------------------- command line
-def add_common_arguments(p) -> None:
+def add_common_arguments(p, batch_default: str = "about 4 tasks per worker, at most 8 points") -> None:
     p.add_argument("scene", help="built-in scene name or TOML path")
     p.add_argument("--grid", action="append", default=[], metavar="KEY=VALUES", required=True,
                    help=GRID_HELP + ". KEY is any key --set accepts.")
@@ -301,7 +409,7 @@ def add_common_arguments(p) -> None:
                    help="use a running Dask scheduler, e.g. tcp://127.0.0.1:8786, instead of a "
                         "LocalCluster; its workers must see the same file system")
     p.add_argument("--batch", type=int, default=None, metavar="K",
-                   help="points per Dask task (default: about 4 tasks per worker, at most 8 points)")
+                   help=f"points per Dask task (default: {batch_default})")
     p.add_argument("--no-progress", action="store_true")
 
 
@@ -331,7 +439,7 @@ class SweepSpec:
 
 @dataclass
 class SweepOutcome:
-    results: "Results"
+    results: Results
     order: list            # ids of the current grid, in grid order
     points: dict           # id -> point ((key, text), ...)
     n_done: int
@@ -391,8 +499,16 @@ def drive(spec: SweepSpec, workers=None, scheduler=None, batch=None, progress=Tr
         r = res.rows.get(pid)
         return r is not None and r.get("status") not in spec.redo
 
-    for it in items:                       # rows a worker wrote before the client died
+    # Rows a worker wrote after the client's last write of results.csv (the client was killed
+    # before it recorded them).  An older row.json belongs to a row that was recorded and then
+    # deleted from results.csv by hand: that point runs again.
+    csv_path = out / "results.csv"
+    csv_mtime = csv_path.stat().st_mtime_ns if csv_path.exists() else -1
+    for it in items:
         if not finished(it["id"]):
+            row_path = Path(it["run_dir"]) / "row.json"
+            if not row_path.exists() or row_path.stat().st_mtime_ns <= csv_mtime:
+                continue
             row = read_run_row(Path(it["run_dir"]))
             if row is not None and row.get("status") not in spec.redo:
                 res.add(merge(row))

@@ -1,20 +1,23 @@
-"""Command line: ``python -m lubrication {run, params, bench, stability}``."""
+"""Command line: ``python -m lubrication {run, sweep, params, bench, stability}``."""
 
 from __future__ import annotations
 
 import argparse
-import json
+import functools
 import platform
 import sys
 from dataclasses import asdict
 from importlib import metadata
 from pathlib import Path
 
-import numpy as np
+from chemomorph.config import dumps
+from chemomorph.io import savez_atomic, write_text_atomic
+from chemomorph.trackers import ProgressTracker
 
 __all__ = ["main", "run_scene", "write_solution"]
 
 
+@functools.lru_cache(maxsize=1)
 def _versions() -> dict:
     out = {"python": platform.python_version()}
     for pkg in ("numpy", "scipy", "numba", "scikit-sundae", "py-pde", "matplotlib", "chemomorph"):
@@ -25,27 +28,14 @@ def _versions() -> dict:
     return out
 
 
-def _jsonable(o):
-    if isinstance(o, dict):
-        return {str(k): _jsonable(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_jsonable(v) for v in o]
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    return o
-
-
-def write_solution(sol, model, scene, out: Path, flow=None) -> None:
-    """DIR/solution.npz (t, x, h, xc, c [+ flow]), DIR/meta.json, and the PNG panels."""
-    from .plotting import plot_flow, plot_profiles
-
+def write_solution(sol, model, scene, out: Path, flow=None, plots: bool = True, netcdf: bool = False) -> None:
+    """DIR/solution.npz (t, x, h, xc, c [+ flow]), DIR/meta.json, (``plots``) the PNG panels, and
+    (``netcdf``) DIR/solution.nc beside the npz: Solution.to_xarray with the model and solver."""
     out.mkdir(parents=True, exist_ok=True)
     arrays = sol.arrays()
     if flow is not None:
         arrays.update(flow.arrays())
-    np.savez(out / "solution.npz", **arrays)
+    savez_atomic(out / "solution.npz", **arrays)
     meta = dict(scene=scene.name, description=scene.description, status=sol.status,
                 message=sol.message, method=sol.method,
                 event=asdict(sol.event) if sol.event else None,
@@ -53,14 +43,20 @@ def write_solution(sol, model, scene, out: Path, flow=None) -> None:
                 model=asdict(model), n_chamber=scene.n_chamber, times=list(scene.times),
                 solver=asdict(scene.solver), config=scene.config, versions=_versions(),
                 sign_convention="eqn (24) with +Q (depletion grows where the enzyme works)")
-    (out / "meta.json").write_text(json.dumps(_jsonable(meta), indent=2))
+    write_text_atomic(out / "meta.json", dumps(meta))
+    if netcdf:
+        sol.to_netcdf(out / "solution.nc", model=model, solver=scene.solver, scene=scene.name,
+                      n_chamber=scene.n_chamber)
+    if not plots:
+        return
+    from .plotting import plot_flow, plot_profiles
     plot_profiles(sol, out / "profiles.png", title=scene.name)
     if flow is not None:
         plot_flow(flow, model.h0_over_H, out / "flow.png",
                   title=f"{scene.name}: flow at t~ = {sol.t[-1]:.4g}")
 
 
-def run_scene(scene, out: Path | None, progress: bool = True) -> list:
+def run_scene(scene, out: Path | None, progress: bool = True, netcdf: bool = False) -> list:
     """Run every model of a scene; write results under ``out`` when given."""
     from .discretisation import Discretisation
     from .flow import reconstruct_flow
@@ -68,22 +64,13 @@ def run_scene(scene, out: Path | None, progress: bool = True) -> list:
     from .solvers import solve
 
     results = []
-    for label, model in scene.runs:
+    for _, model in scene.runs:
         Discretisation(model, scene.n_chamber)   # geometry errors before any work
     for label, model in scene.runs:
-        bar = None
-        if progress:
-            from tqdm import tqdm
-            bar = tqdm(total=scene.times[-1], desc=f"{scene.name} {label}", unit="t~", mininterval=0.5,
-                       bar_format="{l_bar}{bar}| t~ {n:.4g}/{total:.4g} [{elapsed}<{remaining}]",
-                       file=sys.stderr)
-
-            def tick(t, bar=bar):
-                bar.update(t - bar.n)   # update() honours tqdm's refresh interval
-        sol = solve(model, scene.n_chamber, scene.times, scene.solver,
-                    progress=tick if bar else None)
-        if bar:
-            bar.close()
+        trackers = [ProgressTracker(scene.times[-1], desc=f"{scene.name} {label}", unit="t~",
+                                    bar_format="{l_bar}{bar}| t~ {n:.4g}/{total:.4g} [{elapsed}<{remaining}]")
+                    ] if progress else []
+        sol = solve(model, scene.n_chamber, scene.times, scene.solver, trackers=trackers)
         flow = None
         if scene.flow:
             disc = Discretisation(model, scene.n_chamber)
@@ -91,7 +78,7 @@ def run_scene(scene, out: Path | None, progress: bool = True) -> list:
         print(sol.summary())
         if out is not None:
             target = out if len(scene.runs) == 1 else out / label
-            write_solution(sol, model, scene, target, flow)
+            write_solution(sol, model, scene, target, flow, netcdf=netcdf)
         results.append((label, sol))
     if out is not None and len(scene.runs) > 1:
         plot_sweep(results, out / "sweep.png", title=scene.name)
@@ -107,6 +94,13 @@ def main(argv=None) -> int:
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     r.add_argument("--out", type=Path, default=None)
     r.add_argument("--no-progress", action="store_true")
+    r.add_argument("--format", choices=("npz", "netcdf"), default="npz",
+                   help="netcdf: also DIR/solution.nc (xarray, netCDF3) beside solution.npz")
+    from .sweep import add_arguments as sweep_arguments
+    w = sub.add_parser("sweep", help="parameter sweep on Dask (every combination of --grid values)",
+                       description="Run SCENE at every combination of the --grid values on a Dask "
+                                   "cluster; DIR/results.csv, phase.png (docs/sweeps.md).")
+    sweep_arguments(w)
     p = sub.add_parser("params", help="print Table 4 (dimensionless numbers per time scale)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="physical parameter in SI units, e.g. h0=0.1e-3")
@@ -122,11 +116,16 @@ def main(argv=None) -> int:
         if args.cmd == "run":
             from .scene import load_scene
             scene = load_scene(args.scene, args.set)
-            results = run_scene(scene, args.out, progress=not args.no_progress)
+            results = run_scene(scene, args.out, progress=not args.no_progress,
+                                netcdf=args.format == "netcdf")
             return 3 if any(s.status == "failed" for _, s in results) else 0
+        if args.cmd == "sweep":
+            from .sweep import main as sweep_main
+            return sweep_main(args)
         if args.cmd == "params":
+            from chemomorph.config import parse_assignment
+
             from .params import PhysicalParameters, table4
-            from .scene import parse_assignment
             kw = dict(parse_assignment(a) for a in args.set)
             print(table4(PhysicalParameters(**kw)))
             return 0

@@ -1,4 +1,5 @@
-"""``python -m paper_figs [--out DIR] [--with-3d MINUTES]``: see :mod:`paper_figs.make`."""
+"""``python -m paper_figs [--out DIR] [--results DIR] [--rerun-3d [NAME ...]] [--with-3d MINUTES]``:
+see :mod:`paper_figs.make`."""
 import sys
 
 from .make import main

@@ -1,0 +1,257 @@
+"""The 3D side of the paper's figures, drawn only from committed results (never made up).
+
+* Figs 1-4: each panel is a 3D scene at its caption time, read from
+  ``RESULTS/<scene>/snapshot_<MMMMM.MM>min.npz`` (what ``python -m fullsim run SCENE --out
+  RESULTS/<scene>`` writes at the scene's ``[sheet] snapshots`` minutes; the caption time is
+  the last of them).  The sheet is drawn as fullsim.sheet.plots.sheet_png does, coloured by
+  K / max|K| (fullsim.sheet.diagnostics); Fig 1 (e, f) are the K maps over the node indices.
+* Figs 6, 8 (right column): the 3D profiles of the validation pairs, from
+  ``RESULTS/validation/profiles_<pair>.npz``.  ``python -m validation compare`` writes only
+  numbers (comparison.json / .md) and a PNG, not the profiles, so ``--rerun-3d validation``
+  runs validation.compare.compare_pair and keeps its curves in that file.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["FIGS_3D", "PAIRS_3D", "snapshot_name", "find_snapshot", "missing_snapshots", "load_snapshot",
+           "figure_3d", "profiles_path", "load_profiles", "save_profiles", "rerun_3d", "make_hint"]
+
+# figure -> (panel, scene, caption time in min): the captions of Figs 1-4
+FIGS_3D = {
+    "fig1": (("c", "fig1c", 390.0), ("d", "fig1d", 320.0)),
+    "fig2": (("b", "fig2b", 390.0), ("c", "fig2c", 390.0), ("d", "fig2d", 390.0)),
+    "fig3": (("b", "fig3b", 490.0), ("c", "fig3c", 420.0), ("d", "fig3d", 236.0)),
+    "fig4": (("b", "fig4b", 530.0), ("c", "fig4c", 530.0), ("d", "fig4d", 530.0)),
+}
+PAIRS_3D = ("fig6", "fig8")       # validation.compare.PAIRS drawn in the right column
+TIME_TOL_MIN = 0.5                # a snapshot this close to the caption time stands for it
+
+
+def snapshot_name(minutes: float) -> str:
+    """The file name fullsim.sheet.section gives a snapshot at `minutes` of simulated time."""
+    return f"snapshot_{minutes:08.2f}min.npz"
+
+
+def make_hint(scene: str, results: Path) -> str:
+    return (f"make it with `python -m paper_figs --rerun-3d {scene}` "
+            f"or `python -m fullsim run {scene} --out {results / scene}`")
+
+
+def find_snapshot(results: Path, scene: str, minutes: float) -> Path | None:
+    """The snapshot of `scene` at `minutes` (its fullsim name, or any snapshot_*min.npz or
+    snapshot_final.npz within TIME_TOL_MIN of it), or None."""
+    d = Path(results) / scene
+    exact = d / snapshot_name(minutes)
+    if exact.exists():
+        return exact
+    for p in sorted(d.glob("snapshot_*min.npz")):
+        try:
+            t = float(p.name[len("snapshot_"):-len("min.npz")])
+        except ValueError:
+            continue
+        if abs(t - minutes) <= TIME_TOL_MIN:
+            return p
+    final = d / "snapshot_final.npz"
+    if final.exists():
+        with np.load(final) as z:
+            if abs(float(z["time_s"]) / 60.0 - minutes) <= TIME_TOL_MIN:
+                return final
+    return None
+
+
+def missing_snapshots(results: Path, fig: str) -> list[tuple[str, Path]]:
+    """(scene, expected path) for each panel of `fig` that has no snapshot."""
+    return [(scene, Path(results) / scene / snapshot_name(m))
+            for _, scene, m in FIGS_3D[fig] if find_snapshot(results, scene, m) is None]
+
+
+def _scene_config(results: Path, scene: str) -> dict:
+    """The configuration the committed run used (its meta.json), else the built-in scene."""
+    meta = Path(results) / scene / "meta.json"
+    if meta.exists():
+        cfg = json.loads(meta.read_text()).get("config")
+        if cfg:
+            return cfg
+    from fullsim.scene import load_scene
+    return load_scene(scene)
+
+
+def load_snapshot(path: Path, cfg: dict) -> dict:
+    """Positions (dx), Gaussian curvature per node, time and the node grid of one snapshot."""
+    from fullsim.sheet.diagnostics import gaussian_curvature
+
+    with np.load(path) as z:
+        snap = {k: z[k] for k in z.files}
+    nodes = tuple(int(n) for n in snap.get("nodes", cfg["sheet"]["nodes"]))
+    pos = np.asarray(snap["positions"], float)
+    if pos.shape != (nodes[0] * nodes[1], 3):
+        raise ValueError(f"{path}: positions have shape {pos.shape}; the scene's sheet has "
+                         f"{nodes[0]} x {nodes[1]} nodes")
+    K = snap.get("gaussian_curvature")
+    if K is None:
+        K = gaussian_curvature(pos, *nodes)
+    return {"positions": pos, "gaussian_curvature": np.asarray(K, float), "nodes": nodes,
+            "time_s": float(snap["time_s"]), "path": Path(path)}
+
+
+def _node_K(snap):
+    """K / max|K| per node, edge rows copied from the next row in (as fullsim's face_curvature:
+    the edge angle deficit also holds the edge's geodesic curvature)."""
+    n_i, n_j = snap["nodes"]
+    K = snap["gaussian_curvature"].reshape(n_i, n_j).copy()
+    K[0, :], K[-1, :] = K[1, :], K[-2, :]
+    K[:, 0], K[:, -1] = K[:, 1], K[:, -2]
+    kmax = float(np.abs(K).max()) or 1.0
+    return K / kmax, kmax
+
+
+def _draw_sheet(ax, snap, dx_mm, title, zoom=1.0):
+    from matplotlib import cm, colors
+
+    from fullsim.sheet.plots import face_curvature
+
+    n_i, n_j = snap["nodes"]
+    p = snap["positions"] * dx_mm
+    X, Y, Z = (p[:, q].reshape(n_i, n_j) for q in range(3))
+    Kf, kmax = face_curvature(snap["gaussian_curvature"], snap["nodes"])
+    norm = colors.Normalize(-1.0, 1.0)
+    ax.plot_surface(X, Y, Z, facecolors=cm.coolwarm(norm(np.clip(Kf, -1, 1))), rstride=1, cstride=1,
+                    linewidth=0.2, edgecolor="k", shade=False)
+    # equal scales on the three axes (the sheet's true proportions), floor at the wall z = 0
+    top = max(Z.max(), 0.25 * max(np.ptp(X), np.ptp(Y)))
+    ax.set_xlim(X.min(), X.max())
+    ax.set_ylim(Y.min(), Y.max())
+    ax.set_zlim(0.0, top)
+    ax.set_box_aspect((np.ptp(X), np.ptp(Y), top), zoom=zoom)
+    ax.set_xlabel("x (mm)", fontsize=7)
+    ax.set_ylabel("y (mm)", fontsize=7)
+    ax.set_zlabel("z (mm)", fontsize=7)
+    ax.tick_params(labelsize=6)
+    if np.ptp(Y) < 0.3 * np.ptp(X):       # a strip (Fig 4): only its two edges on the short axis
+        ax.set_yticks([Y.min(), Y.max()], [f"{Y.min():.1f}", f"{Y.max():.1f}"])
+    ax.set_title(f"{title}\nt = {snap['time_s'] / 60:.1f} min, max|K| = {kmax / dx_mm**2:.3g} mm$^{{-2}}$",
+                 fontsize=8)
+    return cm.ScalarMappable(norm=norm, cmap=cm.coolwarm)
+
+
+def _params_line(scene, cfg, snap):
+    s, d = cfg["sheet"], cfg["domain"]
+    rates = ", ".join(f"{k} {v:.2g}" for k, v in s.get("rates", {}).items())
+    return (f"{scene}: kappa_b = {s['kappa_b'] * 1e18:.3g} pN mm^2, kappa_s = {s['kappa_s'] * 1e12:.3g} pN, "
+            f"r_m = {rates} mol/(m^2 s); box {'x'.join(str(n) for n in d['shape'])}, dx = {d['dx'] * 1e6:.3g} um, "
+            f"dt = {d['dt']:.3g} s; {snap['path'].as_posix()}")
+
+
+def figure_3d(fig_name: str, results: Path):
+    """The Figure of Figs 1-4 from the committed snapshots (each must exist: see
+    missing_snapshots)."""
+    from matplotlib.figure import Figure
+
+    panels = FIGS_3D[fig_name]
+    loaded = []
+    for letter, scene, minutes in panels:
+        path = find_snapshot(results, scene, minutes)
+        if path is None:
+            raise FileNotFoundError(f"{Path(results) / scene / snapshot_name(minutes)}")
+        cfg = _scene_config(results, scene)
+        loaded.append((letter, scene, minutes, cfg, load_snapshot(path, cfg)))
+    n = len(loaded)
+    strip = fig_name == "fig4"            # the long strip reads best one panel per row
+    nrow, ncol = (n, 1) if strip else ((2, n) if fig_name == "fig1" else (1, n))
+    fig = Figure(figsize=(9.0, 2.6 * n + 0.8) if strip else (4.6 * ncol, 4.2 * nrow + 0.6), layout="constrained")
+    lines = []
+    mappable = None
+    axes3d = []
+    for k, (letter, scene, minutes, cfg, snap) in enumerate(loaded):
+        ax = fig.add_subplot(nrow, ncol, k + 1, projection="3d")
+        axes3d.append(ax)
+        dx_mm = float(cfg["domain"]["dx"]) * 1e3
+        mappable = _draw_sheet(ax, snap, dx_mm, f"({letter}) {scene} (caption: {minutes:g} min)",
+                               zoom=1.4 if strip else 1.0)
+        lines.append(_params_line(scene, cfg, snap))
+    if fig_name == "fig1":
+        for k, (letter, _, _, _, snap) in enumerate(loaded):
+            ax = fig.add_subplot(nrow, ncol, n + k + 1)
+            Kn, _ = _node_K(snap)
+            im = ax.imshow(Kn.T, origin="lower", cmap="coolwarm", vmin=-1, vmax=1)
+            ax.set_xlabel("i")
+            ax.set_ylabel("j")
+            ax.set_title(f"({'ef'[k]}) K / max|K| of ({letter}), node (i, j)", fontsize=8)
+            fig.colorbar(im, ax=ax, shrink=0.8)
+    fig.colorbar(mappable, ax=axes3d, shrink=0.5, label="K / max|K|",
+                 location="bottom" if strip else "right", aspect=40 if strip else 20)
+    fig.suptitle(f"Fig {fig_name[3:]}: 3D lattice-Boltzmann + elastic sheet (fullsim), caption-time shapes\n"
+                 + "\n".join(lines), fontsize=6.5)
+    return fig
+
+
+# ---- 3D profiles of the validation pairs (Figs 6 and 8, right column)
+
+def profiles_path(results: Path, pair: str) -> Path:
+    return Path(results) / "validation" / f"profiles_{pair}.npz"
+
+
+def save_profiles(path: Path, info: dict, curves: list) -> Path:
+    """The 3D curves of validation.compare.compare_pair, one row per time."""
+    from chemomorph.config import dumps
+    from chemomorph.io import savez_atomic
+
+    arrays = {"t_tilde": np.array([cv["t"] for cv in curves]),
+              "time_s": np.array([r["time_s_3d"] for r in info["times"]]),
+              "x_chamber": np.asarray(curves[0]["tri_c"][0]),
+              "c_tilde": np.array([cv["tri_c"][1] for cv in curves]),
+              "x_sheet": np.array([cv["tri_h"][0] for cv in curves]),
+              "h_minus_1": np.array([cv["tri_h"][1] for cv in curves])}
+    if all("tri_dh" in cv for cv in curves):
+        arrays["h_chem"] = np.array([cv["tri_dh"][1] for cv in curves])
+    meta = {k: info[k] for k in ("pair", "scene_3d", "tau_s", "time_scale", "C0", "c_ini_3d", "h0_3d_lu",
+                                 "dt_3d_s", "sets_3d", "sets_3d_passive", "wall_3d_s") if k in info}
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    savez_atomic(path, meta=np.array(dumps(meta)), **arrays)
+    return Path(path)
+
+
+def load_profiles(path: Path) -> tuple[dict, str]:
+    """(arrays, one-line description of the 3D run) from a profiles file."""
+    with np.load(path) as z:
+        d = {k: z[k] for k in z.files if k != "meta"}
+        meta = json.loads(str(z["meta"])) if "meta" in z.files else {}
+    desc = (f"3D lattice-Boltzmann (fullsim) scene {meta.get('scene_3d', '?')}, "
+            f"tau = {meta.get('tau_s', float('nan')):.4g} s, C0 = {meta.get('C0', float('nan')):.4g} mol/m^3, "
+            f"dt = {meta.get('dt_3d_s', float('nan')):.3g} s, sets {' '.join(meta.get('sets_3d', []))}; "
+            f"{Path(path).as_posix()}")
+    return d, desc
+
+
+# ---- rerunning the 3D side (hours for Figs 1-4; not part of the default command)
+
+def rerun_3d(results: Path, names) -> int:
+    """Run each named 3D scene to its caption time into RESULTS/<scene> (its own process, so one
+    failure does not stop the rest) and each named validation pair ('fig6', 'fig8', or
+    'validation' for both) into RESULTS/validation/profiles_<pair>.npz."""
+    results = Path(results)
+    scenes = sorted({s for panels in FIGS_3D.values() for _, s, _ in panels})
+    names = list(names) or scenes + ["validation"]
+    bad = [n for n in names if n not in scenes and n not in PAIRS_3D and n != "validation"]
+    if bad:
+        raise ValueError(f"--rerun-3d {bad}: unknown; known {scenes + list(PAIRS_3D) + ['validation']}")
+    worst = 0
+    for name in names:
+        if name in scenes:
+            cmd = [sys.executable, "-m", "fullsim", "run", name, "--out", str(results / name), "--no-progress"]
+            print(" ".join(cmd), flush=True)
+            worst = max(worst, subprocess.call(cmd))
+    pairs = [p for p in PAIRS_3D if p in names or "validation" in names]
+    if pairs:
+        from validation.compare import compare_pair
+        for pair in pairs:
+            info, curves, _ = compare_pair(pair, passive=True)
+            print(f"wrote {save_profiles(profiles_path(results, pair), info, curves)}", flush=True)
+    return worst
