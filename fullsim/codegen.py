@@ -37,7 +37,7 @@ def _kernel(sfx):
     shell_name = {round(1 / 3, 12): "W0", round(1 / 18, 12): "W1", round(1 / 36, 12): "W2"}
     L = []
     a = L.append
-    a(f"@njit(parallel=True, fastmath=_FM, cache=True)")
+    a("@njit(parallel=True, fastmath=_FM, cache=True)")
     a(f"def fused_step_{sfx}(fs, fd, rho, u, F, nx, ny, nz, wp, wm):")
     a('    """Pull-stream from fs (post-collision, padded), collide with Guo forcing, store in fd.')
     a("")
@@ -58,7 +58,8 @@ def _kernel(sfx):
     a("            uc = uint64(c0 + z)")
     a("            up = uint64(p)")
     for i in range(vs.q):
-        off = " ".join(t for t in (_dot([c[i][0]], ["sx"]), _dot([c[i][1]], ["sy"]), _dot([c[i][2]], ["1"])) if t != "0")
+        parts = (_dot([c[i][0]], ["sx"]), _dot([c[i][1]], ["sy"]), _dot([c[i][2]], ["1"]))
+        off = " ".join(t for t in parts if t != "0")
         # pull from p - c_i
         if off:
             off = off.replace("+ ", "+").replace("- ", "-")
@@ -103,8 +104,8 @@ def _kernel(sfx):
         cF = _dot(c[i], ["Fx", "Fy", "Fz"])
         a(f"            cu = {cu}")
         a(f"            cF = {cF}")
-        a(f"            gp = wp * (HALF_{sfx} * (f{i} + f{j}) - {W} * (drho + r * (C4_5_{sfx} * cu * cu - C1_5_{sfx} * usq)))"
-          f" - ap * {W} * (C9_{sfx} * cu * cF - C3_{sfx} * uF)")
+        a(f"            gp = wp * (HALF_{sfx} * (f{i} + f{j}) - {W} * (drho + r * (C4_5_{sfx} * cu * cu"
+          f" - C1_5_{sfx} * usq))) - ap * {W} * (C9_{sfx} * cu * cF - C3_{sfx} * uF)")
         a(f"            gm = wm * (HALF_{sfx} * (f{i} - f{j}) - {W} * C3_{sfx} * r * cu) - am * {W} * C3_{sfx} * cF")
         a(f"            fd[{i}, up] = f{i} - gp - gm")
         a(f"            fd[{j}, up] = f{j} - gp + gm")

@@ -151,7 +151,8 @@ def bench_lbmpy(shape, precision, threads, collision="trt", simd=False, rounds=3
                                             "simd" if simd else "scalar"], threads)
         lb.append(r["mlups"])
         info = r
-        ours.append(_subprocess_json(FULLSIM_SCRIPT, [json.dumps(list(shape)), precision, str(threads)], threads)["mlups"])
+        args = [json.dumps(list(shape)), precision, str(threads)]
+        ours.append(_subprocess_json(FULLSIM_SCRIPT, args, threads)["mlups"])
     return {"mlups": float(np.median(lb)), "fullsim_mlups": float(np.median(ours)), "compile_s": info["compile_s"],
             "outputs_written": info["outputs_written"]}
 
@@ -168,7 +169,8 @@ def markdown_table(details, load):
                  f"{r['lbmpy_outputs_written']})") if r["kernel"] == "lbmpy" else ""
         rows.append(f"| {r['nx']}x{r['ny']}x{r['nz']} | {r['precision']} | {r['threads']} | {r['kernel']} | "
                     f"{r['mlups']:.1f}{extra} | {bw} | {r['roofline_mlups']:.1f} | {r['ratio']:.2f} |")
-    rows.append(f"\nload average (1 min) before / after the run: {load[0]:.2f} / {load[1]:.2f} on {os.cpu_count()} cores")
+    rows.append(f"\nload average (1 min) before / after the run: {load[0]:.2f} / {load[1]:.2f} "
+                f"on {os.cpu_count()} cores")
     return "\n".join(rows)
 
 
@@ -189,8 +191,9 @@ def main(out=None, quick=False, with_lbmpy=False):
                 if with_lbmpy and prec == "double":
                     try:
                         lb = bench_lbmpy(shape, prec, th)
-                        details.append(dict(rec, kernel="lbmpy", mlups=lb["mlups"], ratio=lb["mlups"] / rec["roofline_mlups"],
-                                            first_call_s=lb["compile_s"], fullsim_mlups_same_process=lb["fullsim_mlups"],
+                        details.append(dict(rec, kernel="lbmpy", mlups=lb["mlups"],
+                                            ratio=lb["mlups"] / rec["roofline_mlups"], first_call_s=lb["compile_s"],
+                                            fullsim_mlups_same_process=lb["fullsim_mlups"],
                                             lbmpy_outputs_written=lb["outputs_written"]))
                         print(f"{'lbmpy TRT':>14} {prec:>6} {th:>3} {lb['mlups']:8.1f} {'':>8} "
                               f"{rec['roofline_mlups']:8.1f} {lb['mlups'] / rec['roofline_mlups']:6.2f}"

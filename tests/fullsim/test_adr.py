@@ -7,7 +7,6 @@ from fullsim.engine import Simulation, SpeciesSpec, WallReaction
 from fullsim.units import Units
 
 
-
 def _random_fields(seed, kinds):
     """Random concentration, velocity and source on a 5 x 6 x 7 box, and the wall arrays."""
     rng = np.random.default_rng(seed)

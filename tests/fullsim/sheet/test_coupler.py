@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from fullsim.engine import SpeciesSpec, Simulation
+from fullsim.engine import Simulation, SpeciesSpec
 from fullsim.sheet.coupler import SheetCoupler
 from fullsim.sheet.spec import Patch, SheetSpec, parse_sheet, to_lattice
 from fullsim.units import Units
