@@ -2,26 +2,29 @@
 
 Order of one step (time n -> n+1), all in lattice units:
   1. body_force and source are zeroed;
-  2. every coupler's apply(sim) runs: it reads rho, u (the half-force-corrected
-     velocity of time n), conc (time n) and adds into body_force / source;
-  3. enzyme-coated walls add their eqn (7) flux into source (only if a wall is coated);
-  4. Boussinesq buoyancy  F_z += -g rho0 sum_i beta_i (C_i - C_i0)  and the constant
+  2. enzyme-coated walls add their eqn (7) flux into source (only if a wall is coated);
+  3. Boussinesq buoyancy  F_z += -g rho0 sum_i beta_i (C_i - C_i0)  and the constant
      external force are added into body_force (buoyancy_reference = "plane_mean": the
      horizontal mean of each z-plane is the reference instead of C_i0, see add_buoyancy_plane_mean);
+  4. every coupler's apply(sim) runs: it reads rho, u (the half-force-corrected
+     velocity of time n), conc (time n) and adds into body_force / source;
   5. ADR (FTCS) update conc(n) -> conc(n+1) with u(n) and source;
   6. LBM: stream, collide with body_force (Guo), giving f(n+1), rho(n+1), u(n+1);
   7. time_step += 1.
 The force of a step is thus computed from the fields of the previous time level
 (explicit coupling, as in immersed-boundary LBM practice).
+
+`step(n)` runs these n steps in one compiled call (fullsim.stepper.advance, bit-identical to
+`_one_step`) when every coupler is one the driver knows (the sheet and its incompressible
+correction); otherwise, or with `sim.jitted = False`, it runs `_one_step` n times from Python.
 """
 from dataclasses import dataclass, field
 
 import numpy as np
-
 from numba import njit, prange
 
-from . import adr, lbm
-from .units import CS, PECLET_CENTRAL_MAX, SetupError, Units
+from . import adr, lbm, stepper
+from .units import CS, PECLET_CENTRAL_MAX, SetupError
 
 
 @njit(parallel=True, cache=True)
@@ -49,24 +52,21 @@ def add_buoyancy_plane_mean(F, conc, beta, g):
     3 g beta (C - C_i0) H (in lattice units, growing as dt^2), and in a closed box the stratification
     drives a spurious current: measured for a uniform C_init - C_ref = -4.4 mol/m^3 of H2O2 in the
     42 x 42 x 17 box, 2.3e-8 / 2.3e-7 / 4.8e-7 m/s at 1 / 10 / 20 x the paper's dt, the size of the
-    real flow late in a run, when the reactant has been depleted well below C_i0.  Sequential (the
-    plane sums are a reduction; the box is small)."""
+    real flow late in a run, when the reactant has been depleted well below C_i0.  The plane sums are
+    taken row by row (adr.plane_row_sums, then adr.plane_means), the order the jitted step
+    (adr.species_pass) keeps."""
     ns, nx, ny, nz = conc.shape
-    for z in range(nz):
-        mean = 0.0
-        for x in range(nx):
-            for y in range(ny):
+    P = np.empty((nx, nz))
+    mean = np.empty(nz)
+    adr.plane_row_sums(conc, beta, P)
+    adr.plane_means(P, ny, mean)
+    for x in range(nx):
+        for y in range(ny):
+            for z in range(nz):
                 d = 0.0
                 for k in range(ns):
                     d += beta[k] * conc[k, x, y, z]
-                mean += d
-        mean /= nx * ny
-        for x in range(nx):
-            for y in range(ny):
-                d = 0.0
-                for k in range(ns):
-                    d += beta[k] * conc[k, x, y, z]
-                F[2, x, y, z] -= g * (d - mean)
+                F[2, x, y, z] -= g * (d - mean[z])
 
 
 def buoyancy_plane_mean_numpy(conc, beta, g):
@@ -156,6 +156,8 @@ class Simulation:
                 if nm not in self.species:
                     raise SetupError(f"wall reaction on {wr.face}: species {nm!r} has no field")
         self._buoyant = ns > 0 and self.gravity_lu != 0.0 and bool(np.any(self._beta != 0.0))
+        self.jitted = True   # False: every step from Python (_one_step), for comparison and debugging
+        self._jit = None
 
     # ------------------------------------------------------------ setup helpers
     def _species_walls(self):
@@ -189,7 +191,11 @@ class Simulation:
 
     # ------------------------------------------------------------ time stepping
     def step(self, n=1):
-        for _ in range(int(n)):
+        n = int(n)
+        if n > 0 and self.jitted and self._jit_couplers() is not None:
+            self._step_jitted(n)
+            return
+        for _ in range(n):
             self._one_step()
             if self.check_every and self.time_step % self.check_every == 0:
                 self.check()
@@ -199,8 +205,6 @@ class Simulation:
         F.fill(0.0)
         if self.conc is not None:
             self.source.fill(0.0)
-        for cp in self.couplers:
-            cp.apply(self)
         for wr in self.wall_reactions:
             sp = self.species
             adr.wall_reaction(self.conc, self.source, adr.FACES.index(wr.face), sp[wr.substrate],
@@ -214,6 +218,8 @@ class Simulation:
                 add_buoyancy(F, self.conc, self._beta, self._C_ref, self.gravity_lu)
         if self.external_force.any():
             F += self.external_force.reshape(3, 1, 1, 1)
+        for cp in self.couplers:
+            cp.apply(self)
         if self.conc is not None:
             for k, s in enumerate(self.species_specs):
                 if s.advection == "minmod":
@@ -226,6 +232,99 @@ class Simulation:
         self._step_fluid(self._f, self._f_new, self.rho, self.u, F, self.omega_plus, self.omega_minus)
         self._f, self._f_new = self._f_new, self._f
         self.time_step += 1
+
+    # ------------------------------------------------------------ jitted steps (fullsim.stepper)
+    def _jit_couplers(self):
+        """(sheet coupler or None, incompressible?) when the driver can run every coupler, else None."""
+        from .sheet.coupler import SheetCoupler
+        from .sheet.incompressible import IncompressibleAdvection
+
+        kinds = [type(cp) for cp in self.couplers]
+        sheet, incompressible = None, False
+        if kinds and kinds[-1] is IncompressibleAdvection:
+            incompressible = self.conc is not None
+            kinds = kinds[:-1]
+        if kinds == [SheetCoupler]:
+            sheet = self.couplers[0]
+        elif kinds:
+            return None
+        return sheet, incompressible
+
+    def _jit_static(self):
+        """The driver's arrays that do not change between calls (built once)."""
+        if self._jit is not None:
+            return self._jit
+        ns = len(self.species_specs)
+        nx, ny, nz = self.shape
+        j = {"P": np.zeros((nx, nz)), "mean": np.zeros(nz)}
+        if ns:
+            j["D"] = np.array([s.D_lu for s in self.species_specs])
+            j["scheme"] = np.array([adr.SCHEMES.index(s.advection) for s in self.species_specs], np.int64)
+            j["kinds"], j["cw"] = self._face_kinds, self._face_values
+            j["beta"], j["C_ref"] = self._beta, self._C_ref
+        else:
+            z = np.zeros(0)
+            j.update(D=z, scheme=np.zeros(0, np.int64), kinds=np.zeros((0, 6), np.int64), cw=np.zeros((0, 6)),
+                     beta=z, C_ref=z)
+            j["conc_dummy"] = np.zeros((0,) + self.shape)
+        if not self._buoyant:
+            j["buoyancy"] = adr.BUOYANCY_NONE
+        else:
+            j["buoyancy"] = adr.BUOYANCY_PLANE_MEAN if self.buoyancy_reference == "plane_mean" else adr.BUOYANCY_FIXED
+        m = len(self.wall_reactions)
+        mp = max([len(wr.products) for wr in self.wall_reactions] + [1])
+        sp = self.species
+        wr_prod, wr_yield = np.zeros((m, mp), np.int64), np.zeros((m, mp))
+        for r, wr in enumerate(self.wall_reactions):
+            wr_prod[r, :len(wr.products)] = [sp[p] for p in wr.products]
+            wr_yield[r, :len(wr.products)] = list(wr.products.values())
+        j["walls"] = (np.array([adr.FACES.index(wr.face) for wr in self.wall_reactions], np.int64),
+                      np.array([sp[wr.substrate] for wr in self.wall_reactions], np.int64), wr_prod, wr_yield,
+                      np.array([len(wr.products) for wr in self.wall_reactions], np.int64),
+                      np.array([wr.r_max_lu for wr in self.wall_reactions], float),
+                      np.array([wr.K_M for wr in self.wall_reactions], float),
+                      np.array([wr.first_order for wr in self.wall_reactions], np.bool_))
+        self._jit = j
+        return j
+
+    def _step_jitted(self, n):
+        sheet, incompressible = self._jit_couplers()
+        j = self._jit_static()
+        ns = len(self.species_specs)
+        ext = self.external_force.astype(float)
+        sheet_args = sheet.jit_args() if sheet is not None else stepper.no_sheet()
+        if ns:
+            self.source.fill(0.0)
+            if j["buoyancy"] == adr.BUOYANCY_PLANE_MEAN:
+                adr.plane_row_sums(self.conc, self._beta, j["P"])
+        done = 0
+        while done < n:
+            k = n - done
+            if self.check_every:
+                k = min(k, self.check_every - self.time_step % self.check_every)
+            C = self.conc if ns else j["conc_dummy"]
+            Cn = self._conc_new if ns else j["conc_dummy"]
+            src = self.source if ns else j["conc_dummy"]
+            steps, status, parity = stepper.advance(
+                k, self.time_step,
+                self._f.reshape(19, -1), self._f_new.reshape(19, -1), *self._step_fluid.links, self.rho, self.u,
+                self.body_force, self.dtype(self.omega_plus), self.dtype(self.omega_minus), ext,
+                bool(ext.any()),
+                C, Cn, src, j["D"], j["scheme"], j["kinds"], j["cw"], incompressible, *self.periodic,
+                j["buoyancy"], j["beta"], j["C_ref"], float(self.gravity_lu), j["P"], j["mean"],
+                *j["walls"], *sheet_args)
+            if parity:
+                self._f, self._f_new = self._f_new, self._f
+                if ns:
+                    self.conc, self._conc_new = self._conc_new, self.conc
+            self.time_step += steps
+            done += steps
+            if sheet is not None:
+                sheet.jit_done(steps)
+            if status != stepper.OK:
+                sheet.jit_failed(status, self.time_step)
+            if self.check_every and self.time_step % self.check_every == 0:
+                self.check()
 
     def check(self):
         """Stop with a clear message when the run has become unstable or left the scheme's range."""
@@ -242,7 +341,7 @@ class Simulation:
                     pe = np.inf if s.D_lu == 0 else umax / s.D_lu
                     raise FloatingPointError(
                         f"species {s.name!r}: cell Peclet number {pe:.3g} at time step {self.time_step} exceeds "
-                        f"{PECLET_CENTRAL_MAX} (central advection); use advection = \"upwind\" or a finer lattice")
+                        f'{PECLET_CENTRAL_MAX} (central advection); use advection = "upwind" or a finer lattice')
 
     # ------------------------------------------------------------ checkpoint
     def state(self):
@@ -276,3 +375,4 @@ class Simulation:
     def momentum(self):
         """Total physical momentum sum rho u (lattice units)."""
         return (self.rho.astype(float) * self.u.astype(float)).sum(axis=(1, 2, 3))
+

@@ -101,6 +101,55 @@ class SheetCoupler:
         self.timers["ibm"] += t1 - t0
         self.timers["chemistry"] += time.perf_counter() - t1
 
+    # ---------------------------------------------------------------- jitted driver (fullsim.stepper)
+    def jit_args(self):
+        """The sheet's arguments of stepper.advance: the same state and parameters apply() uses."""
+        if not hasattr(self, "_jit"):
+            n = self.positions.shape[0]
+            rs = self.reactions
+            ms = max([len(r.species) for r in rs] + [1])
+            r_species, r_coeffs = np.zeros((len(rs), ms), np.int64), np.zeros((len(rs), ms))
+            for k, r in enumerate(rs):
+                r_species[k, :len(r.species)] = r.species
+                r_coeffs[k, :len(r.species)] = r.coeffs
+            self._jit = dict(
+                started=np.zeros(1, np.bool_), I0=np.zeros((n, 3), np.int64), W=np.zeros((n, 3, kernel.SUPPORT)),
+                fnode=np.zeros((n, 3)), es=np.zeros(n), eb=np.zeros(n), energies=np.zeros(3),
+                r_nodes=np.concatenate([r.nodes for r in rs] + [np.zeros(0, np.int64)]).astype(np.int64),
+                r_ptr=np.cumsum([0] + [len(r.nodes) for r in rs]).astype(np.int64), r_species=r_species,
+                r_nspec=np.array([len(r.species) for r in rs], np.int64), r_coeffs=r_coeffs,
+                r_rmax=np.array([r.r_max for r in rs], float), r_KM=np.array([r.K_M for r in rs], float),
+                rates=np.zeros(len(rs)), where=np.zeros((n, 3)), I0r=np.zeros((n, 3), np.int64),
+                Wr=np.zeros((n, 3, kernel.SUPPORT)), box=np.asarray(self.shape, float))
+        j = self._jit
+        j["started"][0] = self.started
+        kernel.node_weights(self.positions, *self.shape, j["I0"], j["W"])
+        bonds, rest, kappa_s, triplets, cbend, _, eps, omega, r0, weight = self._forces.args
+        area, to_conc = (self._react.area, self._react.to_conc) if self._react is not None else (1.0, 1.0)
+        return (self.positions, j["started"], float(self.mobility), self._node_forces, bonds, rest, kappa_s, triplets,
+                cbend, j["box"], eps, omega, r0, weight, j["I0"], j["W"], j["fnode"], j["es"], j["eb"],
+                j["energies"], j["r_nodes"], j["r_ptr"], j["r_species"], j["r_nspec"], j["r_coeffs"], j["r_rmax"],
+                j["r_KM"], float(area), float(to_conc), j["rates"], float(self._offset), int(self.spec.nodes[0]),
+                int(self.spec.nodes[1]), j["where"], j["I0r"], j["Wr"])
+
+    def jit_done(self, steps):
+        """After stepper.advance ran `steps` steps: the energies and rates of the last one."""
+        if steps == 0:
+            return
+        j = self._jit
+        self.started = bool(j["started"][0])
+        e = j["energies"]
+        self.last_energies = {"stretch": float(e[0]), "bend": float(e[1]), "steric": float(e[2])}
+        if self._react is not None:
+            self.last_rates = {r.enzyme: float(j["rates"][k]) for k, r in enumerate(self.reactions)}
+
+    def jit_failed(self, status, step):
+        from ..stepper import NODE_NOT_FINITE
+        if status == NODE_NOT_FINITE:
+            raise FloatingPointError(f"sheet node position not finite at step {step}")
+        kernel.check_inside(self.positions, self.shape)   # raises with the node and the coordinate
+        raise RuntimeError(f"stepper status {status} at step {step}")
+
     def record(self, step):
         c, corners = self.heights()
         e = self.last_energies or self._forces(self.positions)[1]

@@ -110,32 +110,78 @@ def _weights(x, n, w):
 
 
 @numba.njit(cache=True)
+def node_weights(positions, nx, ny, nz, I0, W):
+    """Kernel weights of every node, computed once and reused (interpolation, spreading, reactions):
+    I0[p, d] = first cell index along axis d, W[p, d, :] = the SUPPORT renormalised 1D weights."""
+    for p in range(positions.shape[0]):
+        I0[p, 0] = _weights(positions[p, 0], nx, W[p, 0])
+        I0[p, 1] = _weights(positions[p, 1], ny, W[p, 1])
+        I0[p, 2] = _weights(positions[p, 2], nz, W[p, 2])
+
+
+@numba.njit(cache=True)
+def interpolate_weighted(field, I0, W, out):
+    """out[n, k] = field[k, nx, ny, nz] at the nodes whose weights are I0, W (see node_weights).
+    Component by component (the stencil of one component is 16 runs of 4 contiguous cells); the
+    sum of each out[p, q] runs over the cells in the order of interpolate_reference."""
+    ncomp = field.shape[0]
+    for p in range(I0.shape[0]):
+        i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
+        for q in range(ncomp):
+            acc = 0.0
+            for a in range(SUPPORT):
+                if W[p, 0, a] == 0.0:
+                    continue
+                for b in range(SUPPORT):
+                    wab = W[p, 0, a] * W[p, 1, b]
+                    if wab == 0.0:
+                        continue
+                    for c in range(SUPPORT):
+                        w = wab * W[p, 2, c]
+                        if w == 0.0:
+                            continue
+                        acc += w * field[q, i0 + a, j0 + b, k0 + c]
+            out[p, q] = acc
+    return out
+
+
+@numba.njit(cache=True)
+def spread_weighted(values, I0, W, out):
+    """Add values[n, k] of the nodes whose weights are I0, W into out[k, nx, ny, nz] (node by node, so
+    every cell receives the nodes' contributions in node order)."""
+    ncomp = out.shape[0]
+    for p in range(I0.shape[0]):
+        i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
+        for q in range(ncomp):
+            v = values[p, q]
+            for a in range(SUPPORT):
+                if W[p, 0, a] == 0.0:
+                    continue
+                for b in range(SUPPORT):
+                    wab = W[p, 0, a] * W[p, 1, b]
+                    if wab == 0.0:
+                        continue
+                    for c in range(SUPPORT):
+                        w = wab * W[p, 2, c]
+                        if w == 0.0:
+                            continue
+                        out[q, i0 + a, j0 + b, k0 + c] += w * v
+    return out
+
+
+def weights_arrays(n):
+    return np.zeros((n, 3), np.int64), np.zeros((n, 3, SUPPORT))
+
+
+@numba.njit(cache=True)
 def interpolate(field, positions):
     """field[k, nx, ny, nz] at positions[n, 3] -> values[n, k]."""
     ncomp, nx, ny, nz = field.shape
     n = positions.shape[0]
-    out = np.zeros((n, ncomp))
-    wx = np.empty(SUPPORT)
-    wy = np.empty(SUPPORT)
-    wz = np.empty(SUPPORT)
-    for p in range(n):
-        i0 = _weights(positions[p, 0], nx, wx)
-        j0 = _weights(positions[p, 1], ny, wy)
-        k0 = _weights(positions[p, 2], nz, wz)
-        for a in range(SUPPORT):
-            if wx[a] == 0.0:
-                continue
-            for b in range(SUPPORT):
-                wab = wx[a] * wy[b]
-                if wab == 0.0:
-                    continue
-                for c in range(SUPPORT):
-                    w = wab * wz[c]
-                    if w == 0.0:
-                        continue
-                    for q in range(ncomp):
-                        out[p, q] += w * field[q, i0 + a, j0 + b, k0 + c]
-    return out
+    I0 = np.empty((n, 3), np.int64)
+    W = np.empty((n, 3, SUPPORT))
+    node_weights(positions, nx, ny, nz, I0, W)
+    return interpolate_weighted(field, I0, W, np.empty((n, ncomp)))
 
 
 @numba.njit(cache=True)
@@ -143,27 +189,10 @@ def spread(values, positions, out):
     """Add values[n, k] at positions[n, 3] into out[k, nx, ny, nz]; returns out."""
     ncomp, nx, ny, nz = out.shape
     n = positions.shape[0]
-    wx = np.empty(SUPPORT)
-    wy = np.empty(SUPPORT)
-    wz = np.empty(SUPPORT)
-    for p in range(n):
-        i0 = _weights(positions[p, 0], nx, wx)
-        j0 = _weights(positions[p, 1], ny, wy)
-        k0 = _weights(positions[p, 2], nz, wz)
-        for a in range(SUPPORT):
-            if wx[a] == 0.0:
-                continue
-            for b in range(SUPPORT):
-                wab = wx[a] * wy[b]
-                if wab == 0.0:
-                    continue
-                for c in range(SUPPORT):
-                    w = wab * wz[c]
-                    if w == 0.0:
-                        continue
-                    for q in range(ncomp):
-                        out[q, i0 + a, j0 + b, k0 + c] += w * values[p, q]
-    return out
+    I0 = np.empty((n, 3), np.int64)
+    W = np.empty((n, 3, SUPPORT))
+    node_weights(positions, nx, ny, nz, I0, W)
+    return spread_weighted(values, I0, W, out)
 
 
 def check_inside(positions, shape):

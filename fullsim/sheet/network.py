@@ -229,11 +229,89 @@ def _steric(pos, box, eps, omega, r0, force):
     return etot
 
 
+@numba.njit(cache=True)
+def _steric_pairs(pos, r0):
+    """All node pairs (a < b) closer than r0 (|r_a - r_b|^2 < r0^2, the test of _steric), sorted by
+    (a, b).  Sweep along x: nodes sorted by x, a pair is tested only if its x distance is <= r0 (a pair
+    farther apart in x cannot pass the test), so a flat or gently curved sheet costs O(n sqrt(n))
+    distance tests instead of the n^2/2 of the all-pairs loop."""
+    n = pos.shape[0]
+    order = np.argsort(pos[:, 0])
+    r0sq = r0 * r0
+    keys = np.empty(16, np.int64)
+    m = 0
+    for i in range(n):
+        a = order[i]
+        for jj in range(i + 1, n):
+            b = order[jj]
+            if pos[b, 0] - pos[a, 0] > r0:
+                break
+            lo, hi = (a, b) if a < b else (b, a)
+            dx = pos[lo, 0] - pos[hi, 0]
+            dy = pos[lo, 1] - pos[hi, 1]
+            dz = pos[lo, 2] - pos[hi, 2]
+            if dx * dx + dy * dy + dz * dz < r0sq:
+                if m == keys.size:
+                    bigger = np.empty(2 * m, np.int64)
+                    bigger[:m] = keys
+                    keys = bigger
+                keys[m] = lo * n + hi
+                m += 1
+    return np.sort(keys[:m])
+
+
+@numba.njit(cache=True)
+def _steric_sorted(pos, box, eps, omega, r0, force):
+    """_steric with the pairs from _steric_pairs: the same terms added in the same order (pairs by
+    (a, b), the walls of node a after its pairs), so the result is bit-identical."""
+    n = pos.shape[0]
+    keys = _steric_pairs(pos, r0)
+    etot = 0.0
+    k = 0
+    for a in range(n):
+        while k < keys.size and keys[k] // n == a:
+            b = keys[k] - a * n
+            k += 1
+            dx = pos[a, 0] - pos[b, 0]
+            dy = pos[a, 1] - pos[b, 1]
+            dz = pos[a, 2] - pos[b, 2]
+            rsq = dx * dx + dy * dy + dz * dz
+            r = np.sqrt(rsq)
+            x = 1.0 - np.exp(-omega * (r - r0))
+            etot += eps * x * x
+            f = -_morse_dudr(r, eps, omega, r0) / r  # > 0: pushes a away from b
+            _add_pair_force(force, a, b, f * dx, f * dy, f * dz)
+        for q in range(3):
+            for side in range(2):
+                d = pos[a, q] if side == 0 else box[q] - pos[a, q]
+                if d < r0:
+                    x = 1.0 - np.exp(-omega * (d - r0))
+                    etot += eps * x * x
+                    f = -_morse_dudr(d, eps, omega, r0)
+                    force[a, q] += f if side == 0 else -f
+    return etot
+
+
+@numba.njit(cache=True)
+def sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, eps, omega, r0, weight, f, es_node, eb_node, energies):
+    """Node forces into f (n, 3) (zeroed first), per-node stretch / bend energies, and
+    energies[:] = (stretch, bend, steric).  c = kappa_b / (2 b0); weight along -z."""
+    f[:] = 0.0
+    es_node[:] = 0.0
+    eb_node[:] = 0.0
+    energies[0] = _stretch(pos, bonds, rest, kappa_s, f, es_node)
+    energies[1] = _bend(pos, triplets, c, f, eb_node)
+    energies[2] = _steric_sorted(pos, box, eps, omega, r0, f)
+    for a in range(f.shape[0]):
+        f[a, 2] -= weight
+
+
 def make_sheet_forces(network, kappa_s, kappa_b, eps, omega, r0, box, weight):
     """Build force(pos) -> (force[n,3], energies dict, per-node stretch, per-node bend).
 
-    All arguments in lattice units; weight = V (rho_s - rho_0) g per node (negative for a sheet lighter than the fluid),
-    acting along -z.
+    All arguments in lattice units; weight = V (rho_s - rho_0) g per node (>= 0),
+    acting along -z.  forces.args: the arguments of sheet_forces after pos (for the engine's
+    jitted driver).
     """
     bonds, rest, triplets = network.bonds, network.rest, network.triplets
     c = kappa_b / (2.0 * network.b0)
@@ -241,15 +319,15 @@ def make_sheet_forces(network, kappa_s, kappa_b, eps, omega, r0, box, weight):
 
     def forces(pos):
         n = pos.shape[0]
-        f = np.zeros((n, 3))
-        es_node = np.zeros(n)
-        eb_node = np.zeros(n)
-        es = _stretch(pos, bonds, rest, kappa_s, f, es_node)
-        eb = _bend(pos, triplets, c, f, eb_node)
-        est = _steric(pos, box, eps, omega, r0, f)
-        f[:, 2] -= weight
-        return f, {"stretch": es, "bend": eb, "steric": est}, es_node, eb_node
+        f = np.empty((n, 3))
+        es_node = np.empty(n)
+        eb_node = np.empty(n)
+        e = np.empty(3)
+        sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, eps, omega, r0, weight, f, es_node, eb_node, e)
+        return f, {"stretch": e[0], "bend": e[1], "steric": e[2]}, es_node, eb_node
 
+    forces.args = (bonds, rest, float(kappa_s), triplets, float(c), box, float(eps), float(omega), float(r0),
+                   float(weight))
     return forces
 
 
@@ -271,4 +349,45 @@ def face_points(pos, n_i, n_j, offset, box=None):
     out = np.asarray(pos, float) + offset * nrm
     if box is not None:
         np.clip(out, 0.0, np.asarray(box, float), out=out)
+    return out
+
+
+@numba.njit(cache=True)
+def face_points_into(pos, n_i, n_j, offset, box, out):
+    """Numba version of face_points (same arithmetic) writing into out; box: clip bounds (3,)."""
+    for i in range(n_i):
+        for j in range(n_j):
+            k = i * n_j + j
+            ti = np.empty(3)
+            tj = np.empty(3)
+            for q in range(3):
+                if n_i == 1:
+                    ti[q] = 0.0
+                elif i == 0:
+                    ti[q] = (pos[k + n_j, q] - pos[k, q]) / 1.0
+                elif i == n_i - 1:
+                    ti[q] = (pos[k, q] - pos[k - n_j, q]) / 1.0
+                else:
+                    ti[q] = (pos[k + n_j, q] - pos[k - n_j, q]) / 2.0
+                if n_j == 1:
+                    tj[q] = 0.0
+                elif j == 0:
+                    tj[q] = (pos[k + 1, q] - pos[k, q]) / 1.0
+                elif j == n_j - 1:
+                    tj[q] = (pos[k, q] - pos[k - 1, q]) / 1.0
+                else:
+                    tj[q] = (pos[k + 1, q] - pos[k - 1, q]) / 2.0
+            nx = ti[1] * tj[2] - ti[2] * tj[1]
+            ny = ti[2] * tj[0] - ti[0] * tj[2]
+            nz = ti[0] * tj[1] - ti[1] * tj[0]
+            length = np.sqrt(nx * nx + ny * ny + nz * nz)
+            if length > 1e-12:
+                nx /= length
+                ny /= length
+                nz /= length
+            else:
+                nx, ny, nz = 0.0, 0.0, 1.0
+            out[k, 0] = min(max(pos[k, 0] + offset * nx, 0.0), box[0])
+            out[k, 1] = min(max(pos[k, 1] + offset * ny, 0.0), box[1])
+            out[k, 2] = min(max(pos[k, 2] + offset * nz, 0.0), box[2])
     return out

@@ -68,23 +68,18 @@ def node_rates_reference(conc_at_nodes, area, r_max, K_M):
 
 
 @numba.njit(cache=True)
-def _react(conc, positions, nodes, sub, species, coeffs, area, r_max, K_M, to_conc, source):
-    """Sample substrate, Michaelis-Menten rate, spread -rate / +yield*rate; returns mol/s total."""
-    nx, ny, nz = conc.shape[1], conc.shape[2], conc.shape[3]
-    wx = np.empty(kernel.SUPPORT)
-    wy = np.empty(kernel.SUPPORT)
-    wz = np.empty(kernel.SUPPORT)
+def react_weighted(conc, I0, W, nodes, sub, species, coeffs, area, r_max, K_M, to_conc, source):
+    """Sample substrate, Michaelis-Menten rate, spread -rate / +yield*rate; returns mol/s total.
+    I0, W: the kernel weights of every node (kernel.node_weights)."""
     total = 0.0
     for m in range(nodes.shape[0]):
         p = nodes[m]
-        i0 = kernel._weights(positions[p, 0], nx, wx)
-        j0 = kernel._weights(positions[p, 1], ny, wy)
-        k0 = kernel._weights(positions[p, 2], nz, wz)
+        i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
         c = 0.0
         for a in range(kernel.SUPPORT):
             for b in range(kernel.SUPPORT):
                 for d in range(kernel.SUPPORT):
-                    w = wx[a] * wy[b] * wz[d]
+                    w = W[p, 0, a] * W[p, 1, b] * W[p, 2, d]
                     if w != 0.0:
                         c += w * conc[sub, i0 + a, j0 + b, k0 + d]
         c = max(c, 0.0)
@@ -94,11 +89,20 @@ def _react(conc, positions, nodes, sub, species, coeffs, area, r_max, K_M, to_co
         for a in range(kernel.SUPPORT):
             for b in range(kernel.SUPPORT):
                 for d in range(kernel.SUPPORT):
-                    w = wx[a] * wy[b] * wz[d]
+                    w = W[p, 0, a] * W[p, 1, b] * W[p, 2, d]
                     if w != 0.0:
                         for q in range(species.shape[0]):
                             source[species[q], i0 + a, j0 + b, k0 + d] += coeffs[q] * w * amount
     return total
+
+
+@numba.njit(cache=True)
+def _react(conc, positions, nodes, sub, species, coeffs, area, r_max, K_M, to_conc, source):
+    n = positions.shape[0]
+    I0 = np.empty((n, 3), np.int64)
+    W = np.empty((n, 3, kernel.SUPPORT))
+    kernel.node_weights(positions, conc.shape[1], conc.shape[2], conc.shape[3], I0, W)
+    return react_weighted(conc, I0, W, nodes, sub, species, coeffs, area, r_max, K_M, to_conc, source)
 
 
 def make_sheet_chemistry(reactions, area, to_conc):
@@ -114,6 +118,7 @@ def make_sheet_chemistry(reactions, area, to_conc):
         return {r.enzyme: _react(conc, positions, r.nodes, r.substrate, r.species, r.coeffs,
                                  area, r.r_max, r.K_M, to_conc, source) for r in reactions}
 
+    react.area, react.to_conc = float(area), float(to_conc)
     return react
 
 

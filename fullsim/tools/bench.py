@@ -1,8 +1,10 @@
 """python -m fullsim bench [--out DIR] [--quick] [--lbmpy]
+python -m fullsim.tools.bench [--out DIR] [--quick] [--lbmpy] [--shapes 40x40x15,100x15x15,...]
 
 MLUPS of the fluid step the engine runs (ghost-layer fill + fused stream-collide with
-Guo forcing, writing rho and u), for 42 x 42 x 17 and 128^3, double and single, 1 and 2
-threads, next to the memory roofline measured in the same run: a Numba stream copy
+Guo forcing, writing rho and u), for the paper's boxes 40 x 40 x 15 and 100 x 15 x 15 and the
+scenes' 42 x 42 x 17 (128^3 with --shapes), double and single, 1 and 2 threads (and the 1 -> 2
+thread scaling), next to the memory roofline measured in the same run: a Numba stream copy
 over the same working set (the two population arrays), bandwidth = 2 x bytes / time,
 roofline = bandwidth / bytes moved per cell update, with
 bytes per cell = (19 read + 19 written populations + 3 force + 4 rho, u) x itemsize.
@@ -21,7 +23,7 @@ from numba import njit, prange
 
 from .. import lbm
 
-SHAPES = [(42, 42, 17), (128, 128, 128)]
+SHAPES = [(40, 40, 15), (100, 15, 15), (42, 42, 17)]
 PRECISIONS = ["double", "single"]
 THREADS = [1, 2]
 VALUES_PER_CELL = 2 * 19 + 3 + 4
@@ -174,8 +176,22 @@ def markdown_table(details, load):
     return "\n".join(rows)
 
 
-def main(out=None, quick=False, with_lbmpy=False):
-    shapes = [(12, 10, 8)] if quick else SHAPES
+def scaling_table(details):
+    """MLUPS with 2 threads / with 1 thread, per box, precision and kernel."""
+    rows = ["| box | precision | kernel | 1 thread MLUPS | 2 threads MLUPS | 2 / 1 |", "|---|---|---|---|---|---|"]
+    by = {}
+    for r in details:
+        if "error" not in r:
+            by[(r["nx"], r["ny"], r["nz"], r["precision"], r["kernel"], r["threads"])] = r["mlups"]
+    for (nx, ny, nz, prec, kern, th), m1 in by.items():
+        m2 = by.get((nx, ny, nz, prec, kern, 2))
+        if th == 1 and m2 is not None:
+            rows.append(f"| {nx}x{ny}x{nz} | {prec} | {kern} | {m1:.1f} | {m2:.1f} | {m2 / m1:.2f} |")
+    return "\n".join(rows)
+
+
+def main(out=None, quick=False, with_lbmpy=False, shapes=None):
+    shapes = [(12, 10, 8)] if quick else (shapes or SHAPES)
     reps = 3 if quick else 9
     records, details = [], []
     load0 = os.getloadavg()
@@ -204,7 +220,8 @@ def main(out=None, quick=False, with_lbmpy=False):
                         details.append({"kernel": "lbmpy", "error": str(e)})
     load1 = os.getloadavg()
     print(f"load average (1 min) before/after: {load0[0]:.2f} / {load1[0]:.2f} on {os.cpu_count()} cores")
-    table = markdown_table(details, (load0[0], load1[0]))
+    table = markdown_table(details, (load0[0], load1[0])) + "\n\n" + scaling_table(details)
+    print(scaling_table(details))
     if out:
         p = Path(out)
         p.mkdir(parents=True, exist_ok=True)
@@ -214,3 +231,16 @@ def main(out=None, quick=False, with_lbmpy=False):
                                                           "loadavg_after": load1, "cpu_count": os.cpu_count()},
                                                          indent=1))
     return 0
+
+
+if __name__ == "__main__":
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m fullsim.tools.bench")
+    ap.add_argument("--out")
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--lbmpy", action="store_true")
+    ap.add_argument("--shapes", help="comma-separated boxes, e.g. 40x40x15,100x15x15,42x42x17,128x128x128")
+    a = ap.parse_args()
+    shp = [tuple(int(v) for v in t.split("x")) for t in a.shapes.split(",")] if a.shapes else None
+    raise SystemExit(main(a.out, quick=a.quick, with_lbmpy=a.lbmpy, shapes=shp))

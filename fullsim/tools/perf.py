@@ -1,68 +1,234 @@
-"""Wall time per simulated minute of a sheet scene and where it goes (LBM, ADR, IBM, chemistry).
+"""Wall time per simulated minute of a sheet scene and where it goes.
 
-python -m fullsim.tools.perf [SCENE] [--steps N] [--set KEY=VALUE ...]
+python -m fullsim.tools.perf [SCENE] [--steps N] [--set KEY=VALUE ...] [--lbmpy] [--python-step]
 
-Times N steps of the full coupled step, then the parts on their own with the same
-arrays: the LBM stream+collide, the ADR update of every species (with its wall
-reactions and buoyancy), and the sheet coupler's IBM (interpolate, forces, spread) and
-node chemistry (timed inside the coupler).
+Times N coupled steps as the run loop takes them (`Simulation.step` in strides of at most 1000
+steps, i.e. the jitted driver of fullsim.stepper), after a warm-up whose time (Numba compilation
+or cache loading) is reported apart.  Then each part alone, on the same arrays, in a compiled loop
+of the same kernels the driver calls:
+
+  lbm        ghost-layer fill + fused stream-collide (Guo forcing, writes rho and u)
+  adr        adr.species_pass: ADR of every species, the incompressible correction, the buoyancy
+  ibm        kernel weights, interpolation of u, elastic / steric / gravity forces, spreading
+  chemistry  node reactions (interpolate the substrate, Michaelis-Menten, spread the source)
+  walls      enzyme-coated wall fluxes
+  other      the rest: the coupled step minus the parts
+
+--python-step also times the step from Python (`sim.jitted = False`, the _one_step loop).
+--lbmpy times a bare lbmpy D3Q19 TRT kernel with Guo forcing (the optional `bench` extra) on the
+scene's own box with the same thread count, in a subprocess before and after the coupled step
+(so both see the same machine load), and prints the ratio of the coupled step's cell-update rate
+to lbmpy's.  Medians of `--repeats` timed repetitions.
 """
 import argparse
+import json
+import os
 import time
 
+import numba
 import numpy as np
+from numba import njit
 
-from .. import adr
+from .. import _d3q19_kernels as K
+from .. import adr, stepper
 from ..scene import load_scene, setup_run
+from ..sheet import kernel, network, reactions
+
+PAPER_CAPTION_MINUTES = 390.0
 
 
-def measure(scene, steps, sets=()):
-    sim, _ = setup_run(load_scene(scene, list(sets)))
-    cp = sim.couplers[0]
-    sim.step(5)                                          # compile / load caches
-    for k in cp.timers:
-        cp.timers[k] = 0.0
+@njit(cache=True)
+def _lbm_loop(n, fs, fd, dq, dp, sq, sp, rho, u, F, wp, wm):
+    nx, ny, nz = rho.shape
+    N = nx * ny * nz
+    for _ in range(n):
+        K.fill_ghosts(fs, dq, dp, sq, sp)
+        stepper.fluid_kernel(fs, fd, rho.reshape(N), u.reshape((3, N)), F.reshape((3, N)), nx, ny, nz, wp, wm)
+        fs, fd = fd, fs
+
+
+@njit(cache=True)
+def _species_loop(n, C, Cn, u, src, D, scheme, kinds, cw, inc, px, py, pz, buoyancy, beta, C_ref, g, mean, F,
+                  ext, has_ext, P):
+    for _ in range(n):
+        adr.species_pass(C, Cn, u, src, D, scheme, kinds, cw, inc, px, py, pz, buoyancy, beta, C_ref, g, mean, F,
+                         ext, has_ext, P)
+        C, Cn = Cn, C
+
+
+@njit(cache=True)
+def _ibm_loop(n, u, pos, I0, W, fnode, bonds, rest, kappa_s, triplets, cbend, box, eps, omega, r0, weight,
+              es, eb, energies, S):
+    nx, ny, nz = u.shape[1], u.shape[2], u.shape[3]
+    for _ in range(n):
+        kernel.interpolate_weighted(u, I0, W, fnode)
+        kernel.node_weights(pos, nx, ny, nz, I0, W)
+        network.sheet_forces(pos, bonds, rest, kappa_s, triplets, cbend, box, eps, omega, r0, weight, fnode,
+                             es, eb, energies)
+        kernel.spread_weighted(fnode, I0, W, S)
+
+
+@njit(cache=True)
+def _chem_loop(n, C, I0, W, r_nodes, r_ptr, r_species, r_nspec, r_coeffs, r_rmax, r_KM, area, to_conc, src):
+    for _ in range(n):
+        for r in range(r_ptr.shape[0] - 1):
+            reactions.react_weighted(C, I0, W, r_nodes[r_ptr[r]:r_ptr[r + 1]], r_species[r, 0],
+                                     r_species[r, :r_nspec[r]], r_coeffs[r, :r_nspec[r]], area, r_rmax[r], r_KM[r],
+                                     to_conc, src)
+
+
+@njit(cache=True)
+def _walls_loop(n, C, src, wr_face, wr_sub, wr_prod, wr_yield, wr_nprod, wr_rmax, wr_KM, wr_first):
+    for _ in range(n):
+        for r in range(wr_face.shape[0]):
+            adr.wall_reaction(C, src, wr_face[r], wr_sub[r], wr_prod[r, :wr_nprod[r]], wr_yield[r, :wr_nprod[r]],
+                              wr_rmax[r], wr_KM[r], wr_first[r])
+
+
+def _median_time(fn, repeats):
+    ts = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t)
+    return float(np.median(ts))
+
+
+def _run_steps(sim, n):
+    """n steps the way the run loop takes them (strides of at most 1000)."""
+    end = sim.time_step + n
+    while sim.time_step < end:
+        sim.step(min(1000, end - sim.time_step))
+
+
+def measure(scene, steps, sets=(), repeats=5, python_step=False, lbmpy=False):
+    cfg = load_scene(scene, list(sets))
+    sim, _ = setup_run(cfg)
+    threads = numba.get_num_threads()
+    ncell = int(np.prod(sim.shape))
+    out = {"scene": scene, "dt": sim.units.dt, "tau": sim.tau, "cells": ncell, "shape": list(sim.shape),
+           "species": list(sim.species), "threads": threads, "precision": sim.precision, "steps": steps,
+           "repeats": repeats, "loadavg_before": os.getloadavg()}
+    sheet = next((cp for cp in sim.couplers if hasattr(cp, "jit_args")), None)
+    out["nodes"] = int(sheet.positions.shape[0]) if sheet is not None else 0
+    out["jitted"] = sim._jit_couplers() is not None
+    lb = []
+    if lbmpy:
+        lb.append(_lbmpy_mlups(sim.shape, sim.precision, threads))
     t0 = time.perf_counter()
-    sim.step(steps)
-    total = time.perf_counter() - t0
-    ibm, chem = cp.timers["ibm"], cp.timers["chemistry"]
-    # LBM alone, same arrays
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        sim._step_fluid(sim._f, sim._f_new, sim.rho, sim.u, sim.body_force, sim.omega_plus, sim.omega_minus)
-    lbm = time.perf_counter() - t0
-    # ADR alone (every species)
-    t0 = time.perf_counter()
+    sim.step(5)
+    out["warmup_s"] = time.perf_counter() - t0   # compilation or cache loading
+    t_step = _median_time(lambda: _run_steps(sim, steps), repeats) / steps
+    out["ms_per_step"] = 1e3 * t_step
+    out["coupled_mlups"] = ncell / t_step / 1e6
+    if lbmpy:
+        lb.append(_lbmpy_mlups(sim.shape, sim.precision, threads))
+        out["lbmpy_mlups"] = float(np.median(lb))
+        out["lbmpy_mlups_runs"] = lb
+        out["ratio_to_lbmpy"] = out["coupled_mlups"] / out["lbmpy_mlups"]
+    if python_step:
+        sim.jitted = False
+        sim.step(2)
+        out["python_ms_per_step"] = 1e3 * _median_time(lambda: sim.step(steps), repeats) / steps
+        sim.jitted = True
+    parts = _parts(sim, sheet, steps, repeats)
+    sim_min = sim.units.dt / 60.0          # simulated minutes per step
+    per_min = {k: v / sim_min for k, v in parts.items()}
+    per_min["other"] = t_step / sim_min - sum(per_min.values())
+    out["parts_ms_per_step"] = {k: 1e3 * v for k, v in parts.items()}
+    out["breakdown_s_per_sim_min"] = per_min
+    out["wall_s_per_sim_min"] = t_step / sim_min
+    out["projected_wall_min_per_390_sim_min"] = t_step / sim_min * PAPER_CAPTION_MINUTES / 60.0
+    out["mlups_lbm"] = ncell / parts["lbm"] / 1e6
+    out["loadavg_after"] = os.getloadavg()
+    return out
+
+
+def _parts(sim, sheet, steps, repeats):
+    """Seconds per step of each part alone (same arrays, compiled loops; the state is not advanced
+    consistently, so this comes after the coupled timing)."""
+    n = max(1, steps // 2)
+    j = sim._jit_static()
+    nx, ny, nz = sim.shape
+    fs, fd = sim._f.reshape(19, -1), sim._f_new.reshape(19, -1)
+    wp, wm = sim.dtype(sim.omega_plus), sim.dtype(sim.omega_minus)
+    args = (fs, fd, *sim._step_fluid.links, sim.rho, sim.u, sim.body_force, wp, wm)
+    _lbm_loop(1, *args)
+    parts = {"lbm": _median_time(lambda: _lbm_loop(n, *args), repeats) / n}
     if sim.conc is not None:
-        for _ in range(steps):
-            for k, s in enumerate(sim.species_specs):
-                adr.adr_update(sim.conc[k], sim._conc_new[k], sim.u, sim.source[k], s.D_lu,
-                               s.advection == "upwind", sim._face_kinds[k], sim._face_values[k])
-    adr_t = time.perf_counter() - t0
-    sim_min = steps * sim.units.dt / 60.0
-    per = lambda t: t / sim_min  # noqa: E731
-    rest = total - ibm - chem - lbm - adr_t
-    return {"scene": scene, "dt": sim.units.dt, "tau": sim.tau, "steps": steps, "cells": int(np.prod(sim.shape)),
-            "species": list(sim.species), "nodes": int(cp.positions.shape[0]),
-            "ms_per_step": 1e3 * total / steps, "wall_s_per_sim_min": per(total),
-            "breakdown_s_per_sim_min": {"lbm": per(lbm), "adr": per(adr_t), "ibm": per(ibm),
-                                        "sheet_chemistry": per(chem), "other": per(rest)},
-            "mlups_lbm": np.prod(sim.shape) * steps / lbm / 1e6}
+        inc = any(type(cp).__name__ == "IncompressibleAdvection" for cp in sim.couplers)
+        ext = sim.external_force.astype(float)
+        a = (sim.conc, sim._conc_new, sim.u, sim.source, j["D"], j["scheme"], j["kinds"], j["cw"], inc, *sim.periodic,
+             j["buoyancy"], j["beta"], j["C_ref"], float(sim.gravity_lu), j["mean"], sim.body_force, ext,
+             bool(ext.any()), j["P"])
+        _species_loop(1, *a)
+        parts["adr"] = _median_time(lambda: _species_loop(n, *a), repeats) / n
+        if sim.wall_reactions:
+            w = (sim.conc, sim.source, *j["walls"])
+            _walls_loop(1, *w)
+            parts["walls"] = _median_time(lambda: _walls_loop(n, *w), repeats) / n
+    if sheet is not None:
+        sa = sheet.jit_args()
+        (pos, _, _, _, bonds, rest, kappa_s, triplets, cbend, box, eps, omega, r0, weight, I0, W, fnode, es, eb,
+         energies, r_nodes, r_ptr, r_species, r_nspec, r_coeffs, r_rmax, r_KM, area, to_conc) = sa[:29]
+        S = np.zeros_like(sim.body_force)
+        b = (sim.u, pos.copy(), I0, W, fnode, bonds, rest, kappa_s, triplets, cbend, box, eps, omega, r0, weight,
+             es, eb, energies, S)
+        _ibm_loop(1, *b)
+        parts["ibm"] = _median_time(lambda: _ibm_loop(n, *b), repeats) / n
+        if sheet._react is not None:
+            c = (sim.conc, I0, W, r_nodes, r_ptr, r_species, r_nspec, r_coeffs, r_rmax, r_KM, area, to_conc,
+                 sim.source)
+            _chem_loop(1, *c)
+            parts["chemistry"] = _median_time(lambda: _chem_loop(n, *c), repeats) / n
+    return parts
+
+
+def _lbmpy_mlups(shape, precision, threads):
+    from .bench import LBMPY_SCRIPT, _subprocess_json
+    return _subprocess_json(LBMPY_SCRIPT, [json.dumps(list(shape)), precision, "trt", str(threads), "simd"],
+                            threads)["mlups"]
+
+
+def report(r):
+    lines = [f"{r['scene']}: {'x'.join(map(str, r['shape']))} = {r['cells']} cells, {r['nodes']} nodes, species "
+             f"{r['species']}, dt = {r['dt']:.4g} s (tau = {r['tau']:.2f}), {r['precision']}, {r['threads']} threads",
+             f"  warm-up (compile / load caches) {r['warmup_s']:.1f} s; "
+             f"{'jitted driver' if r['jitted'] else 'Python step (a coupler the driver does not know)'}",
+             f"  coupled step {r['ms_per_step']:.3f} ms = {r['coupled_mlups']:.1f} cell-MLUPS; "
+             f"{r['wall_s_per_sim_min']:.3g} s wall per simulated minute; "
+             f"{r['projected_wall_min_per_390_sim_min']:.1f} wall min per 390 simulated min"]
+    if "python_ms_per_step" in r:
+        speedup = r["python_ms_per_step"] / r["ms_per_step"]
+        lines.append(f"  Python step {r['python_ms_per_step']:.3f} ms (jitted driver {speedup:.2f}x faster)")
+    b = r["breakdown_s_per_sim_min"]
+    lines.append("  breakdown (s wall per simulated minute): " + ", ".join(f"{k} {v:.3g}" for k, v in b.items()))
+    lines.append("  parts (ms per step): " + ", ".join(f"{k} {v:.3f}" for k, v in r["parts_ms_per_step"].items())
+                 + f"; LBM alone {r['mlups_lbm']:.1f} MLUPS")
+    if "lbmpy_mlups" in r:
+        lines.append(f"  lbmpy D3Q19 TRT (bare kernel, same box and threads) {r['lbmpy_mlups']:.1f} MLUPS "
+                     f"(runs {', '.join(f'{v:.1f}' for v in r['lbmpy_mlups_runs'])}); coupled step / lbmpy = "
+                     f"{r['ratio_to_lbmpy']:.2f}")
+    lines.append(f"  load average (1 min) before / after: {r['loadavg_before'][0]:.2f} / {r['loadavg_after'][0]:.2f} "
+                 f"on {os.cpu_count()} cores")
+    return "\n".join(lines)
 
 
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m fullsim.tools.perf")
     p.add_argument("scene", nargs="?", default="fig2b")
     p.add_argument("--steps", type=int, default=2000)
+    p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--set", action="append", default=[])
+    p.add_argument("--lbmpy", action="store_true", help="time a bare lbmpy kernel on the same box (extra 'bench')")
+    p.add_argument("--python-step", action="store_true", help="also time the step from Python (sim.jitted = False)")
+    p.add_argument("--json", help="write the measurement to this file")
     a = p.parse_args(argv)
-    r = measure(a.scene, a.steps, a.set)
-    b = r["breakdown_s_per_sim_min"]
-    print(f"{r['scene']}: dt = {r['dt']:.4g} s (tau = {r['tau']:.2f}), {r['cells']} cells, {r['nodes']} nodes, "
-          f"species {r['species']}")
-    print(f"  {r['ms_per_step']:.3f} ms per step, {r['wall_s_per_sim_min']:.3g} s wall per simulated minute")
-    print("  breakdown (s wall per simulated minute): " + ", ".join(f"{k} {v:.3g}" for k, v in b.items()))
-    print(f"  LBM alone {r['mlups_lbm']:.1f} MLUPS")
+    r = measure(a.scene, a.steps, a.set, a.repeats, a.python_step, a.lbmpy)
+    print(report(r))
+    if a.json:
+        with open(a.json, "w") as fh:
+            json.dump(r, fh, indent=1)
     return 0
 
 
