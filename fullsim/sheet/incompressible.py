@@ -19,6 +19,8 @@ Applied by the [sheet] section when ``incompressible_advection = true`` (the pap
 import numba
 import numpy as np
 
+from ..adr import div_h
+
 
 def divergence_reference(u, periodic=(False, False, False)):
     """Discrete divergence of the face velocities (u_l + u_r)/2, walls 0 (numpy reference)."""
@@ -50,31 +52,7 @@ def _add_correction(conc, u, source, px, py, pz):
     for x in range(nx):
         for y in range(ny):
             for z in range(nz):
-                d = 0.0
-                if x + 1 < nx:
-                    d += 0.5 * (u[0, x, y, z] + u[0, x + 1, y, z])
-                elif px:
-                    d += 0.5 * (u[0, x, y, z] + u[0, 0, y, z])
-                if x > 0:
-                    d -= 0.5 * (u[0, x - 1, y, z] + u[0, x, y, z])
-                elif px:
-                    d -= 0.5 * (u[0, nx - 1, y, z] + u[0, x, y, z])
-                if y + 1 < ny:
-                    d += 0.5 * (u[1, x, y, z] + u[1, x, y + 1, z])
-                elif py:
-                    d += 0.5 * (u[1, x, y, z] + u[1, x, 0, z])
-                if y > 0:
-                    d -= 0.5 * (u[1, x, y - 1, z] + u[1, x, y, z])
-                elif py:
-                    d -= 0.5 * (u[1, x, ny - 1, z] + u[1, x, y, z])
-                if z + 1 < nz:
-                    d += 0.5 * (u[2, x, y, z] + u[2, x, y, z + 1])
-                elif pz:
-                    d += 0.5 * (u[2, x, y, z] + u[2, x, y, 0])
-                if z > 0:
-                    d -= 0.5 * (u[2, x, y, z - 1] + u[2, x, y, z])
-                elif pz:
-                    d -= 0.5 * (u[2, x, y, nz - 1] + u[2, x, y, z])
+                d = div_h(u, x, y, z, nx, ny, nz, px, py, pz)
                 for k in range(ns):
                     source[k, x, y, z] += conc[k, x, y, z] * d
 
