@@ -18,6 +18,7 @@ The force of a step is thus computed from the fields of the previous time level
 `_one_step`) when every coupler is one the driver knows (the sheet and its incompressible
 correction); otherwise, or with `sim.jitted = False`, it runs `_one_step` n times from Python.
 """
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -302,6 +303,7 @@ class Simulation:
             k = n - done
             if self.check_every:
                 k = min(k, self.check_every - self.time_step % self.check_every)
+            t0 = time.perf_counter()
             C = self.conc if ns else j["conc_dummy"]
             Cn = self._conc_new if ns else j["conc_dummy"]
             src = self.source if ns else j["conc_dummy"]
@@ -320,7 +322,7 @@ class Simulation:
             self.time_step += steps
             done += steps
             if sheet is not None:
-                sheet.jit_done(steps)
+                sheet.jit_done(steps, time.perf_counter() - t0)
             if status != stepper.OK:
                 sheet.jit_failed(status, self.time_step)
             if self.check_every and self.time_step % self.check_every == 0:

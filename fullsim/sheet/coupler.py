@@ -1,6 +1,8 @@
 """Immersed-boundary coupling of the sheet to the lattice-Boltzmann engine.
 
-Per time step n (the engine calls ``apply(sim)`` before its chemistry and fluid update):
+Per time step n (the engine calls ``apply(sim)`` after the buoyancy, before its ADR and fluid
+update; `Simulation.step` runs the same in compiled code, fullsim.stepper, with the arrays of
+``jit_args``):
 
 1. eqn (5), dr/dt = u: every node moves with the fluid velocity interpolated to it,
    X^n = X^{n-1} + u^n(X^{n-1}) dt (skipped on the very first step, X^0 is the initial
@@ -132,8 +134,11 @@ class SheetCoupler:
                 j["r_KM"], float(area), float(to_conc), j["rates"], float(self._offset), int(self.spec.nodes[0]),
                 int(self.spec.nodes[1]), j["where"], j["I0r"], j["Wr"])
 
-    def jit_done(self, steps):
-        """After stepper.advance ran `steps` steps: the energies and rates of the last one."""
+    def jit_done(self, steps, wall_s=0.0):
+        """After stepper.advance ran `steps` steps (in wall_s seconds): the energies and rates of the
+        last one.  The driver does not split its time: timers["jitted_steps"] is the whole coupled
+        step's, "ibm" and "chemistry" count the steps run from Python only."""
+        self.timers["jitted_steps"] = self.timers.get("jitted_steps", 0.0) + wall_s
         if steps == 0:
             return
         j = self._jit

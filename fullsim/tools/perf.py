@@ -16,9 +16,9 @@ of the same kernels the driver calls:
 
 --python-step also times the step from Python (`sim.jitted = False`, the _one_step loop).
 --lbmpy times a bare lbmpy D3Q19 TRT kernel with Guo forcing (the optional `bench` extra) on the
-scene's own box with the same thread count, in a subprocess before and after the coupled step
-(so both see the same machine load), and prints the ratio of the coupled step's cell-update rate
-to lbmpy's.  Medians of `--repeats` timed repetitions.
+scene's own box with the same thread count, in a subprocess alternated `--rounds` times with the
+timing of the coupled step (so both see the same machine load), and prints the ratio of the coupled
+step's cell-update rate to lbmpy's.  Medians of the timed repetitions.
 """
 import argparse
 import json
@@ -101,7 +101,7 @@ def _run_steps(sim, n):
         sim.step(min(1000, end - sim.time_step))
 
 
-def measure(scene, steps, sets=(), repeats=5, python_step=False, lbmpy=False):
+def measure(scene, steps, sets=(), repeats=5, python_step=False, lbmpy=False, rounds=3):
     cfg = load_scene(scene, list(sets))
     sim, _ = setup_run(cfg)
     threads = numba.get_num_threads()
@@ -112,17 +112,24 @@ def measure(scene, steps, sets=(), repeats=5, python_step=False, lbmpy=False):
     sheet = next((cp for cp in sim.couplers if hasattr(cp, "jit_args")), None)
     out["nodes"] = int(sheet.positions.shape[0]) if sheet is not None else 0
     out["jitted"] = sim._jit_couplers() is not None
-    lb = []
-    if lbmpy:
-        lb.append(_lbmpy_mlups(sim.shape, sim.precision, threads))
     t0 = time.perf_counter()
     sim.step(5)
     out["warmup_s"] = time.perf_counter() - t0   # compilation or cache loading
-    t_step = _median_time(lambda: _run_steps(sim, steps), repeats) / steps
-    out["ms_per_step"] = 1e3 * t_step
-    out["coupled_mlups"] = ncell / t_step / 1e6
+    lb, ts = [], []
+    for _ in range(rounds if lbmpy else 1):   # alternated with lbmpy, so both see the same load
+        if lbmpy:
+            lb.append(_lbmpy_mlups(sim.shape, sim.precision, threads))
+        for _ in range(repeats):
+            t = time.perf_counter()
+            _run_steps(sim, steps)
+            ts.append((time.perf_counter() - t) / steps)
     if lbmpy:
         lb.append(_lbmpy_mlups(sim.shape, sim.precision, threads))
+    t_step = float(np.median(ts))
+    out["ms_per_step"] = 1e3 * t_step
+    out["ms_per_step_runs"] = [1e3 * t for t in ts]
+    out["coupled_mlups"] = ncell / t_step / 1e6
+    if lbmpy:
         out["lbmpy_mlups"] = float(np.median(lb))
         out["lbmpy_mlups_runs"] = lb
         out["ratio_to_lbmpy"] = out["coupled_mlups"] / out["lbmpy_mlups"]
@@ -222,9 +229,10 @@ def main(argv=None):
     p.add_argument("--set", action="append", default=[])
     p.add_argument("--lbmpy", action="store_true", help="time a bare lbmpy kernel on the same box (extra 'bench')")
     p.add_argument("--python-step", action="store_true", help="also time the step from Python (sim.jitted = False)")
+    p.add_argument("--rounds", type=int, default=3, help="with --lbmpy: lbmpy runs alternated with the timing")
     p.add_argument("--json", help="write the measurement to this file")
     a = p.parse_args(argv)
-    r = measure(a.scene, a.steps, a.set, a.repeats, a.python_step, a.lbmpy)
+    r = measure(a.scene, a.steps, a.set, a.repeats, a.python_step, a.lbmpy, a.rounds)
     print(report(r))
     if a.json:
         with open(a.json, "w") as fh:
