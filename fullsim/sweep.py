@@ -17,9 +17,11 @@ same command again resumes each unfinished point from its DIR/runs/<id>/checkpoi
 DIR/results.csv, one row per point: ``id``, the swept keys, ``status`` (completed |
 unfinished | failed), ``time_s`` (simulated seconds reached), ``time_step``; for sheet
 scenes ``centre_height_dx``, ``corner_heights_dx`` (the four corners, ';'-separated),
-``corner_max_dx`` at the end and ``centre_dx@Mmin``, ``corner_max_dx@Mmin`` at every
-snapshot (DIR/runs/<id>/snapshot_*min.npz: node positions in lattice units, floor at z = 0,
-heights by fullsim.sheet.diagnostics.heights); for the cavity scene its Nusselt numbers;
+``corner_max_dx``, ``label`` (fullsim.sheet.shape, the paper's words) at the end,
+``centre_dx@Mmin``, ``corner_max_dx@Mmin``, ``label@Mmin`` at every snapshot
+(DIR/runs/<id>/snapshot_*min.npz: node positions in lattice units, floor at z = 0, heights by
+fullsim.sheet.diagnostics.heights) and ``held`` (the end's label also 60 min before the end, and
+not ``lifted``; empty without that snapshot); for the cavity scene its Nusselt numbers;
 ``wall_seconds`` (over every resume), ``mlups``, ``run_dir``, ``message``.
 DIR/phase.png: final centre height over the first two swept keys, marker = status.
 
@@ -87,6 +89,13 @@ def warm(scene: str, sets: list[str]) -> float:
 def snapshot_heights(run_dir: Path, nodes) -> dict:
     """{minutes: (centre, corners)} from run_dir/snapshot_*min.npz (lattice units); the minutes
     as the file is named (two decimals)."""
+    return {m: (c, cs) for m, (c, cs, _) in _snapshots(run_dir, nodes).items()}
+
+
+def _snapshots(run_dir: Path, nodes) -> dict:
+    """{minutes: (centre, corners, label)}; the label as the snapshot stored it, or classified
+    from its positions (fullsim.sheet.shape) for a snapshot written without one."""
+    from .sheet import shape
     from .sheet.diagnostics import heights
 
     out = {}
@@ -95,10 +104,23 @@ def snapshot_heights(run_dir: Path, nodes) -> dict:
             minutes = float(f.name[len("snapshot_"):-len("min.npz")])
             with np.load(f) as z:
                 pos = z["positions"]
+                label = str(z["label"]) if "label" in z.files else None
         except (OSError, ValueError, KeyError):
             continue
-        out[minutes] = heights(pos, int(nodes[0]), int(nodes[1]))
+        if label is None:
+            label = shape.classify(pos, nodes)["label"]
+        out[minutes] = (*heights(pos, int(nodes[0]), int(nodes[1])), label)
     return out
+
+
+def held(labels: dict, t_end_min: float, window_min: float = 60.0) -> bool | None:
+    """A shape is held when the snapshot `window_min` before the end carries the same label as the
+    end and it is not ``lifted``; None when either snapshot is missing."""
+    end = labels.get(round(t_end_min, 2))
+    before = labels.get(round(t_end_min - window_min, 2))
+    if end is None or before is None:
+        return None
+    return end == before and end != "lifted"
 
 
 def _row(meta: dict, cfg: dict, run_dir: Path) -> dict:
@@ -113,9 +135,15 @@ def _row(meta: dict, cfg: dict, run_dir: Path) -> dict:
         row.update(centre_height_dx=float(fin["centre_height_dx"]),
                    corner_heights_dx=";".join(f"{c:.6g}" for c in corners),
                    corner_max_dx=max(corners))
-        for m, (c, cs) in snapshot_heights(run_dir, cfg["sheet"]["nodes"]).items():
+        row["label"] = fin.get("shape", {}).get("label")
+        labels = {}
+        for m, (c, cs, lab) in _snapshots(run_dir, cfg["sheet"]["nodes"]).items():
             row[f"centre_dx@{m:g}min"] = float(c)
             row[f"corner_max_dx@{m:g}min"] = float(np.max(cs))
+            row[f"label@{m:g}min"] = lab
+            labels[round(m, 2)] = lab
+        if row["status"] == "completed" and meta.get("time_s") is not None:
+            row["held"] = held(labels, float(meta["time_s"]) / 60.0)
     for k in ("nusselt_hot", "nusselt_cold"):
         if k in meta:
             row[k] = meta[k]

@@ -1,11 +1,13 @@
 """python -m fullsim sweep: validation before any run, rows, agreement with a single run, resume."""
 import csv
 
+import numpy as np
 import pytest
 
 import fullsim.scene as fs
 from fullsim import sweep as S
 from fullsim.cli import main
+from fullsim.sheet import shape
 
 # 20 steps of fig2b (0.33 s simulated), one sample at the end; a snapshot at 18 steps
 # (snapshot_00000.01min.npz: the file names round to 0.01 min)
@@ -64,8 +66,10 @@ def test_sweep_rows_until_and_resume(tmp_path, monkeypatch, capsys):
         assert r["status"] == "completed" and r["time_step"] == "20", r["message"]
         assert float(r["centre_height_dx"]) > 0 and len(r["corner_heights_dx"].split(";")) == 4
         # one pair of columns per snapshot file (named by its minutes, as the file is)
-        for c in ("centre_dx@0.01min", "corner_max_dx@0.01min", "wall_seconds"):
+        for c in ("centre_dx@0.01min", "corner_max_dx@0.01min", "label@0.01min", "label", "wall_seconds"):
             assert r[c] != "", c
+        with np.load(out / "runs" / r["id"] / "snapshot_00000.01min.npz") as z:
+            assert r["label@0.01min"] == shape.classify(z["positions"], z["nodes"])["label"]
     assert list(rows[0])[-2:] == ["run_dir", "message"]
     assert (out / "phase.png").exists()
 
@@ -82,3 +86,11 @@ def test_sweep_rows_until_and_resume(tmp_path, monkeypatch, capsys):
     snap = S.snapshot_heights(tmp_path / "one", cfg["sheet"]["nodes"])
     assert sorted(snap) == [0.01]
     assert float(rows[0]["centre_dx@0.01min"]) == snap[0.01][0]
+
+
+@pytest.mark.parametrize("labels, expect", [({330.0: "dome", 390.0: "dome"}, True),
+                                            ({330.0: "bowl", 390.0: "dome"}, False),
+                                            ({330.0: "lifted", 390.0: "lifted"}, False),
+                                            ({390.0: "dome"}, None)])
+def test_held_needs_the_same_label_an_hour_before_the_end(labels, expect):
+    assert S.held(labels, 390.0) is expect
