@@ -1,0 +1,141 @@
+"""python -m fullsim.tools.morph_map SWEEP_DIR [SWEEP_DIR ...] [--out DIR] [--window MIN]
+
+The morphing map of 3D sweeps (``python -m fullsim sweep``): for every point, the sheet's shape
+in the paper's words (fullsim.sheet.shape) at the end of the run and `--window` minutes
+(default 60) before it, whether it is held (the same label at both, not ``lifted``), and the
+wall time.  The labels come from each run's snapshots (DIR/runs/<id>/snapshot_*min.npz), so a
+sweep needs a snapshot at T - window (``--set sheet.snapshots=[...]``).
+
+Writes DIR/<name>_map.md (one table row per point) and DIR/<name>_map.png (the first swept key
+across, the second, if any, up; each point coloured by its label at the end, the label at
+T - window -> T written in it, a thick frame when held, hatched while unfinished).
+Default DIR: each sweep folder.
+"""
+import argparse
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..sweep import _snapshots, held
+
+# one colour per word of fullsim.sheet.shape.LABELS, grouped: on the floor, folded, lifted
+COLOURS = {"flat": "#d9d9d9", "dome": "#e6550d", "bowl": "#3182bd", "envelope": "#756bb1", "roll": "#31a354",
+           "wing": "#fd8d3c", "saddle": "#9e9ac8", "wave": "#74c476", "lifted": "#636363",
+           "irregular": "#fdd0a2"}
+OTHER = "#ffffff"
+
+
+def read_sweep(sweep_dir, window=60.0):
+    """One dict per point of the sweep: the swept values, status, the labels at the end and at
+    end - window, held, time reached (min), wall time (s)."""
+    d = Path(sweep_dir)
+    spec = json.loads((d / "sweep.json").read_text())
+    with open(d / "results.csv", newline="") as fh:
+        reader = csv.DictReader(fh)
+        rows = list(reader)
+        cols = reader.fieldnames or []
+    keys = cols[1:cols.index("status")]   # results.csv: id, the swept keys, status, ...
+    out = []
+    for r in rows:
+        run = d / "runs" / r["id"]
+        meta_p = run / "meta.json"
+        meta = json.loads(meta_p.read_text()) if meta_p.exists() else {}
+        nodes = None
+        snaps = {}
+        files = sorted(run.glob("snapshot_*min.npz"))
+        if files:
+            with np.load(files[0]) as z:
+                nodes = tuple(int(n) for n in z["nodes"])
+            snaps = {round(m, 2): v[2] for m, v in _snapshots(run, nodes).items()}
+        t_min = float(meta["time_s"]) / 60.0 if meta.get("time_s") is not None else None
+        done = r.get("status") == "completed"
+        end = snaps.get(round(t_min, 2)) if t_min is not None else None
+        if end is None and meta.get("sheet_final"):
+            end = meta["sheet_final"].get("shape", {}).get("label")
+        before = snaps.get(round(t_min - window, 2)) if t_min is not None else None
+        out.append(dict(id=r["id"], values={k: r[k] for k in keys}, status=r.get("status"), t_min=t_min,
+                        label_end=end, label_before=before,
+                        held=held(snaps, t_min, window) if (done and t_min is not None) else None,
+                        wall_s=_num(r.get("wall_seconds")), labels=snaps))
+    return spec, keys, out
+
+
+def _num(s):
+    try:
+        return float(s)
+    except (TypeError, ValueError):
+        return None
+
+
+def _short(key):
+    return key.split(".")[-1] if key.count(".") < 2 else ".".join(key.split(".")[-2:])
+
+
+def table(spec, keys, points, window=60.0):
+    head = [*(_short(k) for k in keys), "status", f"label at T - {window:g} min", "label at T", "held",
+            "T (min)", "wall (min)"]
+    lines = [f"{spec['scene']}, fixed: {' '.join(spec.get('sets', [])) or '(none)'}", "",
+             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for p in points:
+        held_txt = {True: "yes", False: "no", None: ""}[p["held"]]
+        lines.append("| " + " | ".join([*(p["values"][k] for k in keys), str(p["status"]),
+                                        p["label_before"] or "", p["label_end"] or "", held_txt,
+                                        f"{p['t_min']:.1f}" if p["t_min"] is not None else "",
+                                        f"{p['wall_s'] / 60:.1f}" if p["wall_s"] else ""]) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def plot(spec, keys, points, path, window=60.0):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Rectangle
+
+    xs = sorted({p["values"][keys[0]] for p in points}, key=float)
+    ys = sorted({p["values"][keys[1]] for p in points}, key=float) if len(keys) > 1 else [""]
+    fig, ax = plt.subplots(figsize=(1.9 * len(xs) + 1.5, 1.2 * len(ys) + 1.4))
+    for p in points:
+        i = xs.index(p["values"][keys[0]])
+        j = ys.index(p["values"][keys[1]]) if len(keys) > 1 else 0
+        colour = COLOURS.get(p["label_end"], OTHER)
+        ax.add_patch(Rectangle((i, j), 1, 1, facecolor=colour, edgecolor="k", lw=3.0 if p["held"] else 0.5,
+                               hatch=None if p["status"] == "completed" else "//"))
+        txt = f"{p['label_before'] or '?'} ->\n{p['label_end'] or '?'}"
+        if p["status"] != "completed" and p["t_min"] is not None:
+            txt += f"\n({p['t_min']:.0f} min)"
+        ax.text(i + 0.5, j + 0.5, txt, ha="center", va="center", fontsize=8)
+    ax.set_xlim(0, len(xs))
+    ax.set_ylim(0, len(ys))
+    ax.set_xticks(np.arange(len(xs)) + 0.5, xs)
+    ax.set_yticks(np.arange(len(ys)) + 0.5, ys)
+    ax.set_xlabel(keys[0])
+    if len(keys) > 1:
+        ax.set_ylabel(keys[1])
+    ax.set_title(f"{spec['scene']}: label at T - {window:g} min -> T (thick frame: held; hatched: unfinished)",
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m fullsim.tools.morph_map", description=__doc__.split("\n\n")[1])
+    ap.add_argument("sweeps", nargs="+", type=Path)
+    ap.add_argument("--out", type=Path, help="folder for the map files (default: each sweep folder)")
+    ap.add_argument("--window", type=float, default=60.0, help="minutes before the end for 'held'")
+    a = ap.parse_args(argv)
+    for d in a.sweeps:
+        spec, keys, pts = read_sweep(d, a.window)
+        out = a.out or d
+        out.mkdir(parents=True, exist_ok=True)
+        name = d.name
+        (out / f"{name}_map.md").write_text(table(spec, keys, pts, a.window))
+        plot(spec, keys, pts, out / f"{name}_map.png", a.window)
+        print(table(spec, keys, pts, a.window))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

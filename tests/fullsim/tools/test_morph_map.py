@@ -1,0 +1,47 @@
+"""The morphing map: labels at T - 60 and T from a sweep's snapshots, held, table and picture."""
+import csv
+import json
+
+import numpy as np
+
+from fullsim.tools import morph_map
+from tests.fullsim.sheet.test_shape import square
+
+
+def _sweep(tmp_path, points):
+    """A sweep folder as `python -m fullsim sweep` leaves it, with analytic sheets as snapshots."""
+    d = tmp_path / "map"
+    (d / "runs").mkdir(parents=True)
+    (d / "sweep.json").write_text(json.dumps({"kind": "fullsim", "scene": "fig2b", "sets": ["domain.dt=3.34e-2"]}))
+    with open(d / "results.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["id", "sheet.excess_density", "status", "wall_seconds"])
+        for pid, rho, status, shapes in points:
+            w.writerow([pid, rho, status, 600.0])
+            run = d / "runs" / pid
+            run.mkdir()
+            t_end = max(shapes)
+            (run / "meta.json").write_text(json.dumps({"time_s": 60.0 * t_end}))
+            for m, kind in shapes.items():   # written without a label: the map classifies them
+                np.savez(run / f"snapshot_{m:08.2f}min.npz", positions=square(kind), nodes=np.array([16, 16]))
+    return d
+
+
+def test_labels_held_and_files(tmp_path):
+    d = _sweep(tmp_path, [("a", "0.004", "completed", {330.0: "dome", 390.0: "dome"}),
+                          ("b", "0.011", "completed", {330.0: "bowl", 390.0: "dome"}),
+                          ("c", "0.03", "completed", {330.0: "lifted", 390.0: "lifted"})])
+    spec, keys, pts = morph_map.read_sweep(d)
+    assert keys == ["sheet.excess_density"]
+    got = {p["id"]: (p["label_before"], p["label_end"], p["held"]) for p in pts}
+    assert got == {"a": ("dome", "dome", True), "b": ("bowl", "dome", False), "c": ("lifted", "lifted", False)}
+    assert morph_map.main([str(d)]) == 0
+    md = (d / "map_map.md").read_text()
+    assert "| 0.004 | completed | dome | dome | yes | 390.0 | 10.0 |" in md
+    assert (d / "map_map.png").stat().st_size > 0
+
+
+def test_unfinished_point_is_not_called_held(tmp_path):
+    d = _sweep(tmp_path, [("a", "0.004", "unfinished", {120.0: "flat", 180.0: "flat"})])
+    _, _, pts = morph_map.read_sweep(d, window=60.0)
+    assert pts[0]["held"] is None and pts[0]["label_end"] == "flat"
