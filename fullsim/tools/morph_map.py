@@ -88,8 +88,6 @@ def table(spec, keys, points, window=60.0):
 
 
 def plot(spec, keys, points, path, window=60.0):
-    import matplotlib
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.patches import Rectangle
 
