@@ -40,6 +40,31 @@ def flow_of(scene, model, sol):
     return reconstruct_flow(Discretisation(model, scene.n_chamber), sol.h[-1], sol.c[-1])
 
 
+def draw_3d_flow(ax, fig, tri, h0_over_H):
+    """(c), 3D: streamlines of (u_x, u_z) in the plane y = L/2 at the last time over c~ there."""
+    if "flow_ux" not in tri:
+        ax.set_title("(c) 3D: flow above the sheet", loc="left", fontsize=9)
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.text(0.5, 0.5, "not in this profiles file\n(python -m paper_figs --rerun-3d validation)",
+                ha="center", va="center", fontsize=9, transform=ax.transAxes)
+        return
+    x, z = tri["flow_x"], tri["flow_z"]
+    ux, uz = tri["flow_ux"], tri["flow_uz"]
+    c = tri["flow_depletion"] / float(tri["C0"]) if "C0" in tri else tri["flow_depletion"]
+    mesh = ax.pcolormesh(x, z, c.T, shading="auto", cmap="viridis")
+    speed = np.hypot(ux, uz).T
+    ax.streamplot(x, z, ux.T, uz.T, color="k", linewidth=0.6, density=1.0, arrowsize=0.8)
+    ax.axhline(float(tri.get("h0_over_H", h0_over_H)), color="b", lw=1.5)
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    ax.set_xlabel("x / L")
+    ax.set_ylabel("z / H")
+    ax.set_title(f"(c) 3D: flow in y = L/2, t~ = {tri['t_tilde'][-1]:.4g} (max |u| {speed.max():.2g} m/s)",
+                 loc="left", fontsize=9)
+    fig.colorbar(mesh, ax=ax, label="c~" if "C0" in tri else "c_ini - c (mol/m^3)", shrink=0.8)
+
+
 def fig6_or_8(name, scene, model, sol, tau_s, tri=None, tri_source="", missing="", density=1.0):
     """Fig 6 or 8: (a) c~, (b) h~ - 1 at each output, (c) flow above the sheet at the last one;
     left lubrication, right the 3D profiles ``tri`` (three_d.load_profiles) when given."""
@@ -78,12 +103,7 @@ def fig6_or_8(name, scene, model, sol, tau_s, tri=None, tri_source="", missing="
         axs[0, 1].set_title("(a) 3D: depth-averaged depletion c~ at y = L/2", loc="left", fontsize=9)
         axs[1, 1].set_title("(b) 3D: sheet mid-line h~ - 1" + (", reacting - passive (solid)" if raw else ""),
                             loc="left", fontsize=9)
-        ax = axs[2, 1]
-        ax.set_title("(c) 3D: flow above the sheet", loc="left", fontsize=9)
-        ax.set_xticks([])
-        ax.set_yticks([])
-        ax.text(0.5, 0.5, "not in the comparison data\n(it stores c~ and h~ only)",
-                ha="center", va="center", fontsize=9, transform=ax.transAxes)
+        draw_3d_flow(axs[2, 1], fig, tri, e)
         axs[0, 1].sharey(axs[0, 0])
     for r in range(2):
         for c in range(ncol):

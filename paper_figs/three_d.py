@@ -198,8 +198,9 @@ def profiles_path(results: Path, pair: str) -> Path:
     return Path(results) / "validation" / f"profiles_{pair}.npz"
 
 
-def save_profiles(path: Path, info: dict, curves: list) -> Path:
-    """The 3D curves of validation.compare.compare_pair, one row per time."""
+def save_profiles(path: Path, info: dict, curves: list, flow: dict | None = None) -> Path:
+    """The 3D curves of validation.compare.compare_pair, one row per time, and the flow in the
+    plane y = L/2 at the last time (validation.extract.flow_plane) as flow_* arrays."""
     from chemomorph.config import dumps
     from chemomorph.io import savez_atomic
 
@@ -211,6 +212,11 @@ def save_profiles(path: Path, info: dict, curves: list) -> Path:
               "h_minus_1": np.array([cv["tri_h"][1] for cv in curves])}
     if all("tri_dh" in cv for cv in curves):
         arrays["h_chem"] = np.array([cv["tri_dh"][1] for cv in curves])
+    for k, v in (flow or {}).items():
+        arrays[f"flow_{k}"] = np.asarray(v)
+    if flow:
+        arrays["C0"] = np.array(float(info["C0"]))
+        arrays["h0_over_H"] = np.array(float(info["h0_3d_lu"]) / len(flow["z"]))   # the sheet's initial height
     meta = {k: info[k] for k in ("pair", "scene_3d", "tau_s", "time_scale", "C0", "c_ini_3d", "h0_3d_lu",
                                  "dt_3d_s", "sets_3d", "sets_3d_passive", "wall_3d_s") if k in info}
     Path(path).parent.mkdir(parents=True, exist_ok=True)
@@ -252,6 +258,6 @@ def rerun_3d(results: Path, names) -> int:
     if pairs:
         from validation.compare import compare_pair
         for pair in pairs:
-            info, curves, _ = compare_pair(pair, passive=True)
-            print(f"wrote {save_profiles(profiles_path(results, pair), info, curves)}", flush=True)
+            info, curves, (tri, _) = compare_pair(pair, passive=True)
+            print(f"wrote {save_profiles(profiles_path(results, pair), info, curves, tri.flow)}", flush=True)
     return worst

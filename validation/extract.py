@@ -64,6 +64,19 @@ def depth_averaged_depletion(conc, c_ini, C0, y_mid=None):
     return x, (c_ini - c_avg) / C0
 
 
+def flow_plane(u, conc, c_ini, y_mid, velocity_scale):
+    """The flow in the vertical plane y = y_mid at the cell centres: x/L, z/H (1-D), u_x and u_z
+    (m/s, u in lattice units times velocity_scale = dx/dt) and the depletion c_ini - c (mol/m^3),
+    each [nx, nz], linearly interpolated in y (interpolate_in_y)."""
+    u = np.asarray(u, dtype=float)
+    if u.ndim != 4 or u.shape[0] != 3:
+        raise ValueError(f"u has shape {u.shape}; need [3, nx, ny, nz]")
+    nx, _, nz = u.shape[1:]
+    return dict(x=(np.arange(nx) + 0.5) / nx, z=(np.arange(nz) + 0.5) / nz,
+                ux=interpolate_in_y(u[0], y_mid) * velocity_scale, uz=interpolate_in_y(u[2], y_mid) * velocity_scale,
+                depletion=c_ini - interpolate_in_y(np.asarray(conc, dtype=float), y_mid))
+
+
 def sheet_midline_profile(positions, nodes, h0, length, y_mid):
     """Sheet profile along its mid-line: (x_over_L, h_tilde) per node column i.
 

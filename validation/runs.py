@@ -48,6 +48,7 @@ class Profiles3D:
     wall_s: float
     build_s: float
     meta: dict = field(default_factory=dict)
+    flow: dict = field(default_factory=dict)   # extract.flow_plane at y = ny/2 at the last time
 
 
 def run_lubrication(scene_name, t_tilde, overrides=()):
@@ -123,5 +124,6 @@ def run_3d(scene_name, times_s, sets=(), species="H2O2", threads=1):
         out.x_chamber = xc
         out.c.append(cs)       # (c_ini - c) in mol/m^3 (C0 = 1): scaled by the lubrication C0 by the caller
     out.wall_s = time.perf_counter() - t1
+    out.flow = extract.flow_plane(sim.u, sim.conc[isp], c_ini, 0.5 * ny, sim.units.dx / dt)
     out.meta["steps_per_s"] = (steps[-1]) / max(out.wall_s, 1e-12)
     return out

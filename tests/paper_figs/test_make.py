@@ -1,6 +1,7 @@
 """The figure script: every lubrication figure and Table 4; Figs 1-4 and the 3D columns of
 Figs 6, 8 only from results on disk, with what is missing reported, never drawn."""
 import json
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -225,8 +226,9 @@ def test_rerun_3d_runs_scenes_and_pairs(tmp_path, monkeypatch):
     def fake_pair(pair, passive):
         pairs.append(pair)
         x = np.linspace(0, 1, 5)
-        return ({"pair": pair, "times": [{"time_s_3d": 8.0}]},
-                [{"t": 0.004, "tri_c": (x, x), "tri_h": (x, x)}], None)
+        flow = {"x": x, "z": x[:3], "ux": np.ones((5, 3)), "uz": np.zeros((5, 3)), "depletion": np.ones((5, 3))}
+        return ({"pair": pair, "times": [{"time_s_3d": 8.0}], "C0": 2.0, "h0_3d_lu": 1.5},
+                [{"t": 0.004, "tri_c": (x, x), "tri_h": (x, x)}], (SimpleNamespace(flow=flow), None))
 
     monkeypatch.setattr(validation.compare, "compare_pair", fake_pair)
     assert three_d.rerun_3d(tmp_path, ["fig2b", "fig8"]) == 0
@@ -236,6 +238,8 @@ def test_rerun_3d_runs_scenes_and_pairs(tmp_path, monkeypatch):
     assert pairs == ["fig8"]
     tri, _ = three_d.load_profiles(three_d.profiles_path(tmp_path, "fig8"))
     assert "h_chem" not in tri and tri["time_s"].tolist() == [8.0]
+    # the flow plane of the last time, and what (c) of Figs 6 / 8 needs to draw it
+    assert tri["flow_ux"].shape == (5, 3) and float(tri["C0"]) == 2.0 and float(tri["h0_over_H"]) == 0.5
     assert json.loads(str(np.load(three_d.profiles_path(tmp_path, "fig8"))["meta"]))["pair"] == "fig8"
     assert main(["--rerun-3d", "nonsense", "--out", str(tmp_path)]) == 2
 

@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 
+from validation import extract
 from validation.extract import depth_averaged_depletion, interpolate_in_y, sheet_midline_profile
 
 
@@ -93,3 +94,18 @@ def test_sheet_profile_refuses_bad_input(kw, match):
     args.update(kw)
     with pytest.raises(ValueError, match=match):
         sheet_midline_profile(**args)
+
+
+def test_flow_plane_interpolates_linear_fields_exactly_and_scales_to_si():
+    nx, ny, nz = 6, 5, 4
+    i, j, k = np.meshgrid(np.arange(nx) + 0.5, np.arange(ny) + 0.5, np.arange(nz) + 0.5, indexing="ij")
+    u = np.stack([i + 2 * j, 0 * i, k - j])            # lattice units, linear in y
+    conc = 10.0 - 0.1 * j * k
+    y = 2.3
+    f = extract.flow_plane(u, conc, 10.0, y, velocity_scale=3.0)
+    ii, kk = np.meshgrid(np.arange(nx) + 0.5, np.arange(nz) + 0.5, indexing="ij")
+    assert np.allclose(f["ux"], 3.0 * (ii + 2 * y)) and np.allclose(f["uz"], 3.0 * (kk - y))
+    assert np.allclose(f["depletion"], 0.1 * y * kk)
+    assert np.allclose(f["x"], (np.arange(nx) + 0.5) / nx) and np.allclose(f["z"], (np.arange(nz) + 0.5) / nz)
+    with pytest.raises(ValueError, match="u has shape"):
+        extract.flow_plane(u[:2], conc, 10.0, y, 1.0)
