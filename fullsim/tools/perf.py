@@ -31,7 +31,7 @@ from numba import njit
 
 from .. import _d3q19_kernels as K
 from .. import adr, stepper
-from ..scene import load_scene, setup_run
+from ..scene import load_scene, setup_run, total_steps
 from ..sheet import kernel, network, reactions
 
 PAPER_CAPTION_MINUTES = 390.0
@@ -111,6 +111,8 @@ def measure(scene, steps, sets=(), repeats=5, python_step=False, lbmpy=False, ro
            "repeats": repeats, "loadavg_before": os.getloadavg()}
     sheet = next((cp for cp in sim.couplers if hasattr(cp, "jit_args")), None)
     out["nodes"] = int(sheet.positions.shape[0]) if sheet is not None else 0
+    out["caption_steps"] = total_steps(cfg, sim.units)             # the scene's own duration
+    out["caption_minutes"] = out["caption_steps"] * sim.units.dt / 60.0
     out["jitted"] = sim._jit_couplers() is not None
     t0 = time.perf_counter()
     sim.step(5)
@@ -146,6 +148,7 @@ def measure(scene, steps, sets=(), repeats=5, python_step=False, lbmpy=False, ro
     out["breakdown_s_per_sim_min"] = per_min
     out["wall_s_per_sim_min"] = t_step / sim_min
     out["projected_wall_min_per_390_sim_min"] = t_step / sim_min * PAPER_CAPTION_MINUTES / 60.0
+    out["projected_caption_wall_min"] = t_step * out["caption_steps"] / 60.0
     out["mlups_lbm"] = ncell / parts["lbm"] / 1e6
     out["loadavg_after"] = os.getloadavg()
     return out
@@ -204,7 +207,9 @@ def report(r):
              f"{'jitted driver' if r['jitted'] else 'Python step (a coupler the driver does not know)'}",
              f"  coupled step {r['ms_per_step']:.3f} ms = {r['coupled_mlups']:.1f} cell-MLUPS; "
              f"{r['wall_s_per_sim_min']:.3g} s wall per simulated minute; "
-             f"{r['projected_wall_min_per_390_sim_min']:.1f} wall min per 390 simulated min"]
+             f"{r['projected_wall_min_per_390_sim_min']:.1f} wall min per 390 simulated min",
+             f"  the scene's run ({r['caption_minutes']:.0f} simulated min, {r['caption_steps']} steps): "
+             f"{r['projected_caption_wall_min']:.1f} wall min at this rate"]
     if "python_ms_per_step" in r:
         speedup = r["python_ms_per_step"] / r["ms_per_step"]
         lines.append(f"  Python step {r['python_ms_per_step']:.3f} ms (jitted driver {speedup:.2f}x faster)")
@@ -231,13 +236,33 @@ def main(argv=None):
     p.add_argument("--python-step", action="store_true", help="also time the step from Python (sim.jitted = False)")
     p.add_argument("--rounds", type=int, default=3, help="with --lbmpy: lbmpy runs alternated with the timing")
     p.add_argument("--json", help="write the measurement to this file")
+    p.add_argument("--caption-table", action="store_true",
+                   help="SCENE is a comma-separated list: one markdown row per scene (its run's projected wall time)")
     a = p.parse_args(argv)
-    r = measure(a.scene, a.steps, a.set, a.repeats, a.python_step, a.lbmpy, a.rounds)
-    print(report(r))
+    if a.caption_table:
+        rows = [measure(s, a.steps, a.set, a.repeats) for s in a.scene.split(",")]
+        print(caption_table(rows))
+        res = rows
+    else:
+        res = measure(a.scene, a.steps, a.set, a.repeats, a.python_step, a.lbmpy, a.rounds)
+        print(report(res))
     if a.json:
         with open(a.json, "w") as fh:
-            json.dump(r, fh, indent=1)
+            json.dump(res, fh, indent=1)
     return 0
+
+
+def caption_table(rows):
+    """Markdown: per scene its box, dt, steps of its own run, ms per step and the projected wall time."""
+    lines = ["| scene | box | dt (s) | simulated min | steps | ms / step | wall min (projected) | threads |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['scene']} | {'x'.join(map(str, r['shape']))} | {r['dt']:.3g} | "
+                     f"{r['caption_minutes']:.0f} | {r['caption_steps']} | {r['ms_per_step']:.3f} | "
+                     f"{r['projected_caption_wall_min']:.1f} | {r['threads']} |")
+    la = [r["loadavg_before"][0] for r in rows] + [r["loadavg_after"][0] for r in rows]
+    lines.append(f"\nload average (1 min) {min(la):.2f}-{max(la):.2f} on {os.cpu_count()} cores")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

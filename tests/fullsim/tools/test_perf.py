@@ -10,3 +10,17 @@ def test_perf_measures_the_coupled_step_and_its_parts():
     assert set(r["parts_ms_per_step"]) == {"lbm", "adr", "ibm", "chemistry"}
     assert r["coupled_mlups"] > 0 and r["projected_wall_min_per_390_sim_min"] > 0
     assert "breakdown" in perf.report(r)
+
+
+def test_caption_table_projects_each_scene_over_its_own_duration(capsys):
+    sets = ["domain.shape=[16, 16, 10]", "sheet.nodes=[6, 6]", 'sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [1, 4]}]',
+            "scene.threads=1"]
+    args = ["fig1d,fig3d", "--caption-table", "--steps", "4", "--repeats", "1"]
+    assert perf.main(args + [a for s in sets for a in ("--set", s)]) == 0
+    rows = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("| fig")]
+    got = {ln.split("|")[1].strip(): ln.split("|") for ln in rows}
+    # fig1d's caption is at 320 min, fig3d's at 236 min (the scene files' durations), dt = 1.67e-2 s
+    assert got["fig1d"][4].strip() == "320" and got["fig3d"][4].strip() == "236"
+    for cells in got.values():
+        steps, ms, wall = int(cells[5]), float(cells[6]), float(cells[7])
+        assert abs(wall - steps * ms / 6e4) <= 0.05 + 1e-3 * wall
