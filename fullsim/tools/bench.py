@@ -3,7 +3,7 @@ python -m fullsim.tools.bench [--out DIR] [--quick] [--lbmpy] [--shapes 40x40x15
 
 MLUPS of the fluid step the engine runs (ghost-layer fill + fused stream-collide with
 Guo forcing, writing rho and u), for the paper's boxes 40 x 40 x 15 and 100 x 15 x 15 and the
-scenes' 42 x 42 x 17 (128^3 with --shapes), double and single, 1 and 2 threads (and the 1 -> 2
+earlier scenes' 42 x 42 x 17 (128^3 with --shapes), double and single, 1 and 2 threads (and the 1 -> 2
 thread scaling), next to the memory roofline measured in the same run: a Numba stream copy
 over the same working set (the two population arrays), bandwidth = 2 x bytes / time,
 roofline = bandwidth / bytes moved per cell update, with
