@@ -103,7 +103,8 @@ def plot(spec, keys, points, path, window=60.0):
         txt = f"{p['label_before'] or '?'} ->\n{p['label_end'] or '?'}"
         if p["status"] != "completed" and p["t_min"] is not None:
             txt += f"\n({p['t_min']:.0f} min)"
-        ax.text(i + 0.5, j + 0.5, txt, ha="center", va="center", fontsize=8)
+        ax.text(i + 0.5, j + 0.5, txt, ha="center", va="center", fontsize=8,
+                color="w" if p["label_end"] == "lifted" else "k")
     ax.set_xlim(0, len(xs))
     ax.set_ylim(0, len(ys))
     ax.set_xticks(np.arange(len(xs)) + 0.5, xs)
