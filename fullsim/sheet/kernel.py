@@ -119,28 +119,35 @@ def node_weights(positions, nx, ny, nz, I0, W):
         I0[p, 2] = _weights(positions[p, 2], nz, W[p, 2])
 
 
+@numba.njit(cache=True, inline="always")
+def _clamp(i, n):
+    return min(max(i, 0), n - 1)
+
+
 @numba.njit(cache=True)
 def interpolate_weighted(field, I0, W, out):
     """out[n, k] = field[k, nx, ny, nz] at the nodes whose weights are I0, W (see node_weights).
-    Component by component (the stencil of one component is 16 runs of 4 contiguous cells); the
-    sum of each out[p, q] runs over the cells in the order of interpolate_reference."""
-    ncomp = field.shape[0]
+    Branch-free: a support cell outside the box has weight 0 and its index is clamped into the box,
+    so its term adds +0.0, which leaves every sum bit for bit as if the term were skipped (a sum that
+    starts at +0.0 never becomes -0.0).  The terms of each out[p, q] come in the cell order of
+    interpolate_reference."""
+    ncomp, nx, ny, nz = field.shape
     for p in range(I0.shape[0]):
         i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
+        z0, z1, z2, z3 = _clamp(k0, nz), _clamp(k0 + 1, nz), _clamp(k0 + 2, nz), _clamp(k0 + 3, nz)
+        w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
         for q in range(ncomp):
             acc = 0.0
             for a in range(SUPPORT):
-                if W[p, 0, a] == 0.0:
-                    continue
+                x = _clamp(i0 + a, nx)
+                wa = W[p, 0, a]
                 for b in range(SUPPORT):
-                    wab = W[p, 0, a] * W[p, 1, b]
-                    if wab == 0.0:
-                        continue
-                    for c in range(SUPPORT):
-                        w = wab * W[p, 2, c]
-                        if w == 0.0:
-                            continue
-                        acc += w * field[q, i0 + a, j0 + b, k0 + c]
+                    y = _clamp(j0 + b, ny)
+                    wab = wa * W[p, 1, b]
+                    acc += (wab * w0) * field[q, x, y, z0]
+                    acc += (wab * w1) * field[q, x, y, z1]
+                    acc += (wab * w2) * field[q, x, y, z2]
+                    acc += (wab * w3) * field[q, x, y, z3]
             out[p, q] = acc
     return out
 
@@ -148,24 +155,25 @@ def interpolate_weighted(field, I0, W, out):
 @numba.njit(cache=True)
 def spread_weighted(values, I0, W, out):
     """Add values[n, k] of the nodes whose weights are I0, W into out[k, nx, ny, nz] (node by node, so
-    every cell receives the nodes' contributions in node order)."""
-    ncomp = out.shape[0]
+    every cell receives the nodes' contributions in node order).  Branch-free as interpolate_weighted:
+    a support cell outside the box has weight 0 and receives its +0.0 at the clamped index."""
+    ncomp, nx, ny, nz = out.shape
     for p in range(I0.shape[0]):
         i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
+        z0, z1, z2, z3 = _clamp(k0, nz), _clamp(k0 + 1, nz), _clamp(k0 + 2, nz), _clamp(k0 + 3, nz)
+        w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
         for q in range(ncomp):
             v = values[p, q]
             for a in range(SUPPORT):
-                if W[p, 0, a] == 0.0:
-                    continue
+                x = _clamp(i0 + a, nx)
+                wa = W[p, 0, a]
                 for b in range(SUPPORT):
-                    wab = W[p, 0, a] * W[p, 1, b]
-                    if wab == 0.0:
-                        continue
-                    for c in range(SUPPORT):
-                        w = wab * W[p, 2, c]
-                        if w == 0.0:
-                            continue
-                        out[q, i0 + a, j0 + b, k0 + c] += w * v
+                    y = _clamp(j0 + b, ny)
+                    wab = wa * W[p, 1, b]
+                    out[q, x, y, z0] += (wab * w0) * v
+                    out[q, x, y, z1] += (wab * w1) * v
+                    out[q, x, y, z2] += (wab * w2) * v
+                    out[q, x, y, z3] += (wab * w3) * v
     return out
 
 
