@@ -12,7 +12,7 @@ against the lubrication model's, with the two suspects changed one at a time.
   sheet's bending stiffness F = kappa_b / b0 (kappa_b = 0.25 pN mm^2) is computed by
   lubrication.params and run, and B is scanned at that Ra.
 
-Prints one table (markdown); every number is computed here.
+Prints two markdown tables (3D strips; lubrication sets); every number is computed here.
 """
 import argparse
 import time

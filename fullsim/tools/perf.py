@@ -101,7 +101,9 @@ def _run_steps(sim, n):
         sim.step(min(1000, end - sim.time_step))
 
 
-def measure(scene, steps, sets=(), repeats=5, python_step=False, lbmpy=False, rounds=3):
+def measure(scene, steps, sets=(), repeats=5, python_step=False, lbmpy=False, rounds=3, parts=True):
+    """Time the coupled step of `scene` (median of the repeats); parts=False skips the timing of each
+    part alone (the breakdown), which the caption table does not use."""
     cfg = load_scene(scene, list(sets))
     sim, _ = setup_run(cfg)
     threads = numba.get_num_threads()
@@ -140,16 +142,17 @@ def measure(scene, steps, sets=(), repeats=5, python_step=False, lbmpy=False, ro
         sim.step(2)
         out["python_ms_per_step"] = 1e3 * _median_time(lambda: sim.step(steps), repeats) / steps
         sim.jitted = True
-    parts = _parts(sim, sheet, steps, repeats)
     sim_min = sim.units.dt / 60.0          # simulated minutes per step
-    per_min = {k: v / sim_min for k, v in parts.items()}
-    per_min["other"] = t_step / sim_min - sum(per_min.values())
-    out["parts_ms_per_step"] = {k: 1e3 * v for k, v in parts.items()}
-    out["breakdown_s_per_sim_min"] = per_min
+    if parts:
+        part_s = _parts(sim, sheet, steps, repeats)
+        per_min = {k: v / sim_min for k, v in part_s.items()}
+        per_min["other"] = t_step / sim_min - sum(per_min.values())
+        out["parts_ms_per_step"] = {k: 1e3 * v for k, v in part_s.items()}
+        out["breakdown_s_per_sim_min"] = per_min
+        out["mlups_lbm"] = ncell / part_s["lbm"] / 1e6
     out["wall_s_per_sim_min"] = t_step / sim_min
     out["projected_wall_min_per_390_sim_min"] = t_step / sim_min * PAPER_CAPTION_MINUTES / 60.0
     out["projected_caption_wall_min"] = t_step * out["caption_steps"] / 60.0
-    out["mlups_lbm"] = ncell / parts["lbm"] / 1e6
     out["loadavg_after"] = os.getloadavg()
     return out
 
@@ -240,7 +243,7 @@ def main(argv=None):
                    help="SCENE is a comma-separated list: one markdown row per scene (its run's projected wall time)")
     a = p.parse_args(argv)
     if a.caption_table:
-        rows = [measure(s, a.steps, a.set, a.repeats) for s in a.scene.split(",")]
+        rows = [measure(s, a.steps, a.set, a.repeats, parts=False) for s in a.scene.split(",")]
         print(caption_table(rows))
         res = rows
     else:
