@@ -22,12 +22,7 @@ ZERO_FLUX, FIXED, PERIODIC = 0, 1, 2
 @njit(inline="always")
 def face_flux(cl, cr, ul, ur, D, upwind):
     """Flux from the left cell to the right cell through their shared face."""
-    uf = 0.5 * (ul + ur)
-    if upwind:
-        cf = cl if uf > 0.0 else cr
-    else:
-        cf = 0.5 * (cl + cr)
-    return uf * cf - D * (cr - cl)
+    return _ff(cl, cr, 0.5 * (ul + ur), D, upwind)
 
 
 @njit(inline="always")

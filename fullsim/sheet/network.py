@@ -200,6 +200,20 @@ def _morse_dudr(r, eps, omega, r0):
     return 2.0 * eps * omega * (1.0 - e) * e
 
 
+@numba.njit(cache=True, inline="always")
+def _walls(pos, a, box, eps, omega, r0, force, etot):
+    """Morse node-wall terms of node a (the six walls of the box) added to force and to etot."""
+    for q in range(3):
+        for side in range(2):
+            d = pos[a, q] if side == 0 else box[q] - pos[a, q]
+            if d < r0:
+                x = 1.0 - np.exp(-omega * (d - r0))
+                etot += eps * x * x
+                f = -_morse_dudr(d, eps, omega, r0)
+                force[a, q] += f if side == 0 else -f
+    return etot
+
+
 @numba.njit(cache=True)
 def _steric(pos, box, eps, omega, r0, force):
     """Morse node-node (all pairs, brute force) and node-wall; returns the energy."""
@@ -218,14 +232,7 @@ def _steric(pos, box, eps, omega, r0, force):
                 etot += eps * x * x
                 f = -_morse_dudr(r, eps, omega, r0) / r  # > 0: pushes a away from b
                 _add_pair_force(force, a, b, f * dx, f * dy, f * dz)
-        for q in range(3):
-            for side in range(2):
-                d = pos[a, q] if side == 0 else box[q] - pos[a, q]
-                if d < r0:
-                    x = 1.0 - np.exp(-omega * (d - r0))
-                    etot += eps * x * x
-                    f = -_morse_dudr(d, eps, omega, r0)
-                    force[a, q] += f if side == 0 else -f
+        etot = _walls(pos, a, box, eps, omega, r0, force, etot)
     return etot
 
 
@@ -281,14 +288,7 @@ def _steric_sorted(pos, box, eps, omega, r0, force):
             etot += eps * x * x
             f = -_morse_dudr(r, eps, omega, r0) / r  # > 0: pushes a away from b
             _add_pair_force(force, a, b, f * dx, f * dy, f * dz)
-        for q in range(3):
-            for side in range(2):
-                d = pos[a, q] if side == 0 else box[q] - pos[a, q]
-                if d < r0:
-                    x = 1.0 - np.exp(-omega * (d - r0))
-                    etot += eps * x * x
-                    f = -_morse_dudr(d, eps, omega, r0)
-                    force[a, q] += f if side == 0 else -f
+        etot = _walls(pos, a, box, eps, omega, r0, force, etot)
     return etot
 
 
