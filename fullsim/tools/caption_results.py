@@ -1,0 +1,110 @@
+"""python -m fullsim.tools.caption_results [RESULTS] [--out FILE] [--window MIN]
+
+The committed caption-time results of the eleven sheet scenes against the paper's words: for each
+scene of fullsim.sheet.captions.CAPTIONS, RESULTS/<scene>/ (default docs/results/<scene>/, written by
+``python -m fullsim run SCENE --out docs/results/SCENE``) holds meta.json and the snapshots at the
+caption time T and at T - window (default 60 min).  Each snapshot is classified by
+fullsim.sheet.shape; a row says the paper's word, our label at T - window and at T, whether both
+say the paper's word, the dt of the run and its wall time.  A scene with no results gets a row
+that names the command that makes them.
+
+Prints a Markdown table, and writes it to --out when given.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from ..sheet import shape
+from ..sheet.captions import CAPTIONS, matches
+
+TIME_TOL_MIN = 0.5    # a snapshot within half a minute of the time asked for
+
+
+def snapshot_at(run_dir: Path, minutes: float) -> Path | None:
+    """RUN_DIR/snapshot_<minutes>min.npz (within TIME_TOL_MIN), or None."""
+    best = None
+    for p in sorted(Path(run_dir).glob("snapshot_*min.npz")):
+        try:
+            t = float(p.name[len("snapshot_"):-len("min.npz")])
+        except ValueError:
+            continue
+        if abs(t - minutes) <= TIME_TOL_MIN and (best is None or abs(t - minutes) < best[0]):
+            best = (abs(t - minutes), p)
+    return best[1] if best else None
+
+
+def _describe(res: dict | None) -> str:
+    if res is None:
+        return "-"
+    word = res["label"]
+    if res.get("kind") == "strip" and word in ("wave", "dome"):
+        word += f" ({res['peaks']} peaks{', ends rolled' if res.get('ends_rolled') else ''})"
+    if word == "lifted":
+        word += f" ({res.get('lifted_shape')})"
+    return word
+
+
+def scene_row(results: Path, scene: str, window: float = 60.0) -> dict:
+    """The table row of one scene (see the module docstring)."""
+    cap = CAPTIONS[scene]
+    d = Path(results) / scene
+    row = {"scene": scene, "paper": f"{cap.words} ({cap.minutes:.0f} min)", "before": None, "at": None,
+           "held": None, "dt_s": None, "wall_min": None, "missing": None}
+    meta_p = d / "meta.json"
+    if not meta_p.exists():
+        row["missing"] = f"`python -m fullsim run {scene} --out {d}`"
+        return row
+    meta = json.loads(meta_p.read_text())
+    row["dt_s"] = float(meta["config"]["domain"]["dt"])
+    timing = meta.get("timing", {})
+    if "wall_total_s" in timing:
+        row["wall_min"] = float(timing["wall_total_s"]) / 60.0
+    for key, t in (("before", cap.minutes - window), ("at", cap.minutes)):
+        p = snapshot_at(d, t)
+        if p is not None:
+            pos, nodes, r0, b0, _ = shape.load(p)
+            row[key] = shape.classify(pos, nodes, r0, b0)
+    if row["at"] is None:
+        row["missing"] = f"no snapshot at {cap.minutes:.0f} min in {d}"
+    if row["before"] is not None and row["at"] is not None:
+        row["held"] = matches(row["before"], cap) and matches(row["at"], cap)
+    return row
+
+
+def markdown(rows: list[dict], window: float = 60.0) -> str:
+    head = (f"| scene | paper | ours at T - {window:.0f} | ours at T | the paper's at both | dt (s) | wall (min) |\n"
+            "|---|---|---|---|---|---|---|\n")
+    lines = []
+    for r in rows:
+        if r["missing"] and r["at"] is None:
+            lines.append(f"| {r['scene']} | {r['paper']} | | | not run: {r['missing']} | | |")
+            continue
+        yes = {True: "yes", False: "no", None: "-"}[r["held"]]
+        dt = f"{r['dt_s']:.3g}" if r["dt_s"] is not None else ""
+        wall = f"{r['wall_min']:.0f}" if r["wall_min"] is not None else ""
+        lines.append(f"| {r['scene']} | {r['paper']} | {_describe(r['before'])} | {_describe(r['at'])} | {yes} "
+                     f"| {dt} | {wall} |")
+    return head + "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m fullsim.tools.caption_results", description=__doc__.split("\n\n")[1])
+    ap.add_argument("results", nargs="?", default="docs/results", type=Path)
+    ap.add_argument("--out", type=Path, default=None, help="also write the table to this file")
+    ap.add_argument("--window", type=float, default=60.0, help="minutes before T of the second label (default 60)")
+    ap.add_argument("--scenes", nargs="*", default=list(CAPTIONS), choices=list(CAPTIONS))
+    a = ap.parse_args(argv)
+    if a.window <= 0:
+        ap.error(f"--window {a.window}: must be > 0 minutes")
+    text = markdown([scene_row(a.results, s, a.window) for s in a.scenes], a.window)
+    print(text, end="")
+    if a.out:
+        a.out.parent.mkdir(parents=True, exist_ok=True)
+        a.out.write_text(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
