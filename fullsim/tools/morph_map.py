@@ -10,6 +10,11 @@ Writes DIR/<name>_map.md (one table row per point) and DIR/<name>_map.png (the f
 across, the second, if any, up; each point coloured by its label at the end, the label at
 T - window -> T written in it, a thick frame when held, hatched while unfinished).
 Default DIR: each sweep folder.
+
+``--merge NAME`` draws the points of several sweeps of one scene as one map DIR/NAME_map.*: its
+axes are the keys swept in any of them; a point takes a key it was not swept over from its
+sweep's --set, else from the scene file.  Sweeps whose other --set values differ are refused
+(outputs such as sheet.snapshots aside).
 """
 import argparse
 import csv
@@ -62,6 +67,58 @@ def read_sweep(sweep_dir, window=60.0):
     return spec, keys, out
 
 
+NOT_PHYSICS = ("sheet.snapshots", "sheet.sample_every", "sheet.checkpoint_every", "scene.threads",
+               "scene.progress", "sheet.snapshot_fields")
+
+
+def _sets(spec):
+    """{key: value text} of a sweep's --set options."""
+    return dict(item.split("=", 1) for item in spec.get("sets", []))
+
+
+def _scene_value(scene, key):
+    from ..scene import load_scene
+
+    v = load_scene(scene)
+    for part in key.split("."):
+        v = v[part]
+    return v
+
+
+def merge(sweeps, window=60.0):
+    """(spec, keys, points) of several sweeps of one scene as one map (see --merge)."""
+    read = [(d, *read_sweep(d, window)) for d in sweeps]
+    scenes = {spec["scene"] for _, spec, _, _ in read}
+    if len(scenes) != 1:
+        raise ValueError(f"--merge: the sweeps are of different scenes {sorted(scenes)}")
+    scene = scenes.pop()
+    keys = []
+    for _, _, ks, _ in read:
+        keys += [k for k in ks if k not in keys]
+    fixed = None
+    points = []
+    for d, spec, ks, pts in read:
+        sets = _sets(spec)
+        other = {k: v for k, v in sets.items() if k not in keys and k not in NOT_PHYSICS}
+        if fixed is None:
+            fixed = other
+        elif other != fixed:
+            raise ValueError(f"--merge: {d} was run with --set {other}, the first sweep with {fixed}")
+        for p in pts:
+            vals = {k: p["values"][k] if k in ks else sets.get(k, repr(_scene_value(scene, k))) for k in keys}
+            points.append({**p, "values": vals})
+    if len(keys) > 2:
+        raise ValueError(f"--merge: the sweeps vary {keys}; a map has two axes")
+    spec = {"scene": scene, "sets": [f"{k}={v}" for k, v in fixed.items()]}
+    return spec, keys, points
+
+
+def _order(v):
+    """Sort key of an axis value: numbers by size, before words (true / false)."""
+    n = _num(v)
+    return (0, n, "") if n is not None else (1, 0.0, str(v))
+
+
 def _num(s):
     try:
         return float(s)
@@ -91,8 +148,8 @@ def plot(spec, keys, points, path, window=60.0):
     import matplotlib.pyplot as plt
     from matplotlib.patches import Rectangle
 
-    xs = sorted({p["values"][keys[0]] for p in points}, key=float)
-    ys = sorted({p["values"][keys[1]] for p in points}, key=float) if len(keys) > 1 else [""]
+    xs = sorted({p["values"][keys[0]] for p in points}, key=_order)
+    ys = sorted({p["values"][keys[1]] for p in points}, key=_order) if len(keys) > 1 else [""]
     fig, ax = plt.subplots(figsize=(1.9 * len(xs) + 1.5, 1.2 * len(ys) + 1.4))
     for p in points:
         i = xs.index(p["values"][keys[0]])
@@ -124,7 +181,19 @@ def main(argv=None):
     ap.add_argument("sweeps", nargs="+", type=Path)
     ap.add_argument("--out", type=Path, help="folder for the map files (default: each sweep folder)")
     ap.add_argument("--window", type=float, default=60.0, help="minutes before the end for 'held'")
+    ap.add_argument("--merge", metavar="NAME", help="one map NAME_map.* of all the sweeps (one scene)")
     a = ap.parse_args(argv)
+    if a.merge:
+        try:
+            spec, keys, pts = merge(a.sweeps, a.window)
+        except ValueError as e:
+            ap.error(str(e))
+        out = a.out or a.sweeps[0]
+        out.mkdir(parents=True, exist_ok=True)
+        (out / f"{a.merge}_map.md").write_text(table(spec, keys, pts, a.window))
+        plot(spec, keys, pts, out / f"{a.merge}_map.png", a.window)
+        print(table(spec, keys, pts, a.window))
+        return 0
     for d in a.sweeps:
         spec, keys, pts = read_sweep(d, a.window)
         out = a.out or d

@@ -3,6 +3,7 @@ import csv
 import json
 
 import numpy as np
+import pytest
 
 from fullsim.tools import morph_map
 from tests.fullsim.sheet.test_shape import square
@@ -45,3 +46,45 @@ def test_unfinished_point_is_not_called_held(tmp_path):
     d = _sweep(tmp_path, [("a", "0.004", "unfinished", {120.0: "flat", 180.0: "flat"})])
     _, _, pts = morph_map.read_sweep(d, window=60.0)
     assert pts[0]["held"] is None and pts[0]["label_end"] == "flat"
+
+
+def _sweep_named(tmp_path, name, key, sets, points):
+    d = tmp_path / name
+    (d / "runs").mkdir(parents=True)
+    (d / "sweep.json").write_text(json.dumps({"kind": "fullsim", "scene": "fig2b", "sets": sets}))
+    with open(d / "results.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["id", key, "status", "wall_seconds"])
+        for pid, v, shapes in points:
+            w.writerow([pid, v, "completed", 600.0])
+            run = d / "runs" / pid
+            run.mkdir()
+            (run / "meta.json").write_text(json.dumps({"time_s": 60.0 * max(shapes)}))
+            for m, kind in shapes.items():
+                np.savez(run / f"snapshot_{m:08.2f}min.npz", positions=square(kind), nodes=np.array([16, 16]))
+    return d
+
+
+def test_merge_takes_unswept_keys_from_set_then_scene(tmp_path):
+    a = _sweep_named(tmp_path, "a", "sheet.excess_density", ["domain.dt=3.34e-2", "sheet.snapshots=[330,390]"],
+                     [("p1", "0.004", {330.0: "dome", 390.0: "dome"})])
+    b = _sweep_named(tmp_path, "b", "species.H2O2.C_init", ["domain.dt=3.34e-2", "sheet.excess_density=0.0095"],
+                     [("p2", "500", {330.0: "flat", 390.0: "flat"})])
+    spec, keys, pts = morph_map.merge([a, b])
+    assert keys == ["sheet.excess_density", "species.H2O2.C_init"]
+    assert spec["sets"] == ["domain.dt=3.34e-2"]
+    vals = {p["id"]: p["values"] for p in pts}
+    assert vals["p2"] == {"sheet.excess_density": "0.0095", "species.H2O2.C_init": "500"}
+    from fullsim.scene import load_scene
+    assert float(vals["p1"]["species.H2O2.C_init"]) == load_scene("fig2b")["species"]["H2O2"]["C_init"]
+    assert morph_map.main([str(a), str(b), "--merge", "fig2b", "--out", str(tmp_path / "m")]) == 0
+    assert (tmp_path / "m" / "fig2b_map.png").stat().st_size > 0
+
+
+def test_merge_refuses_sweeps_run_with_other_physics(tmp_path):
+    a = _sweep_named(tmp_path, "a", "sheet.excess_density", ["domain.dt=3.34e-2"],
+                     [("p1", "0.004", {330.0: "dome", 390.0: "dome"})])
+    b = _sweep_named(tmp_path, "b", "sheet.excess_density", ["domain.dt=1.67e-2"],
+                     [("p2", "0.006", {330.0: "dome", 390.0: "dome"})])
+    with pytest.raises(ValueError, match="domain.dt"):
+        morph_map.merge([a, b])
