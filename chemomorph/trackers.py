@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import time
 
-__all__ = ["StopRun", "Tracker", "ProgressTracker", "WallClockTracker", "CallbackTracker",
+__all__ = ["StopRun", "Tracker", "ProgressTracker", "WallClockTracker", "StopFileTracker", "CallbackTracker",
            "start_all", "finish_all"]
 
 
@@ -84,6 +84,25 @@ class WallClockTracker(Tracker):
     def handle(self, state, t):
         if time.perf_counter() > self.deadline:
             raise StopRun("until")
+
+
+class StopFileTracker(Tracker):
+    """Ends the run with StopRun('stop file') once the file ``path`` exists (``touch RUN/STOP``:
+    a graceful stop that keeps the checkpoint).  A stop file left from before is removed at the
+    start, so a resumed run goes on."""
+
+    def __init__(self, path, interval: int = 1):
+        from pathlib import Path
+
+        self.path, self.interval = Path(path), int(interval)
+
+    def start(self, state, t):
+        self.path.unlink(missing_ok=True)
+
+    def handle(self, state, t):
+        if self.path.exists():
+            self.path.unlink(missing_ok=True)
+            raise StopRun("stop file")
 
 
 class CallbackTracker(Tracker):

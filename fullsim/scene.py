@@ -27,7 +27,15 @@ import numpy as np
 
 from chemomorph.config import dumps, parse_assignment
 from chemomorph.io import savez_atomic, write_text_atomic
-from chemomorph.trackers import ProgressTracker, StopRun, Tracker, WallClockTracker, finish_all, start_all
+from chemomorph.trackers import (
+    ProgressTracker,
+    StopFileTracker,
+    StopRun,
+    Tracker,
+    WallClockTracker,
+    finish_all,
+    start_all,
+)
 
 from . import checkpoint, chemistry
 from . import units as U
@@ -375,6 +383,7 @@ def total_steps(cfg, units):
 
 
 PROGRESS_STRIDE = 1000   # steps between progress-bar updates and until-deadline checks
+STOP_FILE = "STOP"       # a run stops (checkpointed, resumable) when OUTDIR/STOP appears
 
 
 def steps_to_next_event(step, intervals, stride=None):
@@ -444,6 +453,8 @@ def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
             f"sim {s.units.time_si(t) / 60.0:.2f} min")))
     if until_minutes is not None:
         trackers.append(WallClockTracker(until_minutes, PROGRESS_STRIDE))
+    if ctx.outdir is not None:   # `touch OUTDIR/STOP` stops the run with its checkpoint
+        trackers.append(StopFileTracker(ctx.outdir / STOP_FILE, PROGRESS_STRIDE))
     start_all(trackers, sim, sim.time_step)
     t1 = time.perf_counter()
     # the first step compiles / loads the cached kernels: timed apart

@@ -125,7 +125,7 @@ def held(labels: dict, t_end_min: float, window_min: float = 60.0) -> bool | Non
 
 def _row(meta: dict, cfg: dict, run_dir: Path) -> dict:
     stopped = meta.get("stopped_by")
-    row = dict(status="unfinished" if stopped == "until" else "completed",
+    row = dict(status="unfinished" if stopped in ("until", "stop file") else "completed",
                time_s=meta.get("time_s"), time_step=meta.get("time_step"),
                wall_seconds=meta.get("timing", {}).get("wall_total_s"),
                mlups=meta.get("timing", {}).get("mlups"), message=f"stopped by {stopped}")

@@ -86,3 +86,22 @@ def test_snapshots_land_on_their_own_time_step(tmp_path):
     assert steps == {"snapshot_00000.00min.npz": 0, "snapshot_00000.01min.npz": 36, "snapshot_00000.02min.npz": 72}
     with np.load(tmp_path / "fluid_00000.02min.npz") as z:   # the fluid beside the sheet, same step
         assert int(z["time_step"]) == 72 and z["velocity"].shape == (3, 16, 16, 10)
+
+
+def test_stop_file_stops_with_a_checkpoint_and_the_run_resumes(tmp_path, monkeypatch):
+    from chemomorph.trackers import StopFileTracker
+    small = ["domain.shape=[16, 16, 10]", "sheet.nodes=[6, 6]",
+             'sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [1, 4]}]', "scene.steps=2500"]
+    full, _ = run(load_scene("fig1c", small), tmp_path / "a", progress=False)
+    (tmp_path / "b").mkdir()
+    (tmp_path / "b" / "STOP").touch()
+    start = StopFileTracker.start
+    monkeypatch.setattr(StopFileTracker, "start", lambda self, state, t: None)   # keep the file: stop at once
+    stopped, meta = run(load_scene("fig1c", small), tmp_path / "b", progress=False)
+    assert meta["stopped_by"] == "stop file" and stopped.time_step == 1000
+    assert not (tmp_path / "b" / "STOP").exists() and (tmp_path / "b" / "checkpoint.npz").exists()
+    monkeypatch.setattr(StopFileTracker, "start", start)
+    (tmp_path / "b" / "STOP").touch()                  # stale: removed when the resumed run starts
+    resumed, meta = run(load_scene("fig1c", small), tmp_path / "b", resume=tmp_path / "b", progress=False)
+    assert meta["stopped_by"] == "steps" and resumed.time_step == 2500
+    assert np.array_equal(full.f, resumed.f)
