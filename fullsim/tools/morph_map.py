@@ -132,7 +132,7 @@ def _short(key):
 
 def table(spec, keys, points, window=60.0):
     head = [*(_short(k) for k in keys), "status", f"label at T - {window:g} min", "label at T", "held",
-            "T (min)", "wall (min)"]
+            "T (min)", "wall (min)", "earlier shape"]
     lines = [f"{spec['scene']}, fixed: {' '.join(spec.get('sets', [])) or '(none)'}", "",
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for p in points:
@@ -140,8 +140,20 @@ def table(spec, keys, points, window=60.0):
         lines.append("| " + " | ".join([*(p["values"][k] for k in keys), str(p["status"]),
                                         p["label_before"] or "", p["label_end"] or "", held_txt,
                                         f"{p['t_min']:.1f}" if p["t_min"] is not None else "",
-                                        f"{p['wall_s'] / 60:.1f}" if p["wall_s"] else ""]) + " |")
+                                        f"{p['wall_s'] / 60:.1f}" if p["wall_s"] else "",
+                                        "{1} at {0:g} min".format(*earlier_shape(p)) if earlier_shape(p) else ""])
+                     + " |")
     return "\n".join(lines) + "\n"
+
+
+def earlier_shape(point):
+    """(minutes, label) of the first snapshot whose shape is neither flat nor the labels at
+    T - window and T (a transient such as a roll before a lift-off), or None."""
+    for m in sorted(point.get("labels") or {}):
+        lab = point["labels"][m]
+        if lab not in ("flat", point["label_end"], point["label_before"], None):
+            return m, lab
+    return None
 
 
 def plot(spec, keys, points, path, window=60.0):
@@ -158,6 +170,9 @@ def plot(spec, keys, points, path, window=60.0):
         ax.add_patch(Rectangle((i, j), 1, 1, facecolor=colour, edgecolor="k", lw=3.0 if p["held"] else 0.5,
                                hatch=None if p["status"] == "completed" else "//"))
         txt = f"{p['label_before'] or '?'} ->\n{p['label_end'] or '?'}"
+        early = earlier_shape(p)
+        if early:
+            txt += f"\n({early[1]} at {early[0]:g} min)"
         if p["status"] != "completed" and p["t_min"] is not None:
             txt += f"\n({p['t_min']:.0f} min)"
         ax.text(i + 0.5, j + 0.5, txt, ha="center", va="center", fontsize=8,

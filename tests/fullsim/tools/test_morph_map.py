@@ -38,8 +38,18 @@ def test_labels_held_and_files(tmp_path):
     assert got == {"a": ("dome", "dome", True), "b": ("bowl", "dome", False), "c": ("lifted", "lifted", False)}
     assert morph_map.main([str(d)]) == 0
     md = (d / "map_map.md").read_text()
-    assert "| 0.004 | completed | dome | dome | yes | 390.0 | 10.0 |" in md
+    assert "| 0.004 | completed | dome | dome | yes | 390.0 | 10.0 |  |" in md
     assert (d / "map_map.png").stat().st_size > 0
+
+
+def test_a_transient_shape_before_the_window_is_named(tmp_path):
+    d = _sweep(tmp_path, [("a", "0.008", "completed", {60.0: "roll", 120.0: "lifted", 330.0: "lifted",
+                                                       390.0: "lifted"})])
+    _, _, pts = morph_map.read_sweep(d)
+    assert morph_map.earlier_shape(pts[0]) == (60.0, "roll")
+    assert morph_map.main([str(d)]) == 0
+    md = (d / "map_map.md").read_text()
+    assert "| 0.008 | completed | lifted | lifted | no | 390.0 | 10.0 | roll at 60 min |" in md
 
 
 def test_unfinished_point_is_not_called_held(tmp_path):
