@@ -149,6 +149,18 @@ def _params_line(scene, cfg, snap):
             f"dt = {d['dt']:.3g} s; {snap['path'].as_posix()}")
 
 
+def _words(scene, cfg, snap):
+    """'paper: <its word>, here: <our label>' for a panel title."""
+    from fullsim.sheet import shape
+    from fullsim.sheet.captions import CAPTIONS
+
+    sh = cfg.get("sheet", {})
+    res = shape.classify(snap["positions"], snap["nodes"], float(sh.get("r0_dx", shape.R0_DEFAULT)),
+                         float(sh.get("spacing_dx", shape.B0_DEFAULT)))
+    ours = res["label"] + (f" ({res['peaks']} peaks)" if res.get("kind") == "strip" and res["label"] == "wave" else "")
+    return f"paper {CAPTIONS[scene].words}, here {ours}"
+
+
 def figure_3d(fig_name: str, results: Path):
     """The Figure of Figs 1-4 from the committed snapshots (each must exist: see
     missing_snapshots)."""
@@ -173,7 +185,7 @@ def figure_3d(fig_name: str, results: Path):
         ax = fig.add_subplot(nrow, ncol, k + 1, projection="3d")
         axes3d.append(ax)
         dx_mm = float(cfg["domain"]["dx"]) * 1e3
-        mappable = _draw_sheet(ax, snap, dx_mm, f"({letter}) {scene} (caption: {minutes:g} min)",
+        mappable = _draw_sheet(ax, snap, dx_mm, f"({letter}) {scene}, {minutes:g} min: {_words(scene, cfg, snap)}",
                                zoom=1.4 if strip else 1.0)
         lines.append(_params_line(scene, cfg, snap))
     if fig_name == "fig1":
