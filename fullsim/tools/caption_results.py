@@ -6,7 +6,8 @@ scene of fullsim.sheet.captions.CAPTIONS, RESULTS/<scene>/ (default docs/results
 caption time T and at T - window (default 60 min).  Each snapshot is classified by
 fullsim.sheet.shape; a row says the paper's word, our label at T - window and at T, whether both
 say the paper's word, the dt of the run and its wall time.  A scene with no results gets a row
-that names the command that makes them.
+that names the command that makes them; one with only a checkpoint, or stopped before T, the
+minutes it reached and the command that resumes it.
 
 Prints a Markdown table, and writes it to --out when given.
 """
@@ -16,6 +17,9 @@ import argparse
 import json
 from pathlib import Path
 
+import numpy as np
+
+from .. import checkpoint
 from ..sheet import shape
 from ..sheet.captions import CAPTIONS, matches
 
@@ -33,6 +37,16 @@ def snapshot_at(run_dir: Path, minutes: float) -> Path | None:
         if abs(t - minutes) <= TIME_TOL_MIN and (best is None or abs(t - minutes) < best[0]):
             best = (abs(t - minutes), p)
     return best[1] if best else None
+
+
+def checkpoint_minutes(run_dir: Path) -> float | None:
+    """Simulated minutes reached by RUN_DIR/checkpoint.npz (its step count x its dt), or None."""
+    p = Path(run_dir) / checkpoint.FILENAME
+    if not p.is_file():
+        return None
+    with np.load(p) as z:
+        cfg = json.loads(str(z[checkpoint.CONFIG_KEY]))
+        return int(z["time_step"]) * float(cfg["domain"]["dt"]) / 60.0
 
 
 def _describe(res: dict | None) -> str:
@@ -53,8 +67,13 @@ def scene_row(results: Path, scene: str, window: float = 60.0) -> dict:
     row = {"scene": scene, "paper": f"{cap.words} ({cap.minutes:.0f} min)", "before": None, "at": None,
            "held": None, "dt_s": None, "wall_min": None, "missing": None}
     meta_p = d / "meta.json"
+    resume = f"`python -m fullsim run {scene} --out {d} --resume {d}`"
     if not meta_p.exists():
-        row["missing"] = f"`python -m fullsim run {scene} --out {d}`"
+        reached = checkpoint_minutes(d)
+        if reached is None:
+            row["missing"] = f"not run: `python -m fullsim run {scene} --out {d}`"
+        else:   # a run in progress, or one cut off after its last checkpoint
+            row["missing"] = f"checkpoint at {reached:.0f} min, no meta.json yet: running, or resume with {resume}"
         return row
     meta = json.loads(meta_p.read_text())
     row["dt_s"] = float(meta["config"]["domain"]["dt"])
@@ -67,7 +86,12 @@ def scene_row(results: Path, scene: str, window: float = 60.0) -> dict:
             pos, nodes, r0, b0, _ = shape.load(p)
             row[key] = shape.classify(pos, nodes, r0, b0)
     if row["at"] is None:
-        row["missing"] = f"no snapshot at {cap.minutes:.0f} min in {d}"
+        stopped = meta.get("stopped_by", "steps")
+        if stopped != "steps":
+            row["missing"] = (f"stopped by {stopped} at {float(meta.get('time_s', 0.0)) / 60.0:.0f} min; "
+                              f"resume with {resume}")
+        else:
+            row["missing"] = f"no snapshot at {cap.minutes:.0f} min in {d}"
     if row["before"] is not None and row["at"] is not None:
         row["held"] = matches(row["before"], cap) and matches(row["at"], cap)
     return row
@@ -79,7 +103,7 @@ def markdown(rows: list[dict], window: float = 60.0) -> str:
     lines = []
     for r in rows:
         if r["missing"] and r["at"] is None:
-            lines.append(f"| {r['scene']} | {r['paper']} | | | not run: {r['missing']} | | |")
+            lines.append(f"| {r['scene']} | {r['paper']} | | | {r['missing']} | | |")
             continue
         yes = {True: "yes", False: "no", None: "-"}[r["held"]]
         dt = f"{r['dt_s']:.3g}" if r["dt_s"] is not None else ""

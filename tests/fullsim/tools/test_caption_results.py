@@ -67,3 +67,23 @@ def test_snapshot_at_takes_the_nearest_within_half_a_minute(tmp_path):
 def test_bad_window_is_refused(tmp_path):
     with pytest.raises(SystemExit):
         caption_results.main([str(tmp_path), "--window", "0"])
+
+
+def test_a_run_with_only_a_checkpoint_or_stopped_early_names_the_resume(tmp_path):
+    """A run cut off after a checkpoint, or stopped before T, says how far it got and how to go on."""
+    d = tmp_path / "fig2d"
+    d.mkdir()
+    cfg = {"domain": {"dt": 0.02}}
+    np.savez(d / "checkpoint.npz", time_step=np.array(45000),
+             scene_config_json=np.array(json.dumps(cfg)))        # 45000 x 0.02 s = 15 min
+    row = caption_results.scene_row(tmp_path, "fig2d")
+    assert row["at"] is None and "checkpoint at 15 min" in row["missing"]
+    assert f"--resume {d}" in row["missing"]
+    _result(tmp_path, "fig2b", {330.0: square("dome")})
+    meta = json.loads((tmp_path / "fig2b" / "meta.json").read_text())
+    meta.update(stopped_by="until", time_s=336 * 60.0)
+    (tmp_path / "fig2b" / "meta.json").write_text(json.dumps(meta))
+    row = caption_results.scene_row(tmp_path, "fig2b")
+    assert row["before"]["label"] == "dome" and row["at"] is None
+    assert "stopped by until at 336 min" in row["missing"] and "--resume" in row["missing"]
+    assert "stopped by until" in caption_results.markdown([row])
