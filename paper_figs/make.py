@@ -11,7 +11,8 @@
 Nothing 3D is simulated by default: a figure whose 3D results are missing is skipped (or drawn
 without its 3D column) with a line naming the missing file and the command that makes it.
 ``--rerun-3d [NAME ...]`` makes them into RESULTS (scenes of Figs 1-4 to their caption times:
-hours each; ``validation`` or fig6 / fig8: the comparison profiles, about a minute).
+hours each, ``--jobs`` at a time, an unfinished run there resumed; ``validation`` or fig6 / fig8:
+the comparison profiles, about a minute).
 ``--with-3d MINUTES`` runs the 3D scenes of Figs 1-4 for MINUTES of simulated time each into
 ``DIR/3d/<scene>`` (a quick look; not the caption times).
 """
@@ -124,6 +125,9 @@ def main(argv=None) -> int:
     ap.add_argument("--rerun-3d", nargs="*", default=None, metavar="NAME",
                     help="first make the 3D results into --results: scenes fig1c ... fig4d (to their caption "
                          "times: hours each), fig6 / fig8 / validation (comparison profiles); no NAME: all")
+    ap.add_argument("--jobs", type=int, default=2,
+                    help="with --rerun-3d: scene runs at a time, one thread each (default 2); an unfinished "
+                         "run in RESULTS/<scene> is resumed")
     ap.add_argument("--with-3d", type=float, default=None, metavar="MINUTES",
                     help="also run the 3D scenes of Figs 1-4 for MINUTES of simulated time each into DIR/3d")
     args = ap.parse_args(argv)
@@ -135,7 +139,7 @@ def main(argv=None) -> int:
     if args.rerun_3d is not None:
         from .three_d import rerun_3d
         try:
-            rc = rerun_3d(args.results, args.rerun_3d)
+            rc = rerun_3d(args.results, args.rerun_3d, jobs=args.jobs)
         except ValueError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2

@@ -16,12 +16,14 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 
 __all__ = ["FIGS_3D", "PAIRS_3D", "snapshot_name", "find_snapshot", "missing_snapshots", "load_snapshot",
-           "figure_3d", "profiles_path", "load_profiles", "save_profiles", "rerun_3d", "make_hint"]
+           "figure_3d", "profiles_path", "load_profiles", "save_profiles", "unfinished", "scene_command",
+           "run_all", "rerun_3d", "make_hint"]
 
 # figure -> (panel, scene, caption time in min): the captions of Figs 1-4
 FIGS_3D = {
@@ -250,22 +252,64 @@ def load_profiles(path: Path) -> tuple[dict, str]:
 
 # ---- rerunning the 3D side (hours for Figs 1-4; not part of the default command)
 
-def rerun_3d(results: Path, names) -> int:
-    """Run each named 3D scene to its caption time into RESULTS/<scene> (its own process, so one
-    failure does not stop the rest) and each named validation pair ('fig6', 'fig8', or
-    'validation' for both) into RESULTS/validation/profiles_<pair>.npz."""
+def unfinished(run_dir: Path) -> bool:
+    """True when RUN_DIR holds a checkpoint of a run that has not reached its end (no meta.json:
+    cut off after a checkpoint; or meta.json with a stop other than 'steps': --until, STOP)."""
+    run_dir = Path(run_dir)
+    if not (run_dir / "checkpoint.npz").is_file():
+        return False
+    meta = run_dir / "meta.json"
+    if not meta.is_file():
+        return True
+    try:
+        return json.loads(meta.read_text()).get("stopped_by", "steps") != "steps"
+    except ValueError:
+        return True
+
+
+def scene_command(results: Path, scene: str) -> list[str]:
+    """The run of `scene` to its caption time into RESULTS/<scene>; an unfinished run there is
+    resumed (bit-exact), a finished one rerun from the start."""
+    d = Path(results) / scene
+    cmd = [sys.executable, "-m", "fullsim", "run", scene, "--out", str(d), "--no-progress"]
+    if unfinished(d):
+        cmd += ["--resume", str(d)]
+    return cmd
+
+
+def run_all(commands, jobs: int = 2) -> int:
+    """Each command in its own process (one failure does not stop the rest), `jobs` at a time;
+    the worst return code.  Two one-thread runs side by side on two cores are the default: on
+    the 2-core AMD machine they advanced 1.22 x faster than one two-thread run at a time
+    (docs/results/2026-12-17-3d-speed-amd.md)."""
+    if jobs < 1:
+        raise ValueError(f"jobs = {jobs}: must be >= 1")
+    pending, running, worst = list(commands), [], 0
+    while pending or running:
+        while pending and len(running) < jobs:
+            cmd = pending.pop(0)
+            print(" ".join(cmd), flush=True)
+            running.append(subprocess.Popen(cmd))
+        done = [p for p in running if p.poll() is not None]
+        for p in done:
+            worst = max(worst, p.returncode)
+            running.remove(p)
+        if not done:
+            time.sleep(0.5)
+    return worst
+
+
+def rerun_3d(results: Path, names, jobs: int = 2) -> int:
+    """Run each named 3D scene to its caption time into RESULTS/<scene> (scene_command: its own
+    process, `jobs` at a time, an unfinished run resumed) and each named validation pair
+    ('fig6', 'fig8', or 'validation' for both) into RESULTS/validation/profiles_<pair>.npz."""
     results = Path(results)
     scenes = sorted({s for panels in FIGS_3D.values() for _, s, _ in panels})
     names = list(names) or scenes + ["validation"]
     bad = [n for n in names if n not in scenes and n not in PAIRS_3D and n != "validation"]
     if bad:
         raise ValueError(f"--rerun-3d {bad}: unknown; known {scenes + list(PAIRS_3D) + ['validation']}")
-    worst = 0
-    for name in names:
-        if name in scenes:
-            cmd = [sys.executable, "-m", "fullsim", "run", name, "--out", str(results / name), "--no-progress"]
-            print(" ".join(cmd), flush=True)
-            worst = max(worst, subprocess.call(cmd))
+    worst = run_all([scene_command(results, n) for n in names if n in scenes], jobs)
     pairs = [p for p in PAIRS_3D if p in names or "validation" in names]
     if pairs:
         from validation.compare import compare_pair

@@ -1,6 +1,7 @@
 """The figure script: every lubrication figure and Table 4; Figs 1-4 and the 3D columns of
 Figs 6, 8 only from results on disk, with what is missing reported, never drawn."""
 import json
+import sys
 from types import SimpleNamespace
 
 import numpy as np
@@ -221,7 +222,17 @@ def test_rerun_3d_runs_scenes_and_pairs(tmp_path, monkeypatch):
     import validation.compare
 
     calls, pairs = [], []
-    monkeypatch.setattr(three_d.subprocess, "call", lambda cmd: calls.append(cmd) or 0)
+
+    class FakeRun:                       # a run that ends at once with status 0
+        returncode = 0
+
+        def __init__(self, cmd):
+            calls.append(cmd)
+
+        def poll(self):
+            return 0
+
+    monkeypatch.setattr(three_d.subprocess, "Popen", FakeRun)
 
     def fake_pair(pair, passive):
         pairs.append(pair)
@@ -258,3 +269,29 @@ def test_3d_minutes_are_simulated_minutes(tmp_path, monkeypatch):
     assert make.make_3d(tmp_path, 2.5, scenes=("fig2b",)) == 0
     (cmd,) = calls
     assert "--until" not in cmd and cmd[cmd.index("--set") + 1] == "scene.duration=150.0"
+
+
+def test_rerun_3d_resumes_an_unfinished_run_and_reruns_a_finished_one(tmp_path):
+    cut = tmp_path / "fig2c"              # cut off after a checkpoint: no meta.json
+    cut.mkdir()
+    (cut / "checkpoint.npz").write_bytes(b"")
+    until = tmp_path / "fig2d"            # stopped by --until
+    until.mkdir()
+    (until / "checkpoint.npz").write_bytes(b"")
+    (until / "meta.json").write_text(json.dumps({"stopped_by": "until"}))
+    done = tmp_path / "fig2b"             # reached its end
+    done.mkdir()
+    (done / "checkpoint.npz").write_bytes(b"")
+    (done / "meta.json").write_text(json.dumps({"stopped_by": "steps"}))
+    for d in (cut, until):
+        cmd = three_d.scene_command(tmp_path, d.name)
+        assert cmd[cmd.index("--resume") + 1] == str(d)
+    assert "--resume" not in three_d.scene_command(tmp_path, "fig2b")
+    assert "--resume" not in three_d.scene_command(tmp_path, "fig3b")      # nothing there yet
+
+
+def test_run_all_keeps_jobs_running_and_returns_the_worst_code():
+    cmds = [[sys.executable, "-c", f"import sys, time; time.sleep(0.2); sys.exit({rc})"] for rc in (0, 3, 0)]
+    assert three_d.run_all(cmds, jobs=2) == 3
+    with pytest.raises(ValueError, match="jobs"):
+        three_d.run_all(cmds, jobs=0)
