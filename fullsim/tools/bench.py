@@ -103,8 +103,9 @@ rr = [1/0.8] if method == Method.SRT else [1/0.8, 1/(3/16/(0.8-0.5)+0.5)]
 cfg = LBMConfig(stencil=LBStencil(Stencil.D3Q19), method=method, relaxation_rates=rr, compressible=True,
                 force_model=ForceModel.GUO, force=frc.center_vector, output={"density": rho, "velocity": vel})
 opt = LBMOptimisation(symbolic_field=src, symbolic_temporary_field=dst, cse_global=True, cse_pdfs=True)
-vec = sys.argv[5] == "simd"
-kc = ps.CreateKernelConfig(target=ps.Target.X86_AVX512 if vec else ps.Target.CPU); kc.cpu.openmp.enable = True
+vec = sys.argv[5] != "scalar"
+target = {"avx512": ps.Target.X86_AVX512, "avx": ps.Target.X86_AVX, "scalar": ps.Target.CPU}[sys.argv[5]]
+kc = ps.CreateKernelConfig(target=target); kc.cpu.openmp.enable = True
 if vec:  # explicit SIMD of pystencils (the z rows are contiguous: inner stride one)
     kc.cpu.vectorize.enable = True
     kc.cpu.vectorize.assume_inner_stride_one = True
@@ -135,11 +136,29 @@ print(json.dumps({"mlups": rec["mlups"]}))
 """
 
 
+def simd_target() -> str:
+    """The widest x86 SIMD instruction set of this CPU that pystencils can target: 'avx512' (AVX-512F),
+    'avx' (AVX2) or 'scalar', from LLVM's host feature list (what Numba compiles for)."""
+    import llvmlite.binding as ll
+    features = ll.get_host_cpu_features()
+    if features.get("avx512f"):
+        return "avx512"
+    return "avx" if features.get("avx2") else "scalar"
+
+
+def _failure(stderr: str) -> str:
+    """The lines of a failed subprocess's stderr that say what failed (compiler errors, the exception), not
+    only its last line (a compiler's caret line says nothing)."""
+    lines = [s.strip() for s in stderr.strip().splitlines() if s.strip()]
+    said = [s for s in lines if "error" in s.lower()]
+    return "; ".join((said or lines)[-3:])[:2000] if lines else "no output"
+
+
 def _subprocess_json(script, args, threads):
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     r = subprocess.run([sys.executable, "-c", script, *args], env=env, capture_output=True, text=True, timeout=900)
     if r.returncode:
-        raise RuntimeError(r.stderr.strip().splitlines()[-1] if r.stderr else "subprocess failed")
+        raise RuntimeError(f"subprocess {' '.join(args)} failed (exit {r.returncode}): {_failure(r.stderr)}")
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
@@ -150,7 +169,7 @@ def bench_lbmpy(shape, precision, threads, collision="trt", simd=False, rounds=3
     lb, ours, info = [], [], {}
     for _ in range(rounds):
         r = _subprocess_json(LBMPY_SCRIPT, [json.dumps(list(shape)), precision, collision, str(threads),
-                                            "simd" if simd else "scalar"], threads)
+                                            simd_target() if simd else "scalar"], threads)
         lb.append(r["mlups"])
         info = r
         args = [json.dumps(list(shape)), precision, str(threads)]

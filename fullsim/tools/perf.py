@@ -134,7 +134,9 @@ def measure(scene, steps, sets=(), repeats=5, python_step=False, lbmpy=False, ro
     out["ms_per_step_runs"] = [1e3 * t for t in ts]
     out["coupled_mlups"] = ncell / t_step / 1e6
     if lbmpy:
+        from .bench import simd_target
         out["lbmpy_mlups"] = float(np.median(lb))
+        out["lbmpy_simd"] = simd_target()
         out["lbmpy_mlups_runs"] = lb
         out["ratio_to_lbmpy"] = out["coupled_mlups"] / out["lbmpy_mlups"]
     if python_step:
@@ -198,8 +200,8 @@ def _parts(sim, sheet, steps, repeats):
 
 
 def _lbmpy_mlups(shape, precision, threads):
-    from .bench import LBMPY_SCRIPT, _subprocess_json
-    return _subprocess_json(LBMPY_SCRIPT, [json.dumps(list(shape)), precision, "trt", str(threads), "simd"],
+    from .bench import LBMPY_SCRIPT, _subprocess_json, simd_target
+    return _subprocess_json(LBMPY_SCRIPT, [json.dumps(list(shape)), precision, "trt", str(threads), simd_target()],
                             threads)["mlups"]
 
 
@@ -221,7 +223,8 @@ def report(r):
     lines.append("  parts (ms per step): " + ", ".join(f"{k} {v:.3f}" for k, v in r["parts_ms_per_step"].items())
                  + f"; LBM alone {r['mlups_lbm']:.1f} MLUPS")
     if "lbmpy_mlups" in r:
-        lines.append(f"  lbmpy D3Q19 TRT (bare kernel, same box and threads) {r['lbmpy_mlups']:.1f} MLUPS "
+        lines.append(f"  lbmpy D3Q19 TRT (bare kernel, {r.get('lbmpy_simd', '?')} SIMD, same box and threads) "
+                     f"{r['lbmpy_mlups']:.1f} MLUPS "
                      f"(runs {', '.join(f'{v:.1f}' for v in r['lbmpy_mlups_runs'])}); coupled step / lbmpy = "
                      f"{r['ratio_to_lbmpy']:.2f}")
     lines.append(f"  load average (1 min) before / after: {r['loadavg_before'][0]:.2f} / {r['loadavg_after'][0]:.2f} "
