@@ -35,21 +35,40 @@ def fused_step_f64(fs, fd, rho, u, F, nx, ny, nz, wp, wm):
     """Pull-stream from fs (post-collision, padded), collide with Guo forcing, store in fd.
 
     Writes rho and the half-force-corrected velocity u of the streamed state.
-    wp, wm: TRT rates omega+ and omega- (BGK: wp == wm)."""
+    wp, wm: TRT rates omega+ and omega- (BGK: wp == wm).
+
+    The cell loop runs over one x-slab at a time as a single contiguous run of the padded
+    array (every y row with its two z ghost cells): on the paper's boxes (nz = 15) a loop over
+    one z row is too short to vectorise well.  The force comes in and rho, u go out through
+    slab-sized temporaries in the padded layout; the z ghost cells are computed too and their
+    results multiplied by zero (fill_ghosts rewrites every ghost entry a fluid cell pulls)."""
     sy = nz + 2
     sx = (ny + 2) * (nz + 2)
+    nsl = ny * sy
     ap = ONE_f64 - HALF_f64 * wp
     am = ONE_f64 - HALF_f64 * wm
-    for xy in prange(nx * ny):
-        x = xy // ny
-        y = xy - x * ny
-        p0 = (x + 1) * sx + (y + 1) * sy + 1
-        c0 = xy * nz
+    live = np.zeros(nsl, np.float64)   # 1 on fluid cells, 0 on the z ghosts of the slab
+    for y in range(ny):
         for z in range(nz):
-            p = p0 + z
+            live[y * sy + z + 1] = ONE_f64
+    for x in prange(nx):
+        Ft = np.zeros((3, nsl), np.float64)
+        rt = np.empty(nsl, np.float64)
+        ut = np.empty((3, nsl), np.float64)
+        for y in range(ny):
+            for z in range(nz):
+                c = (x * ny + y) * nz + z
+                k = y * sy + z + 1
+                Ft[0, k] = F[0, c]
+                Ft[1, k] = F[1, c]
+                Ft[2, k] = F[2, c]
+        pb = (x + 1) * sx + sy
+        for k in range(nsl):
             # unsigned indices: no negative-index wraparound test, so LLVM sees affine addresses
-            uc = uint64(c0 + z)
-            up = uint64(p)
+            uc = uint64(k)
+            up = uint64(pb + k)
+            p = pb + k
+            m = live[uc]
             f0 = fs[0, uint64(p)]
             f1 = fs[1, uint64(p - sx)]
             f2 = fs[2, uint64(p + sx)]
@@ -73,76 +92,84 @@ def fused_step_f64(fs, fd, rho, u, F, nx, ny, nz, wp, wm):
             mx = f1 - f2 + f7 - f8 + f9 - f10 + f11 - f12 + f13 - f14
             my = f3 - f4 + f7 - f8 - f13 + f14 + f15 - f16 + f17 - f18
             mz = f5 - f6 + f9 - f10 - f11 + f12 + f15 - f16 - f17 + f18
-            Fx = F[0, uc]
-            Fy = F[1, uc]
-            Fz = F[2, uc]
+            Fx = Ft[0, uc]
+            Fy = Ft[1, uc]
+            Fz = Ft[2, uc]
             r = ONE_f64 + drho
             ir = ONE_f64 / r
             ux = (mx + HALF_f64 * Fx) * ir
             uy = (my + HALF_f64 * Fy) * ir
             uz = (mz + HALF_f64 * Fz) * ir
-            rho[uc] = r
-            u[0, uc] = ux
-            u[1, uc] = uy
-            u[2, uc] = uz
+            rt[uc] = r
+            ut[0, uc] = ux
+            ut[1, uc] = uy
+            ut[2, uc] = uz
             usq = ux * ux + uy * uy + uz * uz
             uF = ux * Fx + uy * Fy + uz * Fz
             eq0 = W0_f64 * (drho - C1_5_f64 * r * usq)
-            fd[0, up] = f0 - wp * (f0 - eq0) - ap * C3_f64 * W0_f64 * uF
+            fd[0, up] = (f0 - wp * (f0 - eq0) - ap * C3_f64 * W0_f64 * uF) * m
             cu = ux
             cF = Fx
             gp = wp * (HALF_f64 * (f1 + f2) - W1_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W1_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
             gm = wm * (HALF_f64 * (f1 - f2) - W1_f64 * C3_f64 * r * cu) - am * W1_f64 * C3_f64 * cF
-            fd[1, up] = f1 - gp - gm
-            fd[2, up] = f2 - gp + gm
+            fd[1, up] = (f1 - gp - gm) * m
+            fd[2, up] = (f2 - gp + gm) * m
             cu = uy
             cF = Fy
             gp = wp * (HALF_f64 * (f3 + f4) - W1_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W1_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
             gm = wm * (HALF_f64 * (f3 - f4) - W1_f64 * C3_f64 * r * cu) - am * W1_f64 * C3_f64 * cF
-            fd[3, up] = f3 - gp - gm
-            fd[4, up] = f4 - gp + gm
+            fd[3, up] = (f3 - gp - gm) * m
+            fd[4, up] = (f4 - gp + gm) * m
             cu = uz
             cF = Fz
             gp = wp * (HALF_f64 * (f5 + f6) - W1_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W1_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
             gm = wm * (HALF_f64 * (f5 - f6) - W1_f64 * C3_f64 * r * cu) - am * W1_f64 * C3_f64 * cF
-            fd[5, up] = f5 - gp - gm
-            fd[6, up] = f6 - gp + gm
+            fd[5, up] = (f5 - gp - gm) * m
+            fd[6, up] = (f6 - gp + gm) * m
             cu = ux + uy
             cF = Fx + Fy
             gp = wp * (HALF_f64 * (f7 + f8) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
             gm = wm * (HALF_f64 * (f7 - f8) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
-            fd[7, up] = f7 - gp - gm
-            fd[8, up] = f8 - gp + gm
+            fd[7, up] = (f7 - gp - gm) * m
+            fd[8, up] = (f8 - gp + gm) * m
             cu = ux + uz
             cF = Fx + Fz
             gp = wp * (HALF_f64 * (f9 + f10) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
             gm = wm * (HALF_f64 * (f9 - f10) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
-            fd[9, up] = f9 - gp - gm
-            fd[10, up] = f10 - gp + gm
+            fd[9, up] = (f9 - gp - gm) * m
+            fd[10, up] = (f10 - gp + gm) * m
             cu = ux - uz
             cF = Fx - Fz
             gp = wp * (HALF_f64 * (f11 + f12) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
             gm = wm * (HALF_f64 * (f11 - f12) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
-            fd[11, up] = f11 - gp - gm
-            fd[12, up] = f12 - gp + gm
+            fd[11, up] = (f11 - gp - gm) * m
+            fd[12, up] = (f12 - gp + gm) * m
             cu = ux - uy
             cF = Fx - Fy
             gp = wp * (HALF_f64 * (f13 + f14) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
             gm = wm * (HALF_f64 * (f13 - f14) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
-            fd[13, up] = f13 - gp - gm
-            fd[14, up] = f14 - gp + gm
+            fd[13, up] = (f13 - gp - gm) * m
+            fd[14, up] = (f14 - gp + gm) * m
             cu = uy + uz
             cF = Fy + Fz
             gp = wp * (HALF_f64 * (f15 + f16) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
             gm = wm * (HALF_f64 * (f15 - f16) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
-            fd[15, up] = f15 - gp - gm
-            fd[16, up] = f16 - gp + gm
+            fd[15, up] = (f15 - gp - gm) * m
+            fd[16, up] = (f16 - gp + gm) * m
             cu = uy - uz
             cF = Fy - Fz
             gp = wp * (HALF_f64 * (f17 + f18) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
             gm = wm * (HALF_f64 * (f17 - f18) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
-            fd[17, up] = f17 - gp - gm
-            fd[18, up] = f18 - gp + gm
+            fd[17, up] = (f17 - gp - gm) * m
+            fd[18, up] = (f18 - gp + gm) * m
+        for y in range(ny):
+            for z in range(nz):
+                c = (x * ny + y) * nz + z
+                k = y * sy + z + 1
+                rho[c] = rt[k]
+                u[0, c] = ut[0, k]
+                u[1, c] = ut[1, k]
+                u[2, c] = ut[2, k]
 
 
 @njit(parallel=True, fastmath=_FM, cache=True)
@@ -150,21 +177,40 @@ def fused_step_f32(fs, fd, rho, u, F, nx, ny, nz, wp, wm):
     """Pull-stream from fs (post-collision, padded), collide with Guo forcing, store in fd.
 
     Writes rho and the half-force-corrected velocity u of the streamed state.
-    wp, wm: TRT rates omega+ and omega- (BGK: wp == wm)."""
+    wp, wm: TRT rates omega+ and omega- (BGK: wp == wm).
+
+    The cell loop runs over one x-slab at a time as a single contiguous run of the padded
+    array (every y row with its two z ghost cells): on the paper's boxes (nz = 15) a loop over
+    one z row is too short to vectorise well.  The force comes in and rho, u go out through
+    slab-sized temporaries in the padded layout; the z ghost cells are computed too and their
+    results multiplied by zero (fill_ghosts rewrites every ghost entry a fluid cell pulls)."""
     sy = nz + 2
     sx = (ny + 2) * (nz + 2)
+    nsl = ny * sy
     ap = ONE_f32 - HALF_f32 * wp
     am = ONE_f32 - HALF_f32 * wm
-    for xy in prange(nx * ny):
-        x = xy // ny
-        y = xy - x * ny
-        p0 = (x + 1) * sx + (y + 1) * sy + 1
-        c0 = xy * nz
+    live = np.zeros(nsl, np.float32)   # 1 on fluid cells, 0 on the z ghosts of the slab
+    for y in range(ny):
         for z in range(nz):
-            p = p0 + z
+            live[y * sy + z + 1] = ONE_f32
+    for x in prange(nx):
+        Ft = np.zeros((3, nsl), np.float32)
+        rt = np.empty(nsl, np.float32)
+        ut = np.empty((3, nsl), np.float32)
+        for y in range(ny):
+            for z in range(nz):
+                c = (x * ny + y) * nz + z
+                k = y * sy + z + 1
+                Ft[0, k] = F[0, c]
+                Ft[1, k] = F[1, c]
+                Ft[2, k] = F[2, c]
+        pb = (x + 1) * sx + sy
+        for k in range(nsl):
             # unsigned indices: no negative-index wraparound test, so LLVM sees affine addresses
-            uc = uint64(c0 + z)
-            up = uint64(p)
+            uc = uint64(k)
+            up = uint64(pb + k)
+            p = pb + k
+            m = live[uc]
             f0 = fs[0, uint64(p)]
             f1 = fs[1, uint64(p - sx)]
             f2 = fs[2, uint64(p + sx)]
@@ -188,76 +234,84 @@ def fused_step_f32(fs, fd, rho, u, F, nx, ny, nz, wp, wm):
             mx = f1 - f2 + f7 - f8 + f9 - f10 + f11 - f12 + f13 - f14
             my = f3 - f4 + f7 - f8 - f13 + f14 + f15 - f16 + f17 - f18
             mz = f5 - f6 + f9 - f10 - f11 + f12 + f15 - f16 - f17 + f18
-            Fx = F[0, uc]
-            Fy = F[1, uc]
-            Fz = F[2, uc]
+            Fx = Ft[0, uc]
+            Fy = Ft[1, uc]
+            Fz = Ft[2, uc]
             r = ONE_f32 + drho
             ir = ONE_f32 / r
             ux = (mx + HALF_f32 * Fx) * ir
             uy = (my + HALF_f32 * Fy) * ir
             uz = (mz + HALF_f32 * Fz) * ir
-            rho[uc] = r
-            u[0, uc] = ux
-            u[1, uc] = uy
-            u[2, uc] = uz
+            rt[uc] = r
+            ut[0, uc] = ux
+            ut[1, uc] = uy
+            ut[2, uc] = uz
             usq = ux * ux + uy * uy + uz * uz
             uF = ux * Fx + uy * Fy + uz * Fz
             eq0 = W0_f32 * (drho - C1_5_f32 * r * usq)
-            fd[0, up] = f0 - wp * (f0 - eq0) - ap * C3_f32 * W0_f32 * uF
+            fd[0, up] = (f0 - wp * (f0 - eq0) - ap * C3_f32 * W0_f32 * uF) * m
             cu = ux
             cF = Fx
             gp = wp * (HALF_f32 * (f1 + f2) - W1_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W1_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
             gm = wm * (HALF_f32 * (f1 - f2) - W1_f32 * C3_f32 * r * cu) - am * W1_f32 * C3_f32 * cF
-            fd[1, up] = f1 - gp - gm
-            fd[2, up] = f2 - gp + gm
+            fd[1, up] = (f1 - gp - gm) * m
+            fd[2, up] = (f2 - gp + gm) * m
             cu = uy
             cF = Fy
             gp = wp * (HALF_f32 * (f3 + f4) - W1_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W1_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
             gm = wm * (HALF_f32 * (f3 - f4) - W1_f32 * C3_f32 * r * cu) - am * W1_f32 * C3_f32 * cF
-            fd[3, up] = f3 - gp - gm
-            fd[4, up] = f4 - gp + gm
+            fd[3, up] = (f3 - gp - gm) * m
+            fd[4, up] = (f4 - gp + gm) * m
             cu = uz
             cF = Fz
             gp = wp * (HALF_f32 * (f5 + f6) - W1_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W1_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
             gm = wm * (HALF_f32 * (f5 - f6) - W1_f32 * C3_f32 * r * cu) - am * W1_f32 * C3_f32 * cF
-            fd[5, up] = f5 - gp - gm
-            fd[6, up] = f6 - gp + gm
+            fd[5, up] = (f5 - gp - gm) * m
+            fd[6, up] = (f6 - gp + gm) * m
             cu = ux + uy
             cF = Fx + Fy
             gp = wp * (HALF_f32 * (f7 + f8) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
             gm = wm * (HALF_f32 * (f7 - f8) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
-            fd[7, up] = f7 - gp - gm
-            fd[8, up] = f8 - gp + gm
+            fd[7, up] = (f7 - gp - gm) * m
+            fd[8, up] = (f8 - gp + gm) * m
             cu = ux + uz
             cF = Fx + Fz
             gp = wp * (HALF_f32 * (f9 + f10) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
             gm = wm * (HALF_f32 * (f9 - f10) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
-            fd[9, up] = f9 - gp - gm
-            fd[10, up] = f10 - gp + gm
+            fd[9, up] = (f9 - gp - gm) * m
+            fd[10, up] = (f10 - gp + gm) * m
             cu = ux - uz
             cF = Fx - Fz
             gp = wp * (HALF_f32 * (f11 + f12) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
             gm = wm * (HALF_f32 * (f11 - f12) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
-            fd[11, up] = f11 - gp - gm
-            fd[12, up] = f12 - gp + gm
+            fd[11, up] = (f11 - gp - gm) * m
+            fd[12, up] = (f12 - gp + gm) * m
             cu = ux - uy
             cF = Fx - Fy
             gp = wp * (HALF_f32 * (f13 + f14) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
             gm = wm * (HALF_f32 * (f13 - f14) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
-            fd[13, up] = f13 - gp - gm
-            fd[14, up] = f14 - gp + gm
+            fd[13, up] = (f13 - gp - gm) * m
+            fd[14, up] = (f14 - gp + gm) * m
             cu = uy + uz
             cF = Fy + Fz
             gp = wp * (HALF_f32 * (f15 + f16) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
             gm = wm * (HALF_f32 * (f15 - f16) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
-            fd[15, up] = f15 - gp - gm
-            fd[16, up] = f16 - gp + gm
+            fd[15, up] = (f15 - gp - gm) * m
+            fd[16, up] = (f16 - gp + gm) * m
             cu = uy - uz
             cF = Fy - Fz
             gp = wp * (HALF_f32 * (f17 + f18) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
             gm = wm * (HALF_f32 * (f17 - f18) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
-            fd[17, up] = f17 - gp - gm
-            fd[18, up] = f18 - gp + gm
+            fd[17, up] = (f17 - gp - gm) * m
+            fd[18, up] = (f18 - gp + gm) * m
+        for y in range(ny):
+            for z in range(nz):
+                c = (x * ny + y) * nz + z
+                k = y * sy + z + 1
+                rho[c] = rt[k]
+                u[0, c] = ut[0, k]
+                u[1, c] = ut[1, k]
+                u[2, c] = ut[2, k]
 
 
 @njit(cache=True)  # serial: a few percent of the cells; threads would cost more than they save

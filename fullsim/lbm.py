@@ -15,6 +15,7 @@ import functools
 import numpy as np
 
 from . import _d3q19_kernels as K
+from ._cache import clear_stale
 from .lattice import CS2, d3q19
 
 MAGIC_TRT = 3.0 / 16.0
@@ -85,7 +86,7 @@ LLVM_VECTORIZE_OPTIONS = ("-vectorize-memory-check-threshold=4096", "-runtime-me
 
 @functools.cache
 def allow_kernel_vectorization():
-    """The fused kernel reads 19 + 3 rows and writes 19 + 4; vectorising its z loop needs more runtime
+    """The fused kernel reads 19 + 3 rows and writes 19 + 4; vectorising its cell loop needs more runtime
     alias checks than LLVM's default limit (8), so it stays scalar (measured: 3-5x slower). Raising the
     limit only allows more checks, it never changes results. Process-wide LLVM option, set once, before
     the kernel is first compiled (the kernel file's Numba cache then holds the vectorised code)."""
@@ -102,6 +103,7 @@ def make_fused_step(shape, precision="double", periodic=(False, False, False)):
     if precision not in PRECISIONS:
         raise ValueError(f"precision = {precision!r}; allowed {tuple(PRECISIONS)}")
     dtype = PRECISIONS[precision]
+    clear_stale()        # before anything jitted is loaded from the cache
     allow_kernel_vectorization()
     kernel = K.fused_step_f64 if dtype == np.float64 else K.fused_step_f32
     links = build_links(shape, periodic)
