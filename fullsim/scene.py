@@ -471,6 +471,7 @@ def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
             "timing": {"build_s": t_build, "first_step_s": t_first, "run_s": t_run,
                        "mlups": np.prod(sim.shape) * (sim.time_step - s_start) / max(t_run, 1e-12) / 1e6}}
     meta.update(finish_all(trackers, sim, sim.time_step))
+    meta["code"] = code_info()
     if ctx.outdir is not None:
         checkpoint.write(sim, ctx.outdir, cfg)
         meta["checkpoint"] = checkpoint.FILENAME
@@ -479,6 +480,16 @@ def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
     if ctx.outdir is not None:
         write_text_atomic(ctx.outdir / "meta.json", dumps(meta))
     return sim, meta
+
+
+def code_info() -> dict:
+    """What computed the run: package versions, the git commit of the checkout (with '-dirty' for
+    uncommitted changes) and the SHA-256 of the fullsim package's source (fullsim._cache)."""
+    from chemomorph.provenance import git_describe, versions
+
+    from ._cache import PACKAGE, source_hash
+    return {"versions": versions(("numpy", "numba", "scipy", "chemomorph")), "git": git_describe(PACKAGE),
+            "fullsim_source_sha256": source_hash(PACKAGE)}
 
 
 def _prior_wall_seconds(resume_dir):

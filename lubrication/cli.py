@@ -3,29 +3,20 @@
 from __future__ import annotations
 
 import argparse
-import functools
-import platform
 import sys
 from dataclasses import asdict
-from importlib import metadata
 from pathlib import Path
 
 from chemomorph.config import dumps
 from chemomorph.io import savez_atomic, write_text_atomic
+from chemomorph.provenance import versions
 from chemomorph.trackers import ProgressTracker
 
 __all__ = ["main", "run_scene", "write_solution"]
 
 
-@functools.lru_cache(maxsize=1)
 def _versions() -> dict:
-    out = {"python": platform.python_version()}
-    for pkg in ("numpy", "scipy", "numba", "scikit-sundae", "py-pde", "matplotlib", "chemomorph"):
-        try:
-            out[pkg] = metadata.version(pkg)
-        except metadata.PackageNotFoundError:
-            out[pkg] = None
-    return out
+    return versions(("numpy", "scipy", "numba", "scikit-sundae", "py-pde", "matplotlib", "chemomorph"))
 
 
 def write_solution(sol, model, scene, out: Path, flow=None, plots: bool = True, netcdf: bool = False) -> None:

@@ -124,6 +124,12 @@ def test_cli_run_writes_meta_and_fields(tmp_path, capsys):
     assert rc == 0
     meta = json.loads((tmp_path / "meta.json").read_text())
     assert meta["time_step"] == 40 and meta["lattice"]["collision"] == "bgk"
+    # what computed it: the versions installed here and the hash of the source as it is now
+    import numba
+
+    from fullsim import _cache
+    assert meta["code"]["versions"]["numba"] == numba.__version__
+    assert meta["code"]["fullsim_source_sha256"] == _cache.source_hash(_cache.PACKAGE)
     with np.load(tmp_path / "fields.npz") as z:
         assert z["conc"].shape == (2, 8, 8, 6) and z["u"].shape == (3, 8, 8, 6)
     assert cli.main(["run", "urease_walls", "--set", "fluid.nu=1e-3", "--no-progress"]) == 2
