@@ -1,4 +1,4 @@
-"""python -m fullsim.tools.caption_results [RESULTS] [--out FILE] [--window MIN]
+"""python -m fullsim.tools.caption_results [RESULTS] [--out FILE] [--into README] [--window MIN]
 
 The committed caption-time results of the eleven sheet scenes against the paper's words: for each
 scene of fullsim.sheet.captions.CAPTIONS, RESULTS/<scene>/ (default docs/results/<scene>/, written by
@@ -9,7 +9,8 @@ say the paper's word, the dt of the run and its wall time.  A scene with no resu
 that names the command that makes them; one with only a checkpoint, or stopped before T, the
 minutes it reached and the command that resumes it.
 
-Prints a Markdown table, and writes it to --out when given.
+Prints a Markdown table, writes it to --out when given, and with --into FILE puts it between the
+lines ``<!-- caption_results -->`` and ``<!-- /caption_results -->`` of FILE (the README's table).
 """
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ from ..sheet import shape
 from ..sheet.captions import CAPTIONS, matches
 
 TIME_TOL_MIN = 0.5    # a snapshot within half a minute of the time asked for
+BEGIN, END = "<!-- caption_results -->", "<!-- /caption_results -->"   # --into replaces what lies between
 
 
 def snapshot_at(run_dir: Path, minutes: float) -> Path | None:
@@ -65,7 +67,7 @@ def scene_row(results: Path, scene: str, window: float = 60.0) -> dict:
     cap = CAPTIONS[scene]
     d = Path(results) / scene
     row = {"scene": scene, "paper": f"{cap.words} ({cap.minutes:.0f} min)", "before": None, "at": None,
-           "held": None, "dt_s": None, "wall_min": None, "missing": None}
+           "held": None, "dt_s": None, "wall_min": None, "missing": None, "picture": None}
     meta_p = d / "meta.json"
     resume = f"`python -m fullsim run {scene} --out {d} --resume {d}`"
     if not meta_p.exists():
@@ -85,6 +87,9 @@ def scene_row(results: Path, scene: str, window: float = 60.0) -> dict:
         if p is not None:
             pos, nodes, r0, b0, _ = shape.load(p)
             row[key] = shape.classify(pos, nodes, r0, b0)
+    at = snapshot_at(d, cap.minutes)
+    if at is not None and at.with_suffix(".png").exists():
+        row["picture"] = at.with_suffix(".png").as_posix()
     if row["at"] is None:
         stopped = meta.get("stopped_by", "steps")
         if stopped != "steps":
@@ -98,18 +103,19 @@ def scene_row(results: Path, scene: str, window: float = 60.0) -> dict:
 
 
 def markdown(rows: list[dict], window: float = 60.0) -> str:
-    head = (f"| scene | paper | ours at T - {window:.0f} | ours at T | the paper's at both | dt (s) | wall (min) |\n"
-            "|---|---|---|---|---|---|---|\n")
+    head = (f"| scene | paper | ours at T - {window:.0f} | ours at T | the paper's at both | dt (s) | wall (min) "
+            "| picture at T |\n|---|---|---|---|---|---|---|---|\n")
     lines = []
     for r in rows:
         if r["missing"] and r["at"] is None:
-            lines.append(f"| {r['scene']} | {r['paper']} | | | {r['missing']} | | |")
+            lines.append(f"| {r['scene']} | {r['paper']} | | | {r['missing']} | | | |")
             continue
         yes = {True: "yes", False: "no", None: "-"}[r["held"]]
         dt = f"{r['dt_s']:.3g}" if r["dt_s"] is not None else ""
         wall = f"{r['wall_min']:.0f}" if r["wall_min"] is not None else ""
+        pic = f"[png]({r['picture']})" if r.get("picture") else ""
         lines.append(f"| {r['scene']} | {r['paper']} | {_describe(r['before'])} | {_describe(r['at'])} | {yes} "
-                     f"| {dt} | {wall} |")
+                     f"| {dt} | {wall} | {pic} |")
     return head + "\n".join(lines) + "\n"
 
 
@@ -117,6 +123,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m fullsim.tools.caption_results", description=__doc__.split("\n\n")[1])
     ap.add_argument("results", nargs="?", default="docs/results", type=Path)
     ap.add_argument("--out", type=Path, default=None, help="also write the table to this file")
+    ap.add_argument("--into", type=Path, default=None,
+                    help=f"replace the lines between {BEGIN!r} and {END!r} in this file (a README) with the table")
     ap.add_argument("--window", type=float, default=60.0, help="minutes before T of the second label (default 60)")
     ap.add_argument("--scenes", nargs="*", default=list(CAPTIONS), choices=list(CAPTIONS))
     a = ap.parse_args(argv)
@@ -127,7 +135,23 @@ def main(argv=None) -> int:
     if a.out:
         a.out.parent.mkdir(parents=True, exist_ok=True)
         a.out.write_text(text)
+    if a.into:
+        try:
+            a.into.write_text(replace_block(a.into.read_text(), text))
+        except ValueError as e:
+            ap.error(f"--into {a.into}: {e}")
     return 0
+
+
+def replace_block(doc: str, table: str) -> str:
+    """doc with the lines between the BEGIN and END marker lines replaced by table."""
+    lines = doc.splitlines(keepends=True)
+    try:
+        i = next(k for k, s in enumerate(lines) if s.strip() == BEGIN)
+        j = next(k for k, s in enumerate(lines) if s.strip() == END and k > i)
+    except StopIteration:
+        raise ValueError(f"no {BEGIN} ... {END} block") from None
+    return "".join(lines[:i + 1]) + table + "".join(lines[j:])
 
 
 if __name__ == "__main__":

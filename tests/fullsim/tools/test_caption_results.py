@@ -51,7 +51,7 @@ def test_rows_held_not_held_and_missing(tmp_path):
     out = tmp_path / "table.md"
     assert caption_results.main([str(tmp_path), "--scenes", "fig2b", "fig2c", "fig4b", "fig2d", "--out", str(out)]) == 0
     md = out.read_text().splitlines()
-    assert md[2] == "| fig2b | dome (390 min) | dome | dome | yes | 0.0167 | 30 |"
+    assert md[2] == "| fig2b | dome (390 min) | dome | dome | yes | 0.0167 | 30 |  |"
     assert md[3].startswith("| fig2c | bowl (390 min) | dome | bowl | no |")
     assert "wave (2 peaks)" in md[4]
     assert "not run: `python -m fullsim run fig2d" in md[5]
@@ -87,3 +87,19 @@ def test_a_run_with_only_a_checkpoint_or_stopped_early_names_the_resume(tmp_path
     assert row["before"]["label"] == "dome" and row["at"] is None
     assert "stopped by until at 336 min" in row["missing"] and "--resume" in row["missing"]
     assert "stopped by until" in caption_results.markdown([row])
+
+
+def test_the_table_goes_between_the_markers_with_a_link_to_the_picture(tmp_path):
+    _result(tmp_path, "fig2b", {330.0: square("dome"), 390.0: square("dome")})
+    png = tmp_path / "fig2b" / "snapshot_00390.00min.png"
+    png.write_bytes(b"")
+    readme = tmp_path / "README.md"
+    readme.write_text("# title\nbefore\n<!-- caption_results -->\nold table\n<!-- /caption_results -->\nafter\n")
+    assert caption_results.main([str(tmp_path), "--scenes", "fig2b", "--into", str(readme)]) == 0
+    text = readme.read_text()
+    assert "old table" not in text and text.startswith("# title\nbefore\n<!-- caption_results -->\n| scene |")
+    assert text.endswith("<!-- /caption_results -->\nafter\n")
+    assert f"[png]({png.as_posix()})" in text
+    readme.write_text("no markers\n")
+    with pytest.raises(SystemExit):
+        caption_results.main([str(tmp_path), "--scenes", "fig2b", "--into", str(readme)])
