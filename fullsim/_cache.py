@@ -28,12 +28,19 @@ def source_hash(root: Path) -> str:
     return h.hexdigest()
 
 
-def clear_stale_in(root: Path) -> int:
-    """Remove root's Numba cache index files if its source changed since the last call; the number
-    removed.  Missing files are fine (another process may clear at the same time)."""
+@functools.cache
+def package_hash() -> str:
+    """source_hash of the fullsim package, taken once per process: the source this process compiles."""
+    return source_hash(PACKAGE)
+
+
+def clear_stale_in(root: Path, now: str | None = None) -> int:
+    """Remove root's Numba cache index files if its source (hash `now`, computed when not given)
+    changed since the last call; the number removed.  Missing files are fine (another process may
+    clear at the same time)."""
     root = Path(root)
     stamp = root / "__pycache__" / STAMP
-    now = source_hash(root)
+    now = source_hash(root) if now is None else now
     try:
         if stamp.read_text() == now:
             return 0
@@ -59,4 +66,4 @@ def clear_stale_in(root: Path) -> int:
 @functools.cache
 def clear_stale() -> int:
     """clear_stale_in(the fullsim package), once per process."""
-    return clear_stale_in(PACKAGE)
+    return clear_stale_in(PACKAGE, package_hash())

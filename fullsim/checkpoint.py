@@ -18,7 +18,7 @@ from chemomorph.io import savez_atomic
 
 from .units import SetupError
 
-__all__ = ["FILENAME", "RUN_CONTROL_KEYS", "write", "load", "config_differences"]
+__all__ = ["FILENAME", "RUN_CONTROL_KEYS", "write", "load", "config_differences", "unfinished"]
 
 FILENAME = "checkpoint.npz"
 CONFIG_KEY = "scene_config_json"
@@ -84,3 +84,18 @@ def load(run_dir, cfg: dict) -> dict:
         raise SetupError(f"--resume {run_dir}: the checkpoint was made by another configuration: "
                          f"{shown}{more}; only {sorted(RUN_CONTROL_KEYS)} may change on resume")
     return state
+
+
+def unfinished(run_dir: Path) -> bool:
+    """True when RUN_DIR holds a checkpoint of a run that has not reached its end (no meta.json:
+    cut off after a checkpoint; or meta.json with a stop other than 'steps': --until, STOP)."""
+    run_dir = Path(run_dir)
+    if not (run_dir / FILENAME).is_file():
+        return False
+    meta = run_dir / "meta.json"
+    if not meta.is_file():
+        return True
+    try:
+        return json.loads(meta.read_text()).get("stopped_by", "steps") != "steps"
+    except ValueError:
+        return True

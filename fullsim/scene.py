@@ -441,6 +441,7 @@ def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
     """Set up (setup_run), step to the scene's end or until a tracker stops the run (the
     wall-clock limit `until_minutes` is one), and write meta.json and checkpoint.npz into outdir."""
     t0 = time.perf_counter()
+    code = code_info()   # the source as this run starts (an edit or commit during a long run is not it)
     sim, ctx = setup_run(cfg, outdir, resume)
     n_total = total_steps(cfg, sim.units)
     prior_wall = _prior_wall_seconds(Path(resume)) if resume is not None else 0.0
@@ -471,7 +472,7 @@ def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
             "timing": {"build_s": t_build, "first_step_s": t_first, "run_s": t_run,
                        "mlups": np.prod(sim.shape) * (sim.time_step - s_start) / max(t_run, 1e-12) / 1e6}}
     meta.update(finish_all(trackers, sim, sim.time_step))
-    meta["code"] = code_info()
+    meta["code"] = code
     if ctx.outdir is not None:
         checkpoint.write(sim, ctx.outdir, cfg)
         meta["checkpoint"] = checkpoint.FILENAME
@@ -487,9 +488,9 @@ def code_info() -> dict:
     uncommitted changes) and the SHA-256 of the fullsim package's source (fullsim._cache)."""
     from chemomorph.provenance import git_describe, versions
 
-    from ._cache import PACKAGE, source_hash
+    from ._cache import PACKAGE, package_hash
     return {"versions": versions(("numpy", "numba", "scipy", "chemomorph")), "git": git_describe(PACKAGE),
-            "fullsim_source_sha256": source_hash(PACKAGE)}
+            "fullsim_source_sha256": package_hash()}
 
 
 def _prior_wall_seconds(resume_dir):

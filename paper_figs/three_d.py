@@ -21,8 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
+from fullsim.checkpoint import unfinished
+
 __all__ = ["FIGS_3D", "PAIRS_3D", "snapshot_name", "find_snapshot", "missing_snapshots", "load_snapshot",
-           "figure_3d", "profiles_path", "load_profiles", "save_profiles", "unfinished", "scene_command",
+           "figure_3d", "profiles_path", "load_profiles", "save_profiles", "scene_command",
            "run_all", "rerun_3d", "make_hint"]
 
 # figure -> (panel, scene, caption time in min): the captions of Figs 1-4
@@ -251,21 +253,6 @@ def load_profiles(path: Path) -> tuple[dict, str]:
 
 
 # ---- rerunning the 3D side (hours for Figs 1-4; not part of the default command)
-
-def unfinished(run_dir: Path) -> bool:
-    """True when RUN_DIR holds a checkpoint of a run that has not reached its end (no meta.json:
-    cut off after a checkpoint; or meta.json with a stop other than 'steps': --until, STOP)."""
-    run_dir = Path(run_dir)
-    if not (run_dir / "checkpoint.npz").is_file():
-        return False
-    meta = run_dir / "meta.json"
-    if not meta.is_file():
-        return True
-    try:
-        return json.loads(meta.read_text()).get("stopped_by", "steps") != "steps"
-    except ValueError:
-        return True
-
 
 def scene_command(results: Path, scene: str) -> list[str]:
     """The run of `scene` to its caption time into RESULTS/<scene>; an unfinished run there is

@@ -87,9 +87,8 @@ def scene_row(results: Path, scene: str, window: float = 60.0) -> dict:
         if p is not None:
             pos, nodes, r0, b0, _ = shape.load(p)
             row[key] = shape.classify(pos, nodes, r0, b0)
-    at = snapshot_at(d, cap.minutes)
-    if at is not None and at.with_suffix(".png").exists():
-        row["picture"] = at.with_suffix(".png").as_posix()
+            if key == "at" and p.with_suffix(".png").exists():
+                row["picture"] = p.with_suffix(".png").as_posix()
     if row["at"] is None:
         stopped = meta.get("stopped_by", "steps")
         if stopped != "steps":

@@ -290,8 +290,30 @@ def test_rerun_3d_resumes_an_unfinished_run_and_reruns_a_finished_one(tmp_path):
     assert "--resume" not in three_d.scene_command(tmp_path, "fig3b")      # nothing there yet
 
 
-def test_run_all_keeps_jobs_running_and_returns_the_worst_code():
+def test_run_all_keeps_jobs_running_and_returns_the_worst_code(monkeypatch):
     cmds = [[sys.executable, "-c", f"import sys, time; time.sleep(0.2); sys.exit({rc})"] for rc in (0, 3, 0)]
     assert three_d.run_all(cmds, jobs=2) == 3
     with pytest.raises(ValueError, match="jobs"):
         three_d.run_all(cmds, jobs=0)
+    alive, most = [], []
+
+    class Run:                           # ends on its third poll
+        def __init__(self, cmd):
+            self.polls, self.returncode = 0, None
+            alive.append(self)
+            most.append(len(alive))
+
+        def poll(self):
+            self.polls += 1
+            if self.polls >= 3:
+                self.returncode = 0
+                if self in alive:
+                    alive.remove(self)
+            return self.returncode
+
+    monkeypatch.setattr(three_d.subprocess, "Popen", Run)
+    monkeypatch.setattr(three_d.time, "sleep", lambda s: None)
+    for jobs in (1, 2, 3):
+        most.clear()
+        assert three_d.run_all([["x"]] * 5, jobs=jobs) == 0
+        assert max(most) == jobs and len(most) == 5      # never more than `jobs` at once, all five run
