@@ -113,3 +113,13 @@ def heights(pos, n_i, n_j):
     centre = float(z[np.ix_(ci, cj)].mean())
     corners = np.array([z[0, 0], z[-1, 0], z[-1, -1], z[0, -1]])
     return centre, corners
+
+
+def bond_strain(pos, n_i, n_j, b0):
+    """Strain L / b0 - 1 of the row and column bonds: (min, mean, max).  Negative is in-plane
+    compression, the load the inward floor current puts on a sheet that has not buckled."""
+    P = np.asarray(pos, float).reshape(n_i, n_j, 3)
+    lengths = np.concatenate([np.linalg.norm(P[1:] - P[:-1], axis=-1).ravel(),
+                              np.linalg.norm(P[:, 1:] - P[:, :-1], axis=-1).ravel()])
+    e = lengths / b0 - 1.0
+    return float(e.min()), float(e.mean()), float(e.max())

@@ -168,6 +168,7 @@ def classify(positions, nodes, r0=R0_DEFAULT, b0=B0_DEFAULT):
            "r0": float(r0), "b0": float(b0), "size_L": L, "height_range": rng, "range_over_L": rng / L,
            "min_h": float(h.min()), "max_h": float(h.max()),
            "floor_fraction": float((h < tol).mean()), "roughness_deg": _roughness_deg(P),
+           "bond_strain": dict(zip(("min", "mean", "max"), diagnostics.bond_strain(pos, n_i, n_j, b0))),
            "thresholds": {"floor_tol": tol, "flat_range": FLAT_RANGE_L * L, "low_frac": LOW_FRAC,
                           "raised_frac": RAISED_FRAC, "dome_top_frac": DOME_TOP_FRAC, "K_rel": K_REL,
                           "K_zero_rel": K_ZERO_REL,

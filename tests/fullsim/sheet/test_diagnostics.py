@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from fullsim.sheet import diagnostics as dg
 
@@ -70,3 +71,21 @@ def test_heights():
     centre, corners = dg.heights(pos, 4, 4)
     assert centre == np.mean([5, 6, 9, 10])
     assert list(corners) == [0, 12, 15, 3]
+
+
+def test_bond_strain_of_a_uniformly_compressed_and_a_bent_sheet():
+    n, b0 = 9, 1.5
+    i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    flat = np.stack([i * b0, j * b0, np.zeros_like(i, float)], -1).reshape(-1, 3)
+    lo, mean, hi = dg.bond_strain(0.98 * flat, n, n, b0)
+    assert lo == pytest.approx(-0.02) and mean == pytest.approx(-0.02) and hi == pytest.approx(-0.02)
+    # rows wrapped on a cylinder of radius R with chord b0: row bonds unstrained, columns straight
+    R = 5.0
+    th = i * 2 * np.arcsin(b0 / (2 * R))
+    cyl = np.stack([R * np.sin(th), j * b0, R * (1 - np.cos(th))], -1).reshape(-1, 3)
+    assert max(abs(v) for v in dg.bond_strain(cyl, n, n, b0)) < 1e-12
+    # one row pulled out by 10 %: the largest strain is +0.1, the smallest 0
+    st = flat.copy().reshape(n, n, 3)
+    st[-1, :, 0] += 0.1 * b0
+    lo, _, hi = dg.bond_strain(st.reshape(-1, 3), n, n, b0)
+    assert hi == pytest.approx(0.1) and lo == pytest.approx(0.0, abs=1e-12)
