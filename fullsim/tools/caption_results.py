@@ -10,7 +10,9 @@ that names the command that makes them; one with only a checkpoint, or stopped b
 minutes it reached and the command that resumes it.
 
 Prints a Markdown table, writes it to --out when given, and with --into FILE puts it between the
-lines ``<!-- caption_results -->`` and ``<!-- /caption_results -->`` of FILE (the README's table).
+lines ``<!-- caption_results -->`` and ``<!-- /caption_results -->`` of FILE (the README's table);
+when FILE also has ``<!-- gallery -->`` ... ``<!-- /gallery -->`` lines, the pictures at T of the
+scenes that have one go between them, a third of the page wide each.
 """
 from __future__ import annotations
 
@@ -26,6 +28,7 @@ from ..sheet.captions import CAPTIONS, matches
 
 TIME_TOL_MIN = 0.5    # a snapshot within half a minute of the time asked for
 BEGIN, END = "<!-- caption_results -->", "<!-- /caption_results -->"   # --into replaces what lies between
+GALLERY_BEGIN, GALLERY_END = "<!-- gallery -->", "<!-- /gallery -->"      # and this block, when there is one
 
 
 def snapshot_at(run_dir: Path, minutes: float) -> Path | None:
@@ -118,6 +121,13 @@ def markdown(rows: list[dict], window: float = 60.0) -> str:
     return head + "\n".join(lines) + "\n"
 
 
+def gallery(rows: list[dict]) -> str:
+    """One line of <img> tags: the picture at T of every row that has one."""
+    imgs = [f'<img src="{r["picture"]}" width="32%" title="{r["scene"]} at {r["paper"].split("(")[-1].rstrip(")")}">'
+            for r in rows if r.get("picture")]
+    return " ".join(imgs) + "\n" if imgs else ""
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m fullsim.tools.caption_results", description=__doc__.split("\n\n")[1])
     ap.add_argument("results", nargs="?", default="docs/results", type=Path)
@@ -129,27 +139,31 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     if a.window <= 0:
         ap.error(f"--window {a.window}: must be > 0 minutes")
-    text = markdown([scene_row(a.results, s, a.window) for s in a.scenes], a.window)
+    rows = [scene_row(a.results, s, a.window) for s in a.scenes]
+    text = markdown(rows, a.window)
     print(text, end="")
     if a.out:
         a.out.parent.mkdir(parents=True, exist_ok=True)
         a.out.write_text(text)
     if a.into:
         try:
-            a.into.write_text(replace_block(a.into.read_text(), text))
+            doc = replace_block(a.into.read_text(), text)
         except ValueError as e:
             ap.error(f"--into {a.into}: {e}")
+        if any(ln.strip() == GALLERY_BEGIN for ln in doc.splitlines()):
+            doc = replace_block(doc, gallery(rows), GALLERY_BEGIN, GALLERY_END)
+        a.into.write_text(doc)
     return 0
 
 
-def replace_block(doc: str, table: str) -> str:
-    """doc with the lines between the BEGIN and END marker lines replaced by table."""
+def replace_block(doc: str, table: str, begin: str = BEGIN, end: str = END) -> str:
+    """doc with the lines between the `begin` and `end` marker lines replaced by table."""
     lines = doc.splitlines(keepends=True)
     try:
-        i = next(k for k, s in enumerate(lines) if s.strip() == BEGIN)
-        j = next(k for k, s in enumerate(lines) if s.strip() == END and k > i)
+        i = next(k for k, s in enumerate(lines) if s.strip() == begin)
+        j = next(k for k, s in enumerate(lines) if s.strip() == end and k > i)
     except StopIteration:
-        raise ValueError(f"no {BEGIN} ... {END} block") from None
+        raise ValueError(f"no {begin} ... {end} block") from None
     return "".join(lines[:i + 1]) + table + "".join(lines[j:])
 
 
