@@ -1,21 +1,21 @@
 """The sheet alone on the floor under an inward in-plane load: the compression at which it buckles.
 
-    python -m fullsim.sheet.buckling SCENE [--set KEY=VALUE ...] [--load S1,S2,...] [--json]
+    python -m fullsim.sheet.buckling SCENE [--set KEY=VALUE ...] [--load S1,S2,...] [--bump B] [--json]
 
 The paper's shapes form as "the chemically generated inward flows drag the edges or center of the
 elastic sheet upward": the floor current that converges on the sheet pushes its nodes inwards,
 compresses the sheet in its plane and, past a threshold, buckles it up against its weight. Here the
 flow is replaced by a conservative inward load on every node,
 
-    f = -s W_n (r - r_c) / (L / 2)        (in the plane; r_c the sheet's centre)
+    f = -s W_n (r - r_c) / (L / 2)        (in the plane; r_c the flat sheet's centre, fixed)
 
 with W_n a node's excess weight and s the load at the mid-edge in units of W_n, and the scene's
 sheet (moduli, diagonal rods or not, weight, the floor's Morse repulsion, all in lattice units as
 the coupled run has them) is brought to the minimum of its energy for each s (L-BFGS from the flat
-sheet at its rest height with a bump at the centre, 3 dx by default: lying flat on the floor is a
-local minimum at any load, as lifting any part costs its weight before the compression is released).
+sheet at z = r0 with a bump at the centre, 3 dx by default: at the loads tried lying flat on the
+floor is a local minimum, as lifting any part costs its weight before the compression is released).
 Printed per s: the bond strain (min, mean: fullsim.sheet.diagnostics.bond_strain), the centre's
-and the highest node's height over the rest height, and the label of fullsim.sheet.shape. A coupled
+and the highest node's height over r0, and the label of fullsim.sheet.shape. A coupled
 run's snapshot reports its own `bond_strain` (python -m fullsim.sheet.shape FILE.npz): set beside
 this table it says how far from buckling the flow holds the sheet. The load is a model of the
 flow's: it says what compression the flat sheet stands; the buckled states it leads to (drawn in
@@ -33,10 +33,10 @@ from . import diagnostics, network, shape
 from .section import _spec as parse_sheet
 from .spec import to_lattice
 
-__all__ = ["equilibrium", "scan", "main"]
+__all__ = ["problem", "equilibrium", "scan", "main"]
 
 DEFAULT_LOADS = (0.0, 0.5, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0)
-BUMP_DX = 3.0      # dx: lying flat on the floor is a local minimum at any load (lifting costs weight first)
+BUMP_DX = 3.0      # dx: flat on the floor is a local minimum at the loads tried (lifting costs weight first)
 
 
 def _sheet(cfg):
@@ -49,9 +49,9 @@ def _sheet(cfg):
     return spec, lat, net, shape_
 
 
-def equilibrium(cfg, load: float, bump: float = BUMP_DX, gtol: float = 1e-9, maxiter: int = 20000) -> dict:
-    """The sheet's energy minimum under the inward load s = `load` (mid-edge, in node weights), from the
-    flat sheet with a centred bump of height `bump` (dx)."""
+def problem(cfg, load: float, bump: float = BUMP_DX):
+    """(energy, start, spec, lat): energy(x) -> (E / W_n, dE/dx / W_n) of the flattened positions x under
+    the load s = `load`, and the start, the flat sheet at z = r0 with a centred bump of `bump` dx."""
     spec, lat, net, box = _sheet(cfg)
     if lat.weight <= 0.0:
         raise ValueError("[sheet] excess_density must be > 0: the load is measured in node weights")
@@ -74,7 +74,14 @@ def equilibrium(cfg, load: float, bump: float = BUMP_DX, gtol: float = 1e-9, max
         g[:, :2] += k * d
         return E / W, g.ravel() / W       # in node weights: gradients of order one
 
-    res = minimize(energy, pos0.ravel(), jac=True, method="L-BFGS-B",
+    return energy, pos0.ravel(), spec, lat
+
+
+def equilibrium(cfg, load: float, bump: float = BUMP_DX, gtol: float = 1e-9, maxiter: int = 20000) -> dict:
+    """The sheet's energy minimum under the inward load s = `load` (mid-edge, in node weights), from the
+    flat sheet with a centred bump of height `bump` (dx)."""
+    energy, x0, spec, lat = problem(cfg, load, bump)
+    res = minimize(energy, x0, jac=True, method="L-BFGS-B",
                    options={"gtol": gtol, "ftol": 1e-15, "maxiter": maxiter, "maxcor": 30})
     pos = res.x.reshape(-1, 3)
     n_i, n_j = spec.nodes

@@ -116,8 +116,7 @@ def heights(pos, n_i, n_j):
 
 
 def bond_strain(pos, n_i, n_j, b0):
-    """Strain L / b0 - 1 of the row and column bonds: (min, mean, max).  Negative is in-plane
-    compression, the load the inward floor current puts on a sheet that has not buckled."""
+    """Strain L / b0 - 1 of the row and column bonds: (min, mean, max); negative: in-plane compression."""
     P = np.asarray(pos, float).reshape(n_i, n_j, 3)
     lengths = np.concatenate([np.linalg.norm(P[1:] - P[:-1], axis=-1).ravel(),
                               np.linalg.norm(P[:, 1:] - P[:, :-1], axis=-1).ravel()])

@@ -148,10 +148,10 @@ def main(argv=None) -> int:
     if a.into:
         try:
             doc = replace_block(a.into.read_text(), text)
+            if any(ln.strip() == GALLERY_BEGIN for ln in doc.splitlines()):
+                doc = replace_block(doc, gallery(rows), GALLERY_BEGIN, GALLERY_END)
         except ValueError as e:
             ap.error(f"--into {a.into}: {e}")
-        if any(ln.strip() == GALLERY_BEGIN for ln in doc.splitlines()):
-            doc = replace_block(doc, gallery(rows), GALLERY_BEGIN, GALLERY_END)
         a.into.write_text(doc)
     return 0
 

@@ -27,6 +27,7 @@ def test_each_row_balances_the_load_on_its_outer_nodes():
     cfg = load_scene("fig2b", NO_RODS)
     s = 2.0
     r = buckling.equilibrium(cfg, s, bump=0.0)
+    assert r["converged"]
     spec, lat, _, _ = buckling._sheet(cfg)
     n_i, n_j = spec.nodes
     P = r["positions"].reshape(n_i, n_j, 3)
@@ -39,6 +40,19 @@ def test_each_row_balances_the_load_on_its_outer_nodes():
         push = lat.kappa_s * (1.0 - length / lat.b0)
         outer = k * (row[i + 1:, 0] - xc).sum()
         assert push == pytest.approx(outer, rel=1e-4)
+
+
+def test_the_gradient_is_the_energy_s():
+    """Central differences of E against the analytic gradient on a bumped, loaded, jittered sheet."""
+    energy, x0, _, _ = buckling.problem(load_scene("fig2b"), 6.0, bump=3.0)
+    x = x0 + 0.05 * np.random.default_rng(1).standard_normal(x0.size)
+    _, g = energy(x)
+    h = 1e-5
+    for k in np.random.default_rng(2).choice(x.size, 24, replace=False):
+        e = np.zeros_like(x)
+        e[k] = h
+        fd = (energy(x + e)[0] - energy(x - e)[0]) / (2 * h)
+        assert fd == pytest.approx(g[k], rel=1e-5, abs=1e-7 * np.abs(g).max())
 
 
 def test_a_heavy_load_buckles_the_sheet_off_the_floor():

@@ -133,6 +133,9 @@ def test_the_numbers_behind_the_decision():
     assert max(d["corner_h"]) < 1e-9 and d["K_centre_rel"] > 30
     assert d["kappa_L"]["i"] == pytest.approx(d["kappa_L"]["j"]) and d["kappa_L"]["i"] < 0   # concave down
     assert d["thresholds"]["floor_tol"] == pytest.approx(shape.FLOOR_TOL_B0 * B0)
+    shrunk = square("dome")
+    shrunk[:, :2] *= 0.97                                    # every in-plane distance 3 % shorter
+    assert shape.classify(shrunk, (N, N))["bond_strain"]["max"] < d["bond_strain"]["max"] - 0.02
     s = shape.classify(square("saddle"), (N, N))
     assert s["K_centre_rel"] < -shape.K_REL and s["centre_h"] == pytest.approx(3.0)
     ro = shape.classify(square("roll_arc"), (N, N))

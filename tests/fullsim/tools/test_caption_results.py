@@ -105,6 +105,9 @@ def test_the_table_goes_between_the_markers_with_a_link_to_the_picture(tmp_path)
     assert caption_results.main([str(tmp_path), "--scenes", "fig2b", "fig2c", "--into", str(readme)]) == 0
     block = readme.read_text().split("<!-- gallery -->\n")[1].split("<!-- /gallery -->")[0]
     assert block == f'<img src="{png.as_posix()}" width="32%" title="fig2b at 390 min">\n'
+    readme.write_text("<!-- caption_results -->\n<!-- /caption_results -->\n<!-- gallery -->\nunclosed\n")
+    with pytest.raises(SystemExit):
+        caption_results.main([str(tmp_path), "--scenes", "fig2b", "--into", str(readme)])
     readme.write_text("no markers\n")
     with pytest.raises(SystemExit):
         caption_results.main([str(tmp_path), "--scenes", "fig2b", "--into", str(readme)])
