@@ -123,7 +123,7 @@ def markdown(rows: list[dict], window: float = 60.0) -> str:
 
 def gallery(rows: list[dict]) -> str:
     """One line of <img> tags: the picture at T of every row that has one."""
-    imgs = [f'<img src="{r["picture"]}" width="32%" title="{r["scene"]} at {r["paper"].split("(")[-1].rstrip(")")}">'
+    imgs = [f'<img src="{r["picture"]}" width="32%" title="{r["scene"]} at {CAPTIONS[r["scene"]].minutes:.0f} min">'
             for r in rows if r.get("picture")]
     return " ".join(imgs) + "\n" if imgs else ""
 
