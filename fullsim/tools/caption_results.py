@@ -59,7 +59,8 @@ def _describe(res: dict | None) -> str:
         return "-"
     word = res["label"]
     if res.get("kind") == "strip" and word in ("wave", "dome"):
-        word += f" ({res['peaks']} peaks{', ends rolled' if res.get('ends_rolled') else ''})"
+        n = res["peaks"]
+        word += f" ({n} peak{'' if n == 1 else 's'}{', ends rolled' if res.get('ends_rolled') else ''})"
     if word == "lifted":
         word += f" ({res.get('lifted_shape')})"
     return word
