@@ -18,10 +18,11 @@ from chemomorph.io import savez_atomic
 
 from .units import SetupError
 
-__all__ = ["FILENAME", "RUN_CONTROL_KEYS", "write", "load", "config_differences", "unfinished"]
+__all__ = ["FILENAME", "RUN_CONTROL_KEYS", "write", "load", "wall_seconds", "config_differences", "unfinished"]
 
 FILENAME = "checkpoint.npz"
 CONFIG_KEY = "scene_config_json"
+WALL_KEY = "run_wall_s"   # wall seconds the run had taken when the checkpoint was written
 RUN_CONTROL_KEYS = frozenset({
     "scene.name", "scene.description", "scene.steps", "scene.duration", "scene.threads",
     "scene.progress", "output.every", "output.fields",
@@ -54,10 +55,24 @@ def config_differences(a: dict, b: dict) -> list[str]:
     return sorted(k for k in keys if fa.get(k, "<absent>") != fb.get(k, "<absent>"))
 
 
-def write(sim, outdir, cfg: dict) -> Path:
+def write(sim, outdir, cfg: dict, wall_s: float | None = None) -> Path:
+    """The engine state, the configuration and (wall_s) the run's wall seconds so far, so a
+    run killed between checkpoints and resumed still reports its whole wall time."""
     state = sim.state()
     state[CONFIG_KEY] = np.array(dumps(_public(cfg), indent=None))
+    if wall_s is not None:
+        state[WALL_KEY] = np.array(float(wall_s))
     return savez_atomic(Path(outdir) / FILENAME, **state)
+
+
+def wall_seconds(run_dir) -> float | None:
+    """The run's wall seconds stored in run_dir/checkpoint.npz (None: none stored, or no checkpoint)."""
+    path = Path(run_dir) / FILENAME
+    try:
+        with np.load(path) as z:
+            return float(z[WALL_KEY]) if WALL_KEY in z.files else None
+    except (OSError, ValueError):
+        return None
 
 
 def load(run_dir, cfg: dict) -> dict:
@@ -71,6 +86,7 @@ def load(run_dir, cfg: dict) -> dict:
             state = {k: z[k] for k in z.files}
     except (OSError, ValueError) as e:
         raise SetupError(f"--resume {run_dir}: {FILENAME} cannot be read ({e})") from None
+    state.pop(WALL_KEY, None)
     saved = state.pop(CONFIG_KEY, None)
     if saved is None:
         raise SetupError(f"--resume {run_dir}: {FILENAME} carries no scene configuration, so it "

@@ -444,7 +444,8 @@ def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
     code = code_info()   # the source as this run starts (an edit or commit during a long run is not it)
     sim, ctx = setup_run(cfg, outdir, resume)
     n_total = total_steps(cfg, sim.units)
-    prior_wall = _prior_wall_seconds(Path(resume)) if resume is not None else 0.0
+    ctx.prior_wall_s = _prior_wall_seconds(Path(resume)) if resume is not None else 0.0
+    ctx.t_start = t0
     if ctx.outdir is not None:
         ctx.outdir.mkdir(parents=True, exist_ok=True)
     t_build = time.perf_counter() - t0
@@ -474,10 +475,10 @@ def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
     meta.update(finish_all(trackers, sim, sim.time_step))
     meta["code"] = code
     if ctx.outdir is not None:
-        checkpoint.write(sim, ctx.outdir, cfg)
+        checkpoint.write(sim, ctx.outdir, cfg, wall_s=ctx.wall_s())
         meta["checkpoint"] = checkpoint.FILENAME
     # wall time of the whole run, over every --resume (the README's "wall" column)
-    meta["timing"]["wall_total_s"] = prior_wall + time.perf_counter() - t0
+    meta["timing"]["wall_total_s"] = ctx.wall_s()
     if ctx.outdir is not None:
         write_text_atomic(ctx.outdir / "meta.json", dumps(meta))
     return sim, meta
@@ -494,7 +495,12 @@ def code_info() -> dict:
 
 
 def _prior_wall_seconds(resume_dir):
-    """Wall seconds spent before this resume, from the earlier run's meta.json (0 if it has none)."""
+    """Wall seconds spent before this resume: stored in the checkpoint it resumes from (a run
+    killed between checkpoints leaves no meta.json, and a meta.json may be older than the
+    checkpoint); for checkpoints without it, from the earlier run's meta.json (0 if none)."""
+    stored = checkpoint.wall_seconds(resume_dir)
+    if stored is not None:
+        return stored
     try:
         timing = json.loads((resume_dir / "meta.json").read_text())["timing"]
     except (OSError, KeyError, ValueError):

@@ -99,7 +99,7 @@ class SheetRecorder(Tracker):
     def handle(self, sim, step):
         self.cp.record(step)
         if self.ctx.outdir is not None and time.perf_counter() - self.last_ckpt > self.ckpt_wall:
-            checkpoint.write(sim, self.ctx.outdir, self.ctx.config)
+            checkpoint.write(sim, self.ctx.outdir, self.ctx.config, wall_s=self.ctx.wall_s())
             self.last_ckpt = time.perf_counter()
 
     def shape(self):

@@ -151,6 +151,23 @@ def test_until_and_resume_continue_the_run(tmp_path):
     assert m2["timing"]["wall_total_s"] > m2["timing"]["run_s"] + m1["timing"]["run_s"]
 
 
+def test_resume_takes_the_earlier_wall_time_from_the_checkpoint(tmp_path):
+    # a run killed between checkpoints leaves no meta.json; the checkpoint carries its wall time
+    from fullsim import checkpoint
+    sets = ["domain.shape=[8,8,6]", "scene.steps=1500"]
+    _, m1 = run(load_scene("urease_walls", sets), tmp_path / "a", until_minutes=0.0, progress=False)
+    stored = checkpoint.wall_seconds(tmp_path / "a")
+    assert 0 < stored <= m1["timing"]["wall_total_s"]
+    (tmp_path / "a" / "meta.json").unlink()
+    _, m2 = run(load_scene("urease_walls", sets), tmp_path / "b", resume=tmp_path / "a", progress=False)
+    assert m2["timing"]["wall_total_s"] > stored + m2["timing"]["run_s"]
+    # a meta.json older than the checkpoint (here: one claiming a day) is not what is resumed
+    (tmp_path / "a" / "meta.json").write_text(json.dumps({"timing": {"wall_total_s": 86400.0}}))
+    _, m3 = run(load_scene("urease_walls", sets), tmp_path / "c", resume=tmp_path / "a", progress=False)
+    assert stored + m3["timing"]["run_s"] < m3["timing"]["wall_total_s"] < 3600.0
+    assert checkpoint.wall_seconds(tmp_path / "nowhere") is None
+
+
 def test_runtime_check_stops_when_cell_peclet_is_exceeded():
     sp = [SpeciesSpec("X", 0.01, 0.0, 1.0, 1.0)]
     sim = Simulation((6, 6, 6), Units(1.0, 1.0), 0.8, species=sp, check_every=10)
