@@ -3,9 +3,10 @@
 Order of one step (time n -> n+1), all in lattice units:
   1. body_force and source are zeroed;
   2. enzyme-coated walls add their eqn (7) flux into source (only if a wall is coated);
-  3. Boussinesq buoyancy  F_z += -g rho0 sum_i beta_i (C_i - C_i0)  and the constant
-     external force are added into body_force (buoyancy_reference = "plane_mean": the
-     horizontal mean of each z-plane is the reference instead of C_i0, see add_buoyancy_plane_mean);
+  3. Boussinesq buoyancy  F_z += -g rho0 sum_i beta_i (C_i - C_i0), the constant
+     external force and the fixed force field `force_field` (if set: the [lift] table) are
+     added into body_force (buoyancy_reference = "plane_mean": the horizontal mean of each
+     z-plane is the reference instead of C_i0, see add_buoyancy_plane_mean);
   4. every coupler's apply(sim) runs: it reads rho, u (the half-force-corrected
      velocity of time n), conc (time n) and adds into body_force / source;
   5. ADR (FTCS) update conc(n) -> conc(n+1) with u(n) and source;
@@ -132,6 +133,7 @@ class Simulation:
                              "f(z) is then not the gradient of a periodic pressure")
         self.buoyancy_reference = buoyancy_reference
         self.external_force = np.asarray(external_force, dtype=float)
+        self.force_field = None   # (3, nx, ny, nz) force density added every step, or None
         self.time_step = 0
         self.couplers = []
         self.check_every = int(check_every)
@@ -219,6 +221,8 @@ class Simulation:
                 add_buoyancy(F, self.conc, self._beta, self._C_ref, self.gravity_lu)
         if self.external_force.any():
             F += self.external_force.reshape(3, 1, 1, 1)
+        if self.force_field is not None:
+            F += self.force_field
         for cp in self.couplers:
             cp.apply(self)
         if self.conc is not None:
@@ -294,6 +298,10 @@ class Simulation:
         ns = len(self.species_specs)
         ext = self.external_force.astype(float)
         sheet_args = sheet.jit_args() if sheet is not None else stepper.no_sheet()
+        has_field = self.force_field is not None
+        if has_field and self.force_field.shape != (3,) + self.shape:
+            raise SetupError(f"force_field has shape {self.force_field.shape}; need {(3,) + self.shape}")
+        field = np.asarray(self.force_field, self.dtype) if has_field else np.zeros((3, 1, 1, 1), self.dtype)
         if ns:
             self.source.fill(0.0)
             if j["buoyancy"] == adr.BUOYANCY_PLANE_MEAN:
@@ -314,7 +322,7 @@ class Simulation:
                 bool(ext.any()),
                 C, Cn, src, j["D"], j["scheme"], j["kinds"], j["cw"], incompressible, *self.periodic,
                 j["buoyancy"], j["beta"], j["C_ref"], float(self.gravity_lu), j["P"], j["mean"],
-                *j["walls"], *sheet_args)
+                *j["walls"], *sheet_args, field, has_field)
             if parity:
                 self._f, self._f_new = self._f_new, self._f
                 if ns:

@@ -78,9 +78,11 @@ def advance(nsteps, t0,
             wr_face, wr_sub, wr_prod, wr_yield, wr_nprod, wr_rmax, wr_KM, wr_first,
             # sheet (n = 0 nodes: no sheet)
             pos, started, mobility, node_forces, bonds, rest, kappa_s, triplets, cbend, box, eps, omega, r0,
-            weight, I0, W, fnode, es_node, eb_node, energies,
+            r0w, weight, I0, W, fnode, es_node, eb_node, energies,
             r_nodes, r_ptr, r_species, r_nspec, r_coeffs, r_rmax, r_KM, area, to_conc, rates,
-            offset, n_i, n_j, where, I0r, Wr):
+            offset, n_i, n_j, where, I0r, Wr, d_gV, d_beta, d_Cref, cnode,
+            # a fixed force field added after the buoyancy (the [lift] table); has_field False: none
+            field, has_field):
     """Advance nsteps steps from time step t0.  Returns (steps done, status, parity): status OK or
     NODE_NOT_FINITE / NODE_OUTSIDE (the step it stopped in is not done); parity 1 when the last
     step left the populations in fd and the concentrations in Cn (the caller swaps its arrays).
@@ -123,8 +125,11 @@ def advance(nsteps, t0,
             if t % CHECK_INSIDE_EVERY == 0 and not _inside(pos, nx, ny, nz):
                 return i, NODE_OUTSIDE, parity
             kernel.node_weights(pos, nx, ny, nz, I0, W)
-            network.sheet_forces(pos, bonds, rest, kappa_s, triplets, cbend, box, eps, omega, r0, weight,
+            network.sheet_forces(pos, bonds, rest, kappa_s, triplets, cbend, box, eps, omega, r0, r0w, weight,
                                  fnode, es_node, eb_node, energies)
+            if d_gV != 0.0:   # the solid sheet's buoyancy (SheetCoupler.apply)
+                kernel.interpolate_weighted(C, I0, W, cnode)
+                network.add_displaced_buoyancy(fnode, cnode, d_beta, d_Cref, d_gV)
             if mobility != 0.0:
                 node_forces[:] = fnode
             if r_ptr.shape[0] > 1:
@@ -145,6 +150,9 @@ def advance(nsteps, t0,
             adr.species_pass(C, Cn, u, src, D, scheme, kinds, cw, incompressible, px, py, pz,
                              buoyancy, beta, C_ref, g, mean, F, ext, has_ext, P)
             C, Cn = Cn, C
+        if has_field:
+            for q in range(3):
+                F[q] += field[q]
         if nn > 0:
             kernel.spread_weighted(fnode, I0, W, F)               # the sheet's force
         # 6. fluid
@@ -182,8 +190,9 @@ def no_sheet():
     """The sheet arguments of advance for a run without a sheet (0 nodes, no reactions)."""
     i2 = lambda m: np.zeros((0, m), np.int64)  # noqa: E731
     return (np.zeros((0, 3)), np.zeros(1, np.bool_), 0.0, np.zeros((0, 3)), i2(2), np.zeros(0), 0.0, i2(3), 0.0,
-            np.ones(3), 0.0, 0.0, 0.0, 0.0, i2(3), np.zeros((0, 3, kernel.SUPPORT)), np.zeros((0, 3)), np.zeros(0),
+            np.ones(3), 0.0, 0.0, 0.0, 0.0, 0.0, i2(3), np.zeros((0, 3, kernel.SUPPORT)), np.zeros((0, 3)), np.zeros(0),
             np.zeros(0), np.zeros(3),
             np.zeros(0, np.int64), np.zeros(1, np.int64), i2(1), np.zeros(0, np.int64), np.zeros((0, 1)),
             np.zeros(0), np.zeros(0), 1.0, 1.0, np.zeros(0),
-            0.0, 0, 0, np.zeros((0, 3)), i2(3), np.zeros((0, 3, kernel.SUPPORT)))
+            0.0, 0, 0, np.zeros((0, 3)), i2(3), np.zeros((0, 3, kernel.SUPPORT)), 0.0, np.zeros(0), np.zeros(0),
+            np.zeros((0, 0)))

@@ -159,7 +159,7 @@ def _words(scene, cfg, snap):
     from fullsim.sheet.captions import CAPTIONS
 
     sh = cfg.get("sheet", {})
-    res = shape.classify(snap["positions"], snap["nodes"], float(sh.get("r0_dx", shape.R0_DEFAULT)),
+    res = shape.classify(snap["positions"], snap["nodes"], shape.rest_height(sh),
                          float(sh.get("spacing_dx", shape.B0_DEFAULT)))
     ours = res["label"] + (f" ({res['peaks']} peaks)" if res.get("kind") == "strip" and res["label"] == "wave" else "")
     return f"paper {CAPTIONS[scene].words}, here {ours}"

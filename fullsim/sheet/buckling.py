@@ -56,8 +56,8 @@ def problem(cfg, load: float, bump: float = BUMP_DX):
     if lat.weight <= 0.0:
         raise ValueError("[sheet] excess_density must be > 0: the load is measured in node weights")
     forces = network.make_sheet_forces(net, lat.kappa_s, lat.kappa_b, lat.epsilon, lat.omega, lat.r0, box,
-                                       lat.weight)
-    pos0 = network.flat_positions(net, (*lat.origin[:2], lat.r0))
+                                       lat.weight, r0_wall=lat.r0_wall)
+    pos0 = network.flat_positions(net, (*lat.origin[:2], lat.r0_wall))
     c = pos0[:, :2].mean(0)
     half = 0.5 * max(np.ptp(pos0[:, 0]), np.ptp(pos0[:, 1]))
     r2 = ((pos0[:, :2] - c) ** 2).sum(1)
@@ -87,9 +87,9 @@ def equilibrium(cfg, load: float, bump: float = BUMP_DX, gtol: float = 1e-9, max
     n_i, n_j = spec.nodes
     lo, mean, _ = diagnostics.bond_strain(pos, n_i, n_j, lat.b0)
     centre, _ = diagnostics.heights(pos, n_i, n_j)
-    lab = shape.classify(pos, (n_i, n_j), lat.r0, lat.b0)
-    return {"load": float(load), "strain_min": lo, "strain_mean": mean, "centre_h": centre - lat.r0,
-            "max_h": float(pos[:, 2].max() - lat.r0), "label": lab["label"], "converged": bool(res.success),
+    lab = shape.classify(pos, (n_i, n_j), lat.r0_wall, lat.b0)
+    return {"load": float(load), "strain_min": lo, "strain_mean": mean, "centre_h": centre - lat.r0_wall,
+            "max_h": float(pos[:, 2].max() - lat.r0_wall), "label": lab["label"], "converged": bool(res.success),
             "max_force_per_weight": float(np.abs(res.jac).max()), "iterations": int(res.nit),
             "positions": pos}
 

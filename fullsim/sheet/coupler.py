@@ -9,7 +9,9 @@ update; `Simulation.step` runs the same in compiled code, fullsim.stepper, with 
    sheet).  u^n is the engine's half-force-corrected velocity, i.e. the fluid's answer
    to the force of step n-1: the usual explicit IB-LBM order (Feng & Michaelides 2004).
 2. Node forces at X^n: elastic (stretch + bend), Morse node-node and node-wall (eqn 1),
-   gravity V (rho_s - rho0) g.  They are spread with the same kernel into
+   gravity V (rho_s - rho0) g; with ``buoyancy = "displaced"`` (a solid sheet) also
+   + g V rho0 sum_i beta_i (C_i(X^n) - C_i,ref), the species interpolated to the nodes with the
+   same kernel, so a node weighs V (rho_s - rho_local) g.  They are spread with the same kernel into
    sim.body_force, the "sheet" part of the force density F of eqn (3) (the kernel
    weights are per cell volume dx^3 = 1, so a node force becomes a force density).
    With ``node_radius`` a > 0 (off by default) step 1 adds the slip of the node's own
@@ -51,6 +53,15 @@ def node_mobility(lat, tau):
     return mu
 
 
+def displaced_buoyancy(spec, lat, sim):
+    """(beta, C_ref, g V) of the solid sheet's buoyancy (spec.buoyancy "displaced"), or None: printed,
+    or nothing to displace (no species or no gravity)."""
+    if spec.buoyancy != "displaced" or sim.conc is None or sim.gravity_lu == 0.0:
+        return None
+    return (np.array([s.beta for s in sim.species_specs]), np.array([s.C_ref for s in sim.species_specs]),
+            float(sim.gravity_lu * lat.volume))
+
+
 class SheetCoupler:
     """Sheet nodes coupled to a Simulation through the IB kernel."""
 
@@ -62,7 +73,8 @@ class SheetCoupler:
         kernel.check_inside(self.positions, sim.shape)
         lat = self.lat
         self._forces = network.make_sheet_forces(self.network, lat.kappa_s, lat.kappa_b, lat.epsilon,
-                                                 lat.omega, lat.r0, sim.shape, lat.weight)
+                                                 lat.omega, lat.r0, sim.shape, lat.weight, r0_wall=lat.r0_wall)
+        self._displaced = displaced_buoyancy(spec, lat, sim)
         self.enzymes = enzyme_map(spec)
         species = list(sim.species) if sim.species else []
         self.reactions = reactions.build_reactions(self.enzymes, spec.rates, species)
@@ -92,6 +104,9 @@ class SheetCoupler:
         if sim.time_step % 500 == 0:
             kernel.check_inside(pos, self.shape)
         f, self.last_energies, _, _ = self._forces(pos)
+        if self._displaced is not None:
+            beta, C_ref, gV = self._displaced
+            network.add_displaced_buoyancy(f, kernel.interpolate(sim.conc, pos), beta, C_ref, gV)
         if self.mobility:
             self._node_forces[:] = f
         kernel.spread(f, pos, sim.body_force)
@@ -123,16 +138,19 @@ class SheetCoupler:
                 r_rmax=np.array([r.r_max for r in rs], float), r_KM=np.array([r.K_M for r in rs], float),
                 rates=np.zeros(len(rs)), where=np.zeros((n, 3)), I0r=np.zeros((n, 3), np.int64),
                 Wr=np.zeros((n, 3, kernel.SUPPORT)), box=np.asarray(self.shape, float))
+            beta, C_ref, gV = self._displaced if self._displaced is not None else (np.zeros(0), np.zeros(0), 0.0)
+            self._jit.update(d_beta=beta, d_Cref=C_ref, d_gV=gV, cnode=np.zeros((n, len(beta))))
         j = self._jit
         j["started"][0] = self.started
         kernel.node_weights(self.positions, *self.shape, j["I0"], j["W"])
-        bonds, rest, kappa_s, triplets, cbend, _, eps, omega, r0, weight = self._forces.args
+        bonds, rest, kappa_s, triplets, cbend, _, eps, omega, r0, r0w, weight = self._forces.args
         area, to_conc = (self._react.area, self._react.to_conc) if self._react is not None else (1.0, 1.0)
         return (self.positions, j["started"], float(self.mobility), self._node_forces, bonds, rest, kappa_s, triplets,
-                cbend, j["box"], eps, omega, r0, weight, j["I0"], j["W"], j["fnode"], j["es"], j["eb"],
+                cbend, j["box"], eps, omega, r0, r0w, weight, j["I0"], j["W"], j["fnode"], j["es"], j["eb"],
                 j["energies"], j["r_nodes"], j["r_ptr"], j["r_species"], j["r_nspec"], j["r_coeffs"], j["r_rmax"],
                 j["r_KM"], float(area), float(to_conc), j["rates"], float(self._offset), int(self.spec.nodes[0]),
-                int(self.spec.nodes[1]), j["where"], j["I0r"], j["Wr"])
+                int(self.spec.nodes[1]), j["where"], j["I0r"], j["Wr"], j["d_gV"], j["d_beta"], j["d_Cref"],
+                j["cnode"])
 
     def jit_done(self, steps, wall_s=0.0):
         """After stepper.advance ran `steps` steps (in wall_s seconds): the energies and rates of the
@@ -205,5 +223,6 @@ class SheetCoupler:
     def metadata(self):
         return {"sheet": self.spec.as_dict(), "sheet_lattice": self.lat.as_dict(),
                 "sheet_node_mobility_lu": self.mobility,
+                "sheet_buoyancy_displaced_gV_lu": self._displaced[2] if self._displaced is not None else None,
                 "sheet_active_enzymes": [r.enzyme for r in self.reactions],
                 "sheet_node_enzymes": {e: int((self.enzymes == e).sum()) for e in set(self.enzymes) if e}}

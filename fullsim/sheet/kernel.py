@@ -17,8 +17,10 @@ weight is still a tensor product).  Consequences, all tested:
 * interpolation and spreading use the same weights, so they are adjoint:
   sum_cells f . u = sum_nodes F . u(X);
 * near a wall (node within 1.5 dx of it) linear fields are no longer interpolated
-  exactly; constants still are.  The sheet is kept at ~r0 = 1.3 dx from the walls by
-  the Morse repulsion, so only the outermost kernel column is ever dropped.
+  exactly; constants still are.  The Morse repulsion keeps the sheet at its wall rest
+  height (spec.wall_r0); at the paper's r0 = 1.3 dx the outermost kernel column is
+  dropped and the node draws on the cell next to the no-slip wall, from
+  WALL_CLEAR_DX = 2.5 dx on it draws on neither.
 """
 import math
 
@@ -26,6 +28,9 @@ import numba
 import numpy as np
 
 SUPPORT = 4  # cells per direction
+# a node at least this far from a wall draws on no cell next to it (cell centres 0.5 dx from the wall,
+# the kernel's reach 2 dx): no weight is dropped and the no-slip layer is not sampled
+WALL_CLEAR_DX = 2.5
 
 
 def phi(r):

@@ -36,7 +36,8 @@ linear order in this network: the paper gives no torsion modulus.
 
 Steric repulsion, eqn (1): U(r) = eps (1 - exp(-omega (r - r0)))^2 for r < r0, else
 0, between every pair of nodes and between each node and each of the six walls
-(distance to the closest point of the wall).  Gravity: F_g = -V (rho_s - rho_0) g z^.
+(distance to the closest point of the wall; the walls' r0 may differ from the nodes',
+spec.wall_r0).  Gravity: F_g = -V (rho_s - rho_0) g z^.
 """
 from dataclasses import dataclass
 
@@ -129,14 +130,15 @@ def morse_energy(r, eps, omega, r0):
     return np.where(r < r0, eps * e * e, 0.0)
 
 
-def steric_energy_reference(pos, box, eps, omega, r0):
-    """Node-node (all pairs) plus node-wall (six walls) Morse energy."""
+def steric_energy_reference(pos, box, eps, omega, r0, r0_wall=None):
+    """Node-node (all pairs) plus node-wall (six walls) Morse energy; r0_wall: the walls' r0 (r0)."""
+    r0_wall = r0 if r0_wall is None else r0_wall
     d = pos[:, None, :] - pos[None, :, :]
     r = np.sqrt((d ** 2).sum(-1))
     iu = np.triu_indices(len(pos), 1)
     e_nn = morse_energy(r[iu], eps, omega, r0).sum()
     dist = np.concatenate([pos, np.asarray(box, float) - pos], axis=1)
-    return float(e_nn + morse_energy(dist, eps, omega, r0).sum())
+    return float(e_nn + morse_energy(dist, eps, omega, r0_wall).sum())
 
 
 # ---------------------------------------------------------------- numba kernels
@@ -215,8 +217,8 @@ def _walls(pos, a, box, eps, omega, r0, force, etot):
 
 
 @numba.njit(cache=True)
-def _steric(pos, box, eps, omega, r0, force):
-    """Morse node-node (all pairs, brute force) and node-wall; returns the energy."""
+def _steric(pos, box, eps, omega, r0, r0w, force):
+    """Morse node-node (all pairs, brute force, r0) and node-wall (r0w); returns the energy."""
     n = pos.shape[0]
     etot = 0.0
     r0sq = r0 * r0
@@ -232,7 +234,7 @@ def _steric(pos, box, eps, omega, r0, force):
                 etot += eps * x * x
                 f = -_morse_dudr(r, eps, omega, r0) / r  # > 0: pushes a away from b
                 _add_pair_force(force, a, b, f * dx, f * dy, f * dz)
-        etot = _walls(pos, a, box, eps, omega, r0, force, etot)
+        etot = _walls(pos, a, box, eps, omega, r0w, force, etot)
     return etot
 
 
@@ -268,7 +270,7 @@ def _steric_pairs(pos, r0):
 
 
 @numba.njit(cache=True)
-def _steric_sorted(pos, box, eps, omega, r0, force):
+def _steric_sorted(pos, box, eps, omega, r0, r0w, force):
     """_steric with the pairs from _steric_pairs: the same terms added in the same order (pairs by
     (a, b), the walls of node a after its pairs), so the result is bit-identical."""
     n = pos.shape[0]
@@ -288,34 +290,37 @@ def _steric_sorted(pos, box, eps, omega, r0, force):
             etot += eps * x * x
             f = -_morse_dudr(r, eps, omega, r0) / r  # > 0: pushes a away from b
             _add_pair_force(force, a, b, f * dx, f * dy, f * dz)
-        etot = _walls(pos, a, box, eps, omega, r0, force, etot)
+        etot = _walls(pos, a, box, eps, omega, r0w, force, etot)
     return etot
 
 
 @numba.njit(cache=True)
-def sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, eps, omega, r0, weight, f, es_node, eb_node, energies):
+def sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, eps, omega, r0, r0w, weight, f, es_node, eb_node,
+                 energies):
     """Node forces into f (n, 3) (zeroed first), per-node stretch / bend energies, and
-    energies[:] = (stretch, bend, steric).  c = kappa_b / (2 b0); weight along -z."""
+    energies[:] = (stretch, bend, steric).  c = kappa_b / (2 b0); r0 node-node, r0w node-wall Morse r0;
+    weight along -z."""
     f[:] = 0.0
     es_node[:] = 0.0
     eb_node[:] = 0.0
     energies[0] = _stretch(pos, bonds, rest, kappa_s, f, es_node)
     energies[1] = _bend(pos, triplets, c, f, eb_node)
-    energies[2] = _steric_sorted(pos, box, eps, omega, r0, f)
+    energies[2] = _steric_sorted(pos, box, eps, omega, r0, r0w, f)
     for a in range(f.shape[0]):
         f[a, 2] -= weight
 
 
-def make_sheet_forces(network, kappa_s, kappa_b, eps, omega, r0, box, weight):
+def make_sheet_forces(network, kappa_s, kappa_b, eps, omega, r0, box, weight, r0_wall=None):
     """Build force(pos) -> (force[n,3], energies dict, per-node stretch, per-node bend).
 
     All arguments in lattice units; weight = V (rho_s - rho_0) g per node (>= 0),
-    acting along -z.  forces.args: the arguments of sheet_forces after pos (for the engine's
-    jitted driver).
+    acting along -z; r0_wall: the Morse r0 of the walls (default r0).  forces.args: the arguments of
+    sheet_forces after pos (for the engine's jitted driver).
     """
     bonds, rest, triplets = network.bonds, network.rest, network.triplets
     c = kappa_b / (2.0 * network.b0)
     box = np.asarray(box, float)
+    r0w = float(r0 if r0_wall is None else r0_wall)
 
     def forces(pos):
         n = pos.shape[0]
@@ -323,12 +328,32 @@ def make_sheet_forces(network, kappa_s, kappa_b, eps, omega, r0, box, weight):
         es_node = np.empty(n)
         eb_node = np.empty(n)
         e = np.empty(3)
-        sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, eps, omega, r0, weight, f, es_node, eb_node, e)
+        sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, eps, omega, r0, r0w, weight, f, es_node, eb_node,
+                     e)
         return f, {"stretch": e[0], "bend": e[1], "steric": e[2]}, es_node, eb_node
 
-    forces.args = (bonds, rest, float(kappa_s), triplets, float(c), box, float(eps), float(omega), float(r0),
+    forces.args = (bonds, rest, float(kappa_s), triplets, float(c), box, float(eps), float(omega), float(r0), r0w,
                    float(weight))
     return forces
+
+
+@numba.njit(cache=True)
+def add_displaced_buoyancy(f, cnode, beta, C_ref, gV):
+    """The solid sheet's buoyancy (spec "displaced"): f[k, z] += gV sum_i beta_i (cnode[k, i] - C_ref_i),
+    cnode the species at the nodes (kernel.interpolate_weighted of C), gV = g V rho0 per node.  Each
+    node then weighs V (rho_s - rho_local) g instead of V (rho_s - rho0) g."""
+    for k in range(f.shape[0]):
+        d = 0.0
+        for i in range(beta.shape[0]):
+            d += beta[i] * (cnode[k, i] - C_ref[i])
+        f[k, 2] += gV * d
+
+
+def displaced_buoyancy_reference(conc, positions, beta, C_ref, gV):
+    """Numpy reference of add_displaced_buoyancy with its interpolation: the z force per node."""
+    from .kernel import interpolate_reference
+    c = interpolate_reference(conc, positions)
+    return gV * ((c - np.asarray(C_ref)[None, :]) * np.asarray(beta)[None, :]).sum(axis=1)
 
 
 def face_points(pos, n_i, n_j, offset, box=None):

@@ -105,7 +105,7 @@ class SheetRecorder(Tracker):
     def shape(self):
         """The sheet's shape now, in the paper's words (fullsim.sheet.shape.classify)."""
         lat = self.cp.lat
-        return shape.classify(self.cp.positions, self.cp.spec.nodes, r0=lat.r0, b0=lat.b0)
+        return shape.classify(self.cp.positions, self.cp.spec.nodes, r0=lat.r0_wall, b0=lat.b0)
 
     def write_snapshot(self, sim, path):
         snap = self.cp.snapshot()
@@ -130,7 +130,7 @@ class SheetRecorder(Tracker):
             series = cp.series_arrays(sim.units.dt)
             savez_atomic(d / "series.npz", **series)
             self.write_snapshot(sim, d / "snapshot_final.npz")
-            plots.heights_png(series, d / "heights.png", cp.lat.r0)
+            plots.heights_png(series, d / "heights.png", cp.lat.r0_wall)
             out["sheet_outputs"] = ["series.npz", "snapshot_final.npz", "snapshot_final.png", "heights.png"]
         return out
 

@@ -33,7 +33,7 @@ from scipy.signal import find_peaks
 
 from . import diagnostics
 
-R0_DEFAULT = 1.3    # dx: the scenes' Morse r0 (SheetSpec.r0_dx), the rest height of a node on the floor
+R0_DEFAULT = 1.3    # dx: the paper's Morse r0 (SheetSpec.r0_dx), the rest height of a node on the floor
 B0_DEFAULT = 1.5    # dx: the scenes' node spacing (SheetSpec.spacing_dx)
 
 LABELS = ("flat", "lifted", "dome", "bowl", "envelope", "roll", "wing", "saddle", "wave", "irregular")
@@ -268,6 +268,13 @@ def label(positions, nodes, r0=R0_DEFAULT, b0=B0_DEFAULT):
     return classify(positions, nodes, r0, b0)["label"]
 
 
+def rest_height(sheet_table):
+    """The floor rest height (dx) of a run's [sheet] table: the walls' Morse r0 (wall_r0_dx), else r0_dx,
+    else R0_DEFAULT."""
+    w = sheet_table.get("wall_r0_dx")
+    return float(w) if w is not None else float(sheet_table.get("r0_dx", R0_DEFAULT))
+
+
 def load(path, nodes=None):
     """(positions, nodes, r0, b0, where the node counts came from) of a snapshot .npz: node counts
     from --nodes, else the file, else the run's meta.json beside it, else inferred from bond lengths."""
@@ -282,7 +289,7 @@ def load(path, nodes=None):
         try:
             sheet = json.loads(meta.read_text())["config"]["sheet"]
             meta_nodes = tuple(int(v) for v in sheet["nodes"]) if "nodes" in sheet else None
-            r0, b0 = float(sheet.get("r0_dx", r0)), float(sheet.get("spacing_dx", b0))
+            r0, b0 = rest_height(sheet), float(sheet.get("spacing_dx", b0))
         except (ValueError, KeyError, TypeError):
             pass
     for src, n in (("--nodes", nodes), ("file", file_nodes), ("meta.json", meta_nodes)):

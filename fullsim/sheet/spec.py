@@ -35,6 +35,20 @@ Defaults chosen here (not in the paper):
   so the paper's sheets have a = 0.13 mm).  With a > 0 a node moves with the fluid plus the slip of
   its own force, dr/dt = u(r) + mu F (the frictional point-particle coupling; the force F still goes
   to the fluid); a = 0 is eqn (5) as printed, dr/dt = u.  See docs/results/log.md.
+* ``wall_r0_dx`` = None (the node-node ``r0_dx``, eqn (1) as printed): the Morse r0 of the node-wall
+  term alone, i.e. the height at which a node rests on the floor.  The 4-point kernel reaches 2 dx,
+  so a node resting below 1.5 dx draws its velocity from the cell next to the no-slip floor (its
+  ghost cell dropped, the weights renormalised) and spreads its force into fluid the wall holds
+  still: the resting sheet is glued to the floor (docs/model-notes.md, 6).  A rest height of 2.5 dx
+  or more keeps the kernel clear of the floor's cells (``kernel.WALL_CLEAR_DX``).  The sheet starts
+  at ``initial_height_r0`` times this rest height.
+* ``buoyancy`` = "printed": eqn (3) as printed puts the solutal buoyancy everywhere, also in the fluid
+  that fills the immersed sheet's volume: a sheet the solution permeates (a hydrogel; the species
+  diffuse through it in this model, so this is the consistent reading).  "displaced": a solid sheet
+  that holds no solute, net weight V (rho_s - rho_local) g with rho_local the solution's density at the
+  node, i.e. each node's z force gains + g V rho0 sum_i beta_i (C_i(X) - C_i,ref) (C_i,ref: the species'
+  buoyancy reference, the state in which rho_s - rho0 is the excess).  The IB sheet still lets the
+  species through, so "displaced" describes a solid sheet only as far as its weight goes.
 * ``shear_bonds`` = true: diagonal rods (same kappa_s) give the square network in-plane
   shear stiffness (see fullsim.sheet.network).
 * Patch layouts of Figs 2-4 (the paper shows them only in schematics): in the scene files.
@@ -65,14 +79,16 @@ class SheetSpec:
     kappa_b: float = 0.22e-18               # N m^2 (0.22 pN mm^2)
     excess_density: float = 0.008           # kg/m^3, rho_s - rho_0 (tuned, see above)
     r0_dx: float = 1.3                      # Morse r0 / dx
+    wall_r0_dx: float | None = None         # Morse r0 / dx of the node-wall term (None: r0_dx)
     epsilon: float = 4e-16                  # J (chosen)
     omega: float = 2e4                      # 1/m (chosen)
-    initial_height_r0: float = 1.2          # node height above the bottom wall / r0
+    initial_height_r0: float = 1.2          # node height above the bottom wall / the wall's r0
     centre_xy: tuple | None = None          # m; default: the box centre
     coated_faces: int = 2
     reaction_offset_dx: float = 0.0         # dx: react this far above the node line, along the normal
     node_radius: float = 0.0                # m; hydrodynamic radius a (0: no slip, dr/dt = u)
     shear_bonds: bool = True
+    buoyancy: str = "printed"               # "printed" (permeable, eqn 3) | "displaced" (solid sheet)
     rates: dict = field(default_factory=dict)   # enzyme -> r_m,sheet (mol m^-2 s^-1)
     patches: tuple = ()
 
@@ -83,6 +99,12 @@ class SheetSpec:
 
 
 _KEYS = set(SheetSpec.__dataclass_fields__)
+BUOYANCIES = ("printed", "displaced")
+
+
+def wall_r0(spec):
+    """The node-wall Morse r0 in dx: wall_r0_dx, or r0_dx when it is not given."""
+    return spec.r0_dx if spec.wall_r0_dx is None else float(spec.wall_r0_dx)
 
 
 # (key, unit) of the values that must be > 0: moduli, lengths, the Morse wall
@@ -153,6 +175,10 @@ def validate(spec):
         refuse("sheet", "coated_faces", spec.coated_faces, "1 or 2")
     check_number("sheet", "reaction_offset_dx", spec.reaction_offset_dx, lo=0, hi=2, unit="dx")
     check_bool("sheet", "shear_bonds", spec.shear_bonds)
+    check_number("sheet", "wall_r0_dx", spec.wall_r0_dx, lo=0, lo_open=True, optional=True,
+                 unit="dx, the node-wall Morse r0; omit it for r0_dx")
+    if spec.buoyancy not in BUOYANCIES:
+        refuse("sheet", "buoyancy", spec.buoyancy, "one of " + ", ".join(BUOYANCIES))
     known = ", ".join(chemistry.ENZYMES)
     for name, r in spec.rates.items():
         if name not in chemistry.ENZYMES:
@@ -184,12 +210,14 @@ class SheetLattice:
     """The sheet's numbers in lattice units (length dx, time dt, mass rho0 dx^3)."""
 
     b0: float
-    r0: float
+    r0: float              # node-node Morse r0
+    r0_wall: float         # node-wall Morse r0: the rest height on the floor
     kappa_s: float
     kappa_b: float
     epsilon: float
     omega: float
     weight: float          # V (rho_s - rho0) g per node
+    volume: float          # V per node (dx^3), for the displaced buoyancy
     origin: tuple          # position of node (0, 0)
     node_radius: float     # a / dx (0: no slip)
     area_per_node: float   # coated area per node, m^2 (chemistry stays in SI)
@@ -206,11 +234,12 @@ def to_lattice(spec, units, shape):
     n_i, n_j = spec.nodes
     b0 = spec.spacing_dx
     r0 = spec.r0_dx
+    r0w = wall_r0(spec)
     L = ((n_i - 1) * b0 * dx, (n_j - 1) * b0 * dx)
     area = L[0] * L[1]
     V = area * spec.thickness / (n_i * n_j)
     cx, cy = (spec.centre_xy if spec.centre_xy is not None else (0.5 * shape[0] * dx, 0.5 * shape[1] * dx))
-    origin = (cx / dx - 0.5 * (n_i - 1) * b0, cy / dx - 0.5 * (n_j - 1) * b0, spec.initial_height_r0 * r0)
+    origin = (cx / dx - 0.5 * (n_i - 1) * b0, cy / dx - 0.5 * (n_j - 1) * b0, spec.initial_height_r0 * r0w)
     for ax, o, ext, m in (("x", origin[0], (n_i - 1) * b0, shape[0]), ("y", origin[1], (n_j - 1) * b0, shape[1])):
         if o <= 0 or o + ext >= m:
             raise ValueError(f"[sheet] the sheet spans {ax} = {o:.3g} .. {o + ext:.3g} dx, outside the box "
@@ -218,12 +247,13 @@ def to_lattice(spec, units, shape):
     if origin[2] >= shape[2]:
         raise ValueError(f"[sheet] initial height {origin[2]:.3g} dx is outside the box height {shape[2]}")
     return SheetLattice(
-        b0=b0, r0=r0,
+        b0=b0, r0=r0, r0_wall=r0w,
         kappa_s=spec.kappa_s * force,
         kappa_b=spec.kappa_b * force / dx ** 2,
         epsilon=spec.epsilon * force / dx,
         omega=spec.omega * dx,
         weight=V * spec.excess_density * G * force,
+        volume=V / dx ** 3,
         origin=origin,
         node_radius=spec.node_radius / dx,
         area_per_node=spec.coated_faces * area / (n_i * n_j),

@@ -58,7 +58,7 @@ def shape_numbers(run):
     H = s["mean_curvature"].reshape(n_i, n_j) if "mean_curvature" in s else np.full((n_i, n_j), np.nan)
     K = s["gaussian_curvature"].reshape(n_i, n_j)
     sheet = run["meta"]["config"]["sheet"]
-    label = shape.label(P.reshape(-1, 3), (n_i, n_j), r0=float(sheet.get("r0_dx", shape.R0_DEFAULT)),
+    label = shape.label(P.reshape(-1, 3), (n_i, n_j), r0=shape.rest_height(sheet),
                         b0=float(sheet.get("spacing_dx", shape.B0_DEFAULT)))
     t = run["meta"]["timing"]
     wall = t.get("wall_total_s", t.get("build_s", 0) + t.get("first_step_s", 0) + t.get("run_s", 0))

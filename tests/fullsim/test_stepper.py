@@ -48,6 +48,10 @@ CASES = {
     # single precision fluid
     "single": ("fig1c", SMALL + ['sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [1, 4]}]',
                                  'fluid.precision="single"']),
+    # the solid sheet's buoyancy, the floor contact apart from the nodes' r0
+    "displaced": ("fig2b", SMALL + CAT + ['sheet.buoyancy="displaced"', "sheet.wall_r0_dx=3.0"]),
+    # a prescribed lift (a fixed force field), no chemistry
+    "lift": ("lift", SMALL + ["sheet.wall_r0_dx=3.0"]),
 }
 
 
@@ -157,8 +161,9 @@ def test_steric_sweep_is_the_all_pairs_loop():
         if trial % 2:   # a clump: many pairs inside r0
             pos[: n // 2] = pos[0] + 0.5 * rng.normal(size=(n // 2, 3))
         f1, f2 = np.zeros((n, 3)), np.zeros((n, 3))
-        e1 = network._steric(pos, box, 0.3, 2.0, 1.3, f1)
-        e2 = network._steric_sorted(pos, box, 0.3, 2.0, 1.3, f2)
+        r0w = 1.3 if trial % 3 else 2.7   # the walls' r0 apart from the nodes'
+        e1 = network._steric(pos, box, 0.3, 2.0, 1.3, r0w, f1)
+        e2 = network._steric_sorted(pos, box, 0.3, 2.0, 1.3, r0w, f2)
         assert e1 == e2 and np.array_equal(f1, f2)
 
 

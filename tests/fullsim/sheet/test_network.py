@@ -48,16 +48,19 @@ def _random_sheet(seed):
     return net, pos
 
 
-@pytest.mark.parametrize("seed", [0, 1])
-def test_forces_are_minus_energy_gradient(seed):
+@pytest.mark.parametrize("seed, r0_wall", [(0, None), (1, None), (2, 2.9)])
+def test_forces_are_minus_energy_gradient(seed, r0_wall):
     net, pos = _random_sheet(seed)
     ks, kb, eps, om, r0, w = 0.7, 0.3, 0.05, 1.8, 1.3, 0.01
     box = (12.0, 10.0, 9.0)
-    forces = nw.make_sheet_forces(net, ks, kb, eps, om, r0, box, w)
+    if r0_wall is not None:
+        pos[:, 2] += 1.0   # every node within the walls' reach, some beyond the nodes' r0
+        assert (pos[:, 2] > r0).sum() > 5 and pos[:, 2].max() < r0_wall
+    forces = nw.make_sheet_forces(net, ks, kb, eps, om, r0, box, w, r0_wall=r0_wall)
 
     def energy(p):
         return (nw.stretching_energy_reference(p, net, ks) + nw.bending_energy_reference(p, net, kb)
-                + nw.steric_energy_reference(p, box, eps, om, r0) + w * p[:, 2].sum())
+                + nw.steric_energy_reference(p, box, eps, om, r0, r0_wall) + w * p[:, 2].sum())
 
     f = forces(pos)[0]
     h = 1e-6
@@ -70,7 +73,23 @@ def test_forces_are_minus_energy_gradient(seed):
             fd[k, q] = -(energy(p1) - energy(p2)) / (2 * h)
     assert np.max(np.abs(f - fd)) < 1e-7 * max(1.0, np.max(np.abs(f)))
     # the steric part is really exercised
-    assert nw.steric_energy_reference(pos, box, eps, om, r0) > 1e-4
+    assert nw.steric_energy_reference(pos, box, eps, om, r0, r0_wall) > 1e-4
+    if r0_wall is not None:   # and the walls' r0 is not the nodes'
+        assert nw.steric_energy_reference(pos, box, eps, om, r0, r0_wall) > nw.steric_energy_reference(
+            pos, box, eps, om, r0) + 1e-3
+
+
+def test_displaced_buoyancy_matches_reference():
+    rng = np.random.default_rng(5)
+    conc = rng.uniform(0, 50, size=(2, 9, 8, 7))
+    pos = rng.uniform(1.0, 6.0, size=(12, 3))
+    from fullsim.sheet import kernel
+    beta, C_ref, gV = np.array([-1.2e-3, 4e-4]), np.array([20.0, 3.0]), 0.37
+    f = np.zeros((12, 3))
+    nw.add_displaced_buoyancy(f, kernel.interpolate(conc, pos), beta, C_ref, gV)
+    ref = nw.displaced_buoyancy_reference(conc, pos, beta, C_ref, gV)
+    np.testing.assert_allclose(f[:, 2], ref, rtol=1e-13, atol=1e-15)
+    assert not f[:, :2].any() and np.abs(ref).max() > 1e-3
 
 
 def test_numba_energies_match_reference_and_total_force_balance():

@@ -64,6 +64,11 @@ def test_resume_through_the_run_loop_is_bit_identical(tmp_path, slip):
     (["fluid.u_char=1e-2"], "Mach"),
     (["sheet.kappa_b=-1.0"], "kappa_b"),
     (["sheet.initial_height_r0=20.0"], "outside the box"),
+    (['sheet.buoyancy="solid"'], r"buoyancy = 'solid' is not allowed: it must be one of printed, displaced"),
+    (["sheet.wall_r0_dx=0.0"], "wall_r0_dx = 0.0 is not allowed"),
+    (["sheet.wall_r0_dx=13.0"], "initial height 15.6 dx is outside the box"),
+    (["lift.weights=-1.0"], r"\[lift\] weights = -1.0 is not allowed"),
+    (["lift.weights=1.0", "sheet.excess_density=0.0"], "needs a sheet with weight"),
 ])
 def test_bad_scenes_refused(sets, match):
     with pytest.raises(SetupError, match=match):
