@@ -1,0 +1,328 @@
+"""Steady-state branches of the 3D sheet: step a parameter up through its values, then back down.
+
+    python -m fullsim.tools.branches SCENE --param KEY --values V1,V2,... [--set KEY=VALUE ...]
+        --out DIR [--window MIN] [--tol DX] [--cap MIN] [--no-down] [--until MINUTES]
+
+Each point runs SCENE with the fixed ``--set`` values and ``KEY = V`` from the end state of the point
+before it (fluid, species, sheet, the simulated clock: not from t = 0), until the sheet is steady or
+the cap is reached.  Steady: no node has moved more than ``--tol`` dx (default 0.1) over the last
+``--window`` simulated minutes (default 30), i.e. the largest node speed averaged over the window is
+below tol / window (0.1 dx / 30 min = 5.6 nm/s at dx = 0.1 mm; the chemical plumes run at 1-5 um/s).
+The test is made every ``--check`` minutes (default 10) from one window in; ``--cap`` (default 240)
+simulated minutes ends a point that does not become steady (``steady`` = false).  The up branch takes
+the values in the order given, the down branch the same values back from the second-to-last.
+
+DIR/branches.csv, one row per finished point: ``index``, ``direction`` (up | down), the value,
+``steady``, ``minutes`` (simulated, this point), ``t_min`` (the run's clock), ``rest_dx`` (the floor
+rest height, spec.wall_r0), ``centre_dx``, ``midedge_dx``, ``corner_dx`` (mean of the four mid-edge
+nodes and of the four corners), ``max_dx`` (heights above the floor, dx), ``drift_dx`` (the largest
+node displacement over the last window), ``label`` and ``lifted_shape`` (fullsim.sheet.shape),
+``wall_s``, ``status`` (done | failed) and ``message``.  DIR/branches.png: centre height against the
+value, the up and the down branch in two colours (filled: steady).  DIR/points/<id>/end.npz: the end
+state and the node positions (``python -m fullsim.sheet.shape`` reads it), end.png the sheet.
+
+Resumable and killable: a point's state is checkpointed every ``--checkpoint-every`` wall minutes
+(DIR/points/<id>/partial.npz, atomic), finished points are never rerun, and the same command again
+continues where it stopped (a different scene, parameter, value list or criterion is refused).
+``--until`` stops after that many wall minutes with the point in progress checkpointed.  A failed point
+(a node outside the box, a non-finite field) ends the branch: the points after it have no start.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from chemomorph.config import dumps
+from chemomorph.io import savez_atomic, write_text_atomic
+
+COLUMNS = ["index", "direction", "value", "steady", "minutes", "t_min", "rest_dx", "centre_dx", "midedge_dx",
+           "corner_dx", "max_dx", "drift_dx", "label", "lifted_shape", "wall_s", "status", "message"]
+STATE_PREFIX = "state."
+
+
+def points(values, down=True):
+    """[(direction, value)]: the values up, then back down from the second-to-last."""
+    up = [("up", v) for v in values]
+    return up + ([("down", v) for v in values[-2::-1]] if down else [])
+
+
+def point_id(k, direction, value):
+    return f"{k:02d}_{direction}_{value:g}"
+
+
+def edge_heights(pos, n_i, n_j):
+    """(centre, mid-edge mean, corner mean, max) heights (z) of a sheet's node positions."""
+    Z = np.asarray(pos)[:, 2].reshape(n_i, n_j)
+    i0, i1 = (n_i - 1) // 2, n_i // 2
+    j0, j1 = (n_j - 1) // 2, n_j // 2
+    centre = float(Z[i0:i1 + 1, j0:j1 + 1].mean())
+    mid = float(np.mean([Z[0, j0:j1 + 1].mean(), Z[-1, j0:j1 + 1].mean(),
+                         Z[i0:i1 + 1, 0].mean(), Z[i0:i1 + 1, -1].mean()]))
+    corners = float(np.mean([Z[0, 0], Z[-1, 0], Z[0, -1], Z[-1, -1]]))
+    return centre, mid, corners, float(Z.max())
+
+
+class Criterion:
+    """Steady when no node moved more than tol dx over the last `window` minutes (checked every
+    `check` minutes from one window in); a point ends unsteady at `cap` minutes."""
+
+    def __init__(self, window=30.0, tol=0.1, cap=240.0, check=10.0):
+        for name, v, lo in (("--window", window, 0), ("--tol", tol, 0), ("--cap", cap, 0), ("--check", check, 0)):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > lo):
+                raise ValueError(f"{name} {v!r} is not allowed: it must be a finite number > 0")
+        ratio = window / check
+        if abs(ratio - round(ratio)) > 1e-9:
+            raise ValueError(f"--window {window:g} is not allowed: it must be a whole number of --check "
+                             f"intervals ({check:g} min)")
+        if cap < window:
+            raise ValueError(f"--cap {cap:g} is not allowed: it must be >= --window ({window:g} min)")
+        self.window, self.tol, self.cap, self.check = float(window), float(tol), float(cap), float(check)
+        self.lag = int(round(ratio))   # checks per window
+
+    def as_dict(self):
+        return {"window_min": self.window, "tol_dx": self.tol, "cap_min": self.cap, "check_min": self.check}
+
+    def drift(self, history):
+        """Largest node displacement over the last window (None before one window has passed)."""
+        if len(history) <= self.lag:
+            return None
+        return float(np.sqrt(((history[-1] - history[-1 - self.lag]) ** 2).sum(axis=1)).max())
+
+
+def _load_npz(path):
+    with np.load(path) as z:
+        return {k: z[k] for k in z.files}
+
+
+def _state_of(d):
+    return {k[len(STATE_PREFIX):]: v for k, v in d.items() if k.startswith(STATE_PREFIX)}
+
+
+def run_point(scene, sets, key, value, start, crit, out, until_at=None, ckpt_wall_s=300.0, log=print):
+    """One point: from the state `start` (None: t = 0) to steady or the cap.  Returns (row, done);
+    done False when the wall-clock limit `until_at` (perf_counter) stopped it (partial.npz written)."""
+    from ..scene import load_scene, setup_run
+    from ..sheet import plots, shape
+
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = load_scene(scene, list(sets) + [f"{key}={value!r}", "scene.progress=false"])
+    sim, _ = setup_run(cfg)
+    cp = next(c for c in sim.couplers if hasattr(c, "positions"))
+    n_i, n_j = cp.spec.nodes
+    partial = out / "partial.npz"
+    history, checks, wall_prior = [], 0, 0.0
+    if partial.is_file():
+        d = _load_npz(partial)
+        sim.load_state(_state_of(d))
+        history = list(d["history"])
+        checks, wall_prior = int(d["checks"]), float(d["wall_s"])
+    elif start is not None:
+        sim.load_state(start)
+    if not history:
+        history = [cp.positions.copy()]
+    steps = int(round(60.0 * crit.check / sim.units.dt))
+    minutes_of = lambda n: sim.units.time_si(n * steps) / 60.0   # noqa: E731  (the check's whole steps)
+    max_checks = int(math.ceil(crit.cap / crit.check - 1e-9))
+    t0 = last_ckpt = time.perf_counter()
+
+    def save_partial():
+        savez_atomic(partial, history=np.array(history), checks=np.array(checks),
+                     wall_s=np.array(wall_prior + time.perf_counter() - t0),
+                     **{STATE_PREFIX + k: v for k, v in sim.state().items()})
+
+    status, message, steady, drift = "done", "", False, crit.drift(history)
+    while True:
+        if drift is not None and drift < crit.tol:
+            steady = True
+            break
+        if checks >= max_checks:
+            break
+        if until_at is not None and time.perf_counter() > until_at:
+            save_partial()
+            return None, False
+        try:
+            sim.step(steps)
+        except (FloatingPointError, ValueError, RuntimeError) as e:
+            status, message = "failed", " ".join(str(e).split())
+            break
+        checks += 1
+        history.append(cp.positions.copy())
+        history = history[-(crit.lag + 1):]
+        drift = crit.drift(history)
+        if time.perf_counter() - last_ckpt >= ckpt_wall_s:
+            save_partial()
+            last_ckpt = time.perf_counter()
+        c, m, k, _ = edge_heights(cp.positions, n_i, n_j)
+        log(f"  {key} = {value:g}: {minutes_of(checks):.0f} min, centre {c:.2f}, mid-edges {m:.2f}, "
+            f"corners {k:.2f} dx"
+            + (f", drift {drift:.3f} dx / {crit.window:g} min" if drift is not None else ""))
+    wall = wall_prior + time.perf_counter() - t0
+    pos = cp.positions.copy()
+    res = shape.classify(pos, (n_i, n_j), r0=cp.lat.r0_wall, b0=cp.lat.b0)
+    c, m, k, mx = edge_heights(pos, n_i, n_j)
+    t_min = sim.units.time_si(sim.time_step) / 60.0
+    row = {"value": value, "steady": steady, "minutes": minutes_of(checks), "t_min": t_min,
+           "rest_dx": cp.lat.r0_wall,
+           "centre_dx": c, "midedge_dx": m, "corner_dx": k, "max_dx": mx,
+           "drift_dx": drift if drift is not None else float("nan"), "label": res["label"],
+           "lifted_shape": res.get("lifted_shape", ""), "wall_s": wall, "status": status, "message": message}
+    if status == "done":
+        savez_atomic(out / "end.npz", positions=pos, nodes=np.array([n_i, n_j]), label=np.array(res["label"]),
+                     time_s=np.array(sim.units.time_si(sim.time_step)),
+                     **{STATE_PREFIX + k: v for k, v in sim.state().items()})
+        snap = cp.snapshot()
+        plots.sheet_png(snap, (n_i, n_j), sim.units.time_si(sim.time_step), out / "end.png")
+    write_text_atomic(out / "row.json", dumps(row))
+    partial.unlink(missing_ok=True)
+    return row, True
+
+
+def _rows(outdir, pts):
+    rows = []
+    for k, (direction, v) in enumerate(pts):
+        f = outdir / "points" / point_id(k, direction, v) / "row.json"
+        if f.is_file():
+            rows.append({"index": k, "direction": direction, **json.loads(f.read_text())})
+    return rows
+
+
+def write_table(outdir, rows, key):
+    with open(outdir / "branches.csv.tmp", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=[c if c != "value" else key for c in COLUMNS])
+        w.writeheader()
+        for r in rows:
+            r = dict(r)
+            r[key] = r.pop("value")
+            w.writerow({c: (f"{v:.6g}" if isinstance(v, float) else v) for c, v in r.items()})
+    (outdir / "branches.csv.tmp").replace(outdir / "branches.csv")
+
+
+def plot(outdir, rows, key, title=""):
+    import matplotlib as mpl
+    mpl.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for direction, colour in (("up", "tab:blue"), ("down", "tab:orange")):
+        rs = [r for r in rows if r["direction"] == direction and r["status"] == "done"]
+        if not rs:
+            continue
+        x = [r["value"] for r in rs]
+        y = [r["centre_dx"] for r in rs]
+        ax.plot(x, y, "-", color=colour, label=direction)
+        for r in rs:
+            ax.plot(r["value"], r["centre_dx"], "o", color=colour, mfc=colour if r["steady"] else "white")
+        for r in rs:
+            ax.plot(r["value"], r["midedge_dx"], "s", color=colour, ms=3, alpha=0.6)
+    if rows:
+        ax.axhline(rows[0]["rest_dx"], color="0.6", lw=0.8, ls=":")
+    ax.set_xlabel(key)
+    ax.set_ylabel("height above the floor (dx): centre o, mid-edges s")
+    ax.set_title(title or "steady-state branches (filled: steady)", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(outdir / "branches.png.tmp.png", dpi=90)
+    plt.close(fig)
+    (outdir / "branches.png.tmp.png").replace(outdir / "branches.png")
+
+
+def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=True, until_minutes=None,
+             ckpt_wall_s=300.0, log=print):
+    """Run (or continue) the branches; returns the rows of the finished points."""
+    from ..sweep import validate_point
+
+    crit = crit or Criterion()
+    values = [float(v) for v in values]
+    if len(values) < 1 or not all(math.isfinite(v) for v in values):
+        raise ValueError(f"--values {values!r}: give one or more finite numbers")
+    pts = points(values, down)
+    for v in sorted(set(values)):   # every point's scene is checked before the first step
+        validate_point(scene, list(sets) + [f"{key}={v!r}"])
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    spec = {"scene": scene, "param": key, "values": values, "sets": list(sets), "down": down, **crit.as_dict()}
+    f = outdir / "branches.json"
+    if f.is_file():
+        old = json.loads(f.read_text())
+        if old != json.loads(dumps(spec)):
+            diff = sorted(k for k in set(old) | set(spec) if old.get(k) != json.loads(dumps(spec)).get(k))
+            raise ValueError(f"{outdir} holds branches of another command (differs in {diff}); use another --out")
+    else:
+        write_text_atomic(f, dumps(spec))
+    until_at = time.perf_counter() + 60.0 * until_minutes if until_minutes is not None else None
+    start = None
+    for k, (direction, v) in enumerate(pts):
+        d = outdir / "points" / point_id(k, direction, v)
+        if (d / "row.json").is_file():
+            row = json.loads((d / "row.json").read_text())
+            if row["status"] != "done":
+                log(f"{point_id(k, direction, v)} failed before: {row['message']}; the branch ends there")
+                break
+            start = None   # loaded lazily: only the point after the last finished one needs it
+            continue
+        if start is None and k > 0:
+            prev = outdir / "points" / point_id(k - 1, *pts[k - 1]) / "end.npz"
+            start = _state_of(_load_npz(prev))
+        log(f"{point_id(k, direction, v)}: {key} = {v:g} ({direction})")
+        row, done = run_point(scene, sets, key, v, start, crit, d, until_at, ckpt_wall_s, log)
+        if not done:
+            log(f"stopped by --until in {point_id(k, direction, v)} (checkpointed); run the command again to go on")
+            break
+        rows = _rows(outdir, pts)
+        write_table(outdir, rows, key)
+        plot(outdir, rows, key, f"{scene}: {key}")
+        if row["status"] != "done":
+            log(f"{point_id(k, direction, v)} failed: {row['message']}; the branch ends there")
+            break
+        start = _state_of(_load_npz(d / "end.npz"))
+    rows = _rows(outdir, pts)
+    if rows:
+        write_table(outdir, rows, key)
+        plot(outdir, rows, key, f"{scene}: {key}")
+    return rows
+
+
+def main(argv=None):
+    from ..units import SetupError
+
+    ap = argparse.ArgumentParser(prog="python -m fullsim.tools.branches", description=__doc__.splitlines()[0])
+    ap.add_argument("scene")
+    ap.add_argument("--param", required=True, metavar="KEY", help="the scene key to step (as --set takes it)")
+    ap.add_argument("--values", required=True, metavar="V1,V2,...", help="its values, in the order of the up branch")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="fixed scene overrides")
+    ap.add_argument("--out", required=True, metavar="DIR")
+    ap.add_argument("--window", type=float, default=30.0, help="simulated minutes of the steadiness test (30)")
+    ap.add_argument("--tol", type=float, default=0.1, help="largest node displacement over a window, dx (0.1)")
+    ap.add_argument("--cap", type=float, default=240.0, help="simulated minutes at most per point (240)")
+    ap.add_argument("--check", type=float, default=10.0, help="simulated minutes between tests (10)")
+    ap.add_argument("--no-down", action="store_true", help="the up branch only")
+    ap.add_argument("--until", type=float, default=None, metavar="MINUTES", help="wall-clock limit of this call")
+    ap.add_argument("--checkpoint-every", type=float, default=5.0, metavar="MINUTES",
+                    help="wall minutes between checkpoints of the point in progress (5)")
+    a = ap.parse_args(argv)
+    try:
+        values = [float(v) for v in a.values.split(",") if v.strip()]
+    except ValueError:
+        ap.error(f"--values {a.values!r}: give numbers separated by commas")
+    if a.until is not None and not (math.isfinite(a.until) and a.until > 0):
+        ap.error(f"--until {a.until!r} is not allowed: it must be a finite number > 0 (wall minutes)")
+    try:
+        crit = Criterion(a.window, a.tol, a.cap, a.check)
+        rows = branches(a.scene, a.param, values, a.set, a.out, crit, not a.no_down, a.until,
+                        60.0 * a.checkpoint_every, log=lambda s: print(s, flush=True))
+    except (SetupError, ValueError) as e:
+        print("error: " + " ".join(str(e).split()), file=sys.stderr)
+        return 2
+    print(f"{len(rows)} of {len(points(values, not a.no_down))} points in {a.out}/branches.csv")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

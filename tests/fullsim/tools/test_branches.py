@@ -1,0 +1,87 @@
+"""Steady-state branches: each point from the one before, the steadiness test, killable and resumable."""
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from fullsim.tools import branches
+
+# the lift scene on the small box of tests/fullsim/sheet/test_contact.py, the contact resolved (3 dx)
+SMALL = ["domain.shape=[24, 24, 16]", "sheet.nodes=[8, 8]", "scene.threads=1", "sheet.snapshots=[]",
+         "domain.dt=3.34e-2", "sheet.initial_height_r0=1.0", "sheet.wall_r0_dx=3.0"]
+CRIT = dict(window=5.0, tol=0.05, cap=10.0, check=5.0)
+
+
+class Killed(Exception):
+    pass
+
+
+def test_points_go_up_then_back_down():
+    assert branches.points([1.0, 2.0, 3.0]) == [("up", 1.0), ("up", 2.0), ("up", 3.0), ("down", 2.0), ("down", 1.0)]
+    assert branches.points([1.0, 2.0], down=False) == [("up", 1.0), ("up", 2.0)]
+
+
+def test_criterion_refuses_bad_values():
+    with pytest.raises(ValueError, match="--window"):
+        branches.Criterion(window=25.0, check=10.0)
+    with pytest.raises(ValueError, match="--cap"):
+        branches.Criterion(window=30.0, cap=20.0)
+    with pytest.raises(ValueError, match="--tol"):
+        branches.Criterion(tol=-1.0)
+
+
+def test_branch_rest_then_lift_then_rest(tmp_path):
+    out = tmp_path / "b"
+    rows = branches.branches("lift", "lift.weights", [0.0, 4.0], SMALL, out, branches.Criterion(**CRIT),
+                             log=lambda s: None)
+    assert [(r["direction"], r["value"]) for r in rows] == [("up", 0.0), ("up", 4.0), ("down", 0.0)]
+    rest, lifted, back = rows
+    # no lift: the sheet lies still at its rest height, steady after one window
+    assert rest["steady"] and rest["minutes"] == pytest.approx(5.0, rel=1e-3)
+    assert abs(rest["centre_dx"] - rest["rest_dx"]) < 0.05
+    # four weights: the centre rises (test_contact: 1.67 dx in 20 min), not steady within the 10-min cap
+    assert not lifted["steady"] and lifted["minutes"] == pytest.approx(10.0, rel=1e-3)
+    assert lifted["centre_dx"] > rest["centre_dx"] + 0.3
+    assert abs(lifted["corner_dx"] - lifted["rest_dx"]) < 0.1
+    # each point goes on from the one before: the run's clock adds up
+    assert back["t_min"] == pytest.approx(rest["minutes"] + lifted["minutes"] + back["minutes"], rel=1e-6)
+    assert back["centre_dx"] < lifted["centre_dx"]      # the lift is off: the dome comes down
+    with open(out / "branches.csv") as fh:
+        table = list(csv.DictReader(fh))
+    assert [r["lift.weights"] for r in table] == ["0", "4", "0"]
+    assert (out / "branches.png").stat().st_size > 0
+    with np.load(out / "points" / "01_up_4" / "end.npz") as z:
+        assert z["positions"].shape == (64, 3)
+    # another command into the same folder is refused
+    with pytest.raises(ValueError, match="another command"):
+        branches.branches("lift", "lift.weights", [0.0, 2.0], SMALL, out, branches.Criterion(**CRIT))
+
+
+def test_killed_point_resumes_exactly(tmp_path):
+    crit = branches.Criterion(**CRIT)
+    ref = tmp_path / "ref"
+    branches.branches("lift", "lift.weights", [4.0], SMALL, ref, crit, down=False, log=lambda s: None)
+
+    def kill_after_first_check(s):
+        if " min, centre" in s:
+            raise Killed
+
+    out = tmp_path / "killed"
+    with pytest.raises(Killed):   # killed after the point's first check, with its checkpoint written (every check)
+        branches.branches("lift", "lift.weights", [4.0], SMALL, out, crit, down=False, ckpt_wall_s=0.0,
+                          log=kill_after_first_check)
+    part = out / "points" / "00_up_4" / "partial.npz"
+    assert part.is_file() and not (out / "points" / "00_up_4" / "row.json").exists()
+    rows = branches.branches("lift", "lift.weights", [4.0], SMALL, out, crit, down=False, log=lambda s: None)
+    assert not part.exists() and rows[0]["minutes"] == pytest.approx(10.0, rel=1e-3)
+    with np.load(ref / "points" / "00_up_4" / "end.npz") as a, np.load(out / "points" / "00_up_4" / "end.npz") as b:
+        np.testing.assert_array_equal(a["positions"], b["positions"])
+        np.testing.assert_array_equal(a["state.f"], b["state.f"])
+    assert json.loads((out / "branches.json").read_text())["param"] == "lift.weights"
+
+
+def test_cli_refuses_bad_values(capsys):
+    assert branches.main(["lift", "--param", "lift.weights", "--values", "0,-1", "--out", "/tmp/x-never"]) == 2
+    err = capsys.readouterr().err
+    assert "weights" in err
