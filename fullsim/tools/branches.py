@@ -18,8 +18,9 @@ rest height, spec.wall_r0), ``centre_dx``, ``midedge_dx``, ``corner_dx`` (mean o
 nodes and of the four corners), ``max_dx`` (heights above the floor, dx), ``drift_dx`` (the largest
 node displacement over the last window), ``label`` and ``lifted_shape`` (fullsim.sheet.shape),
 ``wall_s``, ``status`` (done | failed) and ``message``.  DIR/branches.png: centre height against the
-value, the up and the down branch in two colours (filled: steady).  DIR/points/<id>/end.npz: the end
-state and the node positions (``python -m fullsim.sheet.shape`` reads it), end.png the sheet.
+value, the up and the down branch in two colours (filled: steady).  DIR/points/<id>/end.npz: the node
+positions (``python -m fullsim.sheet.shape`` reads it), end.png the sheet, end_state.npz the whole end state
+(the next point's start; large, so not kept in git).
 
 Resumable and killable: a point's state is checkpointed every ``--checkpoint-every`` wall minutes
 (DIR/points/<id>/partial.npz, atomic), finished points are never rerun, and the same command again
@@ -45,6 +46,7 @@ from chemomorph.io import savez_atomic, write_text_atomic
 COLUMNS = ["index", "direction", "value", "steady", "minutes", "t_min", "rest_dx", "centre_dx", "midedge_dx",
            "corner_dx", "max_dx", "drift_dx", "label", "lifted_shape", "wall_s", "status", "message"]
 STATE_PREFIX = "state."
+STATE_FILE = "end_state.npz"   # the whole end state (fluid, species, sheet): the next point's start
 
 
 def points(values, down=True):
@@ -175,8 +177,8 @@ def run_point(scene, sets, key, value, start, crit, out, until_at=None, ckpt_wal
            "lifted_shape": res.get("lifted_shape", ""), "wall_s": wall, "status": status, "message": message}
     if status == "done":
         savez_atomic(out / "end.npz", positions=pos, nodes=np.array([n_i, n_j]), label=np.array(res["label"]),
-                     time_s=np.array(sim.units.time_si(sim.time_step)),
-                     **{STATE_PREFIX + k: v for k, v in sim.state().items()})
+                     time_s=np.array(sim.units.time_si(sim.time_step)))
+        savez_atomic(out / STATE_FILE, **{STATE_PREFIX + k: v for k, v in sim.state().items()})
         snap = cp.snapshot()
         plots.sheet_png(snap, (n_i, n_j), sim.units.time_si(sim.time_step), out / "end.png")
     write_text_atomic(out / "row.json", dumps(row))
@@ -268,8 +270,11 @@ def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=Tru
             start = None   # loaded lazily: only the point after the last finished one needs it
             continue
         if start is None and k > 0:
-            prev = outdir / "points" / point_id(k - 1, *pts[k - 1]) / "end.npz"
-            start = _state_of(_load_npz(prev))
+            prev = outdir / "points" / point_id(k - 1, *pts[k - 1]) / STATE_FILE
+            if not prev.is_file() and not (d / "partial.npz").is_file():
+                raise ValueError(f"{prev} is missing: the point {point_id(k, direction, v)} starts from it; "
+                                 f"rerun the branches into a new --out")
+            start = _state_of(_load_npz(prev)) if prev.is_file() else None
         log(f"{point_id(k, direction, v)}: {key} = {v:g} ({direction})")
         row, done = run_point(scene, sets, key, v, start, crit, d, until_at, ckpt_wall_s, log)
         if not done:
@@ -281,7 +286,7 @@ def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=Tru
         if row["status"] != "done":
             log(f"{point_id(k, direction, v)} failed: {row['message']}; the branch ends there")
             break
-        start = _state_of(_load_npz(d / "end.npz"))
+        start = _state_of(_load_npz(d / STATE_FILE))
     rows = _rows(outdir, pts)
     if rows:
         write_table(outdir, rows, key)

@@ -77,6 +77,8 @@ def test_killed_point_resumes_exactly(tmp_path):
     assert not part.exists() and rows[0]["minutes"] == pytest.approx(10.0, rel=1e-3)
     with np.load(ref / "points" / "00_up_4" / "end.npz") as a, np.load(out / "points" / "00_up_4" / "end.npz") as b:
         np.testing.assert_array_equal(a["positions"], b["positions"])
+    with np.load(ref / "points" / "00_up_4" / "end_state.npz") as a, \
+            np.load(out / "points" / "00_up_4" / "end_state.npz") as b:
         np.testing.assert_array_equal(a["state.f"], b["state.f"])
     assert json.loads((out / "branches.json").read_text())["param"] == "lift.weights"
 
