@@ -15,6 +15,13 @@ Order of one step (time n -> n+1), all in lattice units:
 The force of a step is thus computed from the fields of the previous time level
 (explicit coupling, as in immersed-boundary LBM practice).
 
+With species_every = k > 1 the species (3.'s buoyancy and 5.) are updated at the steps n with
+n % k == 0 only, by k dt: the ADR with k D_lu and k u(n), consuming the sources that 2. and 4. added
+over the k steps since the last update (the reactions and the sheet run every step).  Between the
+updates body_force starts every step from that update's buoyancy (+ the external force and field),
+and the couplers' force is taken out of it again after the fluid step.  The ADR's FTCS limits are
+checked with k D_lu and k u (build time and run time).
+
 `step(n)` runs these n steps in one compiled call (fullsim.stepper.advance, bit-identical to
 `_one_step`) when every coupler is one the driver knows (the sheet and its incompressible
 correction); otherwise, or with `sim.jitted = False`, it runs `_one_step` n times from Python.
@@ -107,7 +114,7 @@ class Simulation:
 
     def __init__(self, shape, units, tau, collision="trt", precision="double", periodic=(False, False, False),
                  gravity_lu=0.0, external_force=(0.0, 0.0, 0.0), species=(), wall_reactions=(),
-                 magic=lbm.MAGIC_TRT, check_every=500, buoyancy_reference="fixed"):
+                 magic=lbm.MAGIC_TRT, check_every=500, buoyancy_reference="fixed", species_every=1):
         self.shape = tuple(int(n) for n in shape)
         if len(self.shape) != 3 or min(self.shape) < 1:
             raise SetupError(f"domain shape = {shape}; need three positive integers")
@@ -137,6 +144,9 @@ class Simulation:
         self.time_step = 0
         self.couplers = []
         self.check_every = int(check_every)
+        if int(species_every) != species_every or species_every < 1:
+            raise SetupError(f"species_every = {species_every!r}; need an integer >= 1 (steps)")
+        self.species_every = int(species_every)
         # species: only those listed get arrays
         self.species_specs = list(species)
         self.species = {s.name: k for k, s in enumerate(self.species_specs)}
@@ -203,11 +213,30 @@ class Simulation:
             if self.check_every and self.time_step % self.check_every == 0:
                 self.check()
 
+    def species_due(self):
+        """Whether this step (time_step) updates the species (always at species_every = 1)."""
+        return self.conc is not None and self.time_step % self.species_every == 0
+
+    def species_velocity(self):
+        """The velocity the species update of this step uses: u, times species_every (by k dt)."""
+        if self.species_every == 1:
+            return self.u
+        return self.u * self.dtype(self.species_every)
+
     def _one_step(self):
         F = self.body_force
-        F.fill(0.0)
-        if self.conc is not None:
-            self.source.fill(0.0)
+        k = self.species_every
+        hold = k > 1 and self.conc is not None
+        due = self.species_due()
+        if not hold:
+            F.fill(0.0)
+            if self.conc is not None:
+                self.source.fill(0.0)
+        if hold and not due:
+            self._one_step_between()
+            return
+        if hold:
+            F.fill(0.0)
         for wr in self.wall_reactions:
             sp = self.species
             adr.wall_reaction(self.conc, self.source, adr.FACES.index(wr.face), sp[wr.substrate],
@@ -223,19 +252,42 @@ class Simulation:
             F += self.external_force.reshape(3, 1, 1, 1)
         if self.force_field is not None:
             F += self.force_field
+        base = F.copy() if hold else None
         for cp in self.couplers:
             cp.apply(self)
         if self.conc is not None:
-            for k, s in enumerate(self.species_specs):
+            u = self.species_velocity()
+            for i, s in enumerate(self.species_specs):
+                D = s.D_lu * k if k > 1 else s.D_lu
                 if s.advection == "minmod":
-                    adr.adr_update_minmod(self.conc[k], self._conc_new[k], self.u, self.source[k], s.D_lu,
-                                          self._face_kinds[k], self._face_values[k])
+                    adr.adr_update_minmod(self.conc[i], self._conc_new[i], u, self.source[i], D,
+                                          self._face_kinds[i], self._face_values[i])
                 else:
-                    adr.adr_update(self.conc[k], self._conc_new[k], self.u, self.source[k], s.D_lu,
-                                   s.advection == "upwind", self._face_kinds[k], self._face_values[k])
+                    adr.adr_update(self.conc[i], self._conc_new[i], u, self.source[i], D,
+                                   s.advection == "upwind", self._face_kinds[i], self._face_values[i])
             self.conc, self._conc_new = self._conc_new, self.conc
+            if hold:
+                self.source.fill(0.0)   # consumed: the next update takes the next k steps' sources
+        self._fluid_step(F, base)
+
+    def _one_step_between(self):
+        """A step between two species updates (species_every > 1): the reactions add to the source,
+        the couplers to the held force, which is put back after the fluid step."""
+        for wr in self.wall_reactions:
+            sp = self.species
+            adr.wall_reaction(self.conc, self.source, adr.FACES.index(wr.face), sp[wr.substrate],
+                              np.array([sp[p] for p in wr.products], np.int64),
+                              np.array(list(wr.products.values()), float), wr.r_max_lu, wr.K_M, wr.first_order)
+        base = self.body_force.copy()
+        for cp in self.couplers:
+            cp.apply(self)
+        self._fluid_step(self.body_force, base)
+
+    def _fluid_step(self, F, base):
         self._step_fluid(self._f, self._f_new, self.rho, self.u, F, self.omega_plus, self.omega_minus)
         self._f, self._f_new = self._f_new, self._f
+        if base is not None:
+            F[:] = base
         self.time_step += 1
 
     # ------------------------------------------------------------ jitted steps (fullsim.stepper)
@@ -263,7 +315,8 @@ class Simulation:
         nx, ny, nz = self.shape
         j = {"P": np.zeros((nx, nz)), "mean": np.zeros(nz)}
         if ns:
-            j["D"] = np.array([s.D_lu for s in self.species_specs])
+            j["D"] = np.array([s.D_lu * self.species_every if self.species_every > 1 else s.D_lu
+                               for s in self.species_specs])
             j["scheme"] = np.array([adr.SCHEMES.index(s.advection) for s in self.species_specs], np.int64)
             j["kinds"], j["cw"] = self._face_kinds, self._face_values
             j["beta"], j["C_ref"] = self._beta, self._C_ref
@@ -302,8 +355,10 @@ class Simulation:
         if has_field and self.force_field.shape != (3,) + self.shape:
             raise SetupError(f"force_field has shape {self.force_field.shape}; need {(3,) + self.shape}")
         field = np.asarray(self.force_field, self.dtype) if has_field else np.zeros((3, 1, 1, 1), self.dtype)
+        every = self.species_every
         if ns:
-            self.source.fill(0.0)
+            if every == 1:
+                self.source.fill(0.0)   # the Python step leaves its last source there
             if j["buoyancy"] == adr.BUOYANCY_PLANE_MEAN:
                 adr.plane_row_sums(self.conc, self._beta, j["P"])
         done = 0
@@ -315,18 +370,18 @@ class Simulation:
             C = self.conc if ns else j["conc_dummy"]
             Cn = self._conc_new if ns else j["conc_dummy"]
             src = self.source if ns else j["conc_dummy"]
-            steps, status, parity = stepper.advance(
+            steps, status, parity, cparity = stepper.advance(
                 k, self.time_step,
                 self._f.reshape(19, -1), self._f_new.reshape(19, -1), *self._step_fluid.links, self.rho, self.u,
                 self.body_force, self.dtype(self.omega_plus), self.dtype(self.omega_minus), ext,
                 bool(ext.any()),
                 C, Cn, src, j["D"], j["scheme"], j["kinds"], j["cw"], incompressible, *self.periodic,
                 j["buoyancy"], j["beta"], j["C_ref"], float(self.gravity_lu), j["P"], j["mean"],
-                *j["walls"], *sheet_args, field, has_field)
+                *j["walls"], *sheet_args, field, has_field, every, *self._every_buffers(sheet_args[0].shape[0]))
             if parity:
                 self._f, self._f_new = self._f_new, self._f
-                if ns:
-                    self.conc, self._conc_new = self._conc_new, self.conc
+            if cparity and ns:
+                self.conc, self._conc_new = self._conc_new, self.conc
             self.time_step += steps
             done += steps
             if sheet is not None:
@@ -335,6 +390,17 @@ class Simulation:
                 sheet.jit_failed(status, self.time_step)
             if self.check_every and self.time_step % self.check_every == 0:
                 self.check()
+
+    def _every_buffers(self, nodes):
+        """The driver's work arrays for species_every > 1 (tiny placeholders at 1)."""
+        from .sheet import kernel
+
+        if self.species_every == 1 or self.conc is None:
+            return np.zeros((3, 1, 1, 1), self.dtype), kernel.support_buffer(0, self.dtype)
+        b = getattr(self, "_every_buf", None)
+        if b is None or b[1].shape[0] != nodes:
+            b = self._every_buf = (np.zeros_like(self.u), kernel.support_buffer(nodes, self.dtype))
+        return b
 
     def check(self):
         """Stop with a clear message when the run has become unstable or left the scheme's range."""
@@ -346,7 +412,15 @@ class Simulation:
         if self.conc is not None:
             if not np.isfinite(self.conc).all():
                 raise FloatingPointError(f"non-finite concentration at time step {self.time_step}")
+            k = self.species_every
             for s in self.species_specs:
+                if s.advection in ("upwind", "minmod"):
+                    lim = 6.0 * s.D_lu * k + (3.0 if s.advection == "upwind" else 6.0) * umax * k
+                    if lim > 1.0:
+                        raise FloatingPointError(
+                            f"species {s.name!r}: the {s.advection} FTCS sum {lim:.3g} > 1 at time step "
+                            f"{self.time_step} (max |u| {umax:.3g} lattice units, species_every = {k}); "
+                            f"lower domain.species_every or dt")
                 if s.advection == "central" and umax > 0 and (s.D_lu == 0 or umax / s.D_lu > PECLET_CENTRAL_MAX):
                     pe = np.inf if s.D_lu == 0 else umax / s.D_lu
                     raise FloatingPointError(
@@ -358,6 +432,9 @@ class Simulation:
         d = {"f": self._f.copy(), "rho": self.rho.copy(), "u": self.u.copy(), "time_step": self.time_step}
         if self.conc is not None:
             d["conc"] = self.conc.copy()
+            if self.species_every > 1:   # mid-cycle: the sources so far and the held force
+                d["source"] = self.source.copy()
+                d["body_force"] = self.body_force.copy()
         for k, cp in enumerate(self.couplers):
             if hasattr(cp, "state"):
                 for key, v in cp.state().items():
@@ -373,6 +450,16 @@ class Simulation:
         self.time_step = int(d["time_step"])
         if self.conc is not None:
             self.conc[:] = d["conc"]
+            if self.species_every > 1:
+                if "source" in d:
+                    self.source[:] = d["source"]
+                    self.body_force[:] = d["body_force"]
+                elif self.time_step % self.species_every:
+                    raise ValueError(f"the state at time step {self.time_step} has no source and force of "
+                                     f"species_every = {self.species_every}, and the step is not a species "
+                                     f"update; resume it with the species_every it was written with")
+                else:
+                    self.source.fill(0.0)
         for k, cp in enumerate(self.couplers):
             if hasattr(cp, "load_state"):
                 pre = f"coupler{k}."

@@ -50,7 +50,8 @@ SCENE_DIR = Path(__file__).with_name("scenes")
 
 # ---------------------------------------------------------------- built-in tables
 SCENE_KEYS = {"name": "", "description": "", "steps": None, "duration": None, "threads": 1, "progress": True}
-DOMAIN_KEYS = {"shape": REQUIRED, "dx": REQUIRED, "dt": REQUIRED, "periodic": [False, False, False]}
+DOMAIN_KEYS = {"shape": REQUIRED, "dx": REQUIRED, "dt": REQUIRED, "periodic": [False, False, False],
+               "species_every": 1}
 FLUID_KEYS = {"nu": 1e-6, "rho0": 1000.0, "collision": "bgk", "magic": 3.0 / 16.0, "precision": "double",
               "gravity": 9.81, "u_char": 1e-5, "force": [0.0, 0.0, 0.0], "check_every": 500,
               "buoyancy_reference": "fixed"}
@@ -196,6 +197,8 @@ def _check_values(cfg):
     num("domain", "dx", d["dx"], lo=0, lo_open=True, unit="m")
     num("domain", "dt", d["dt"], lo=0, lo_open=True, unit="s")
     U.check_list("domain", "periodic", d["periodic"], 3, "booleans", lambda v: isinstance(v, bool))
+    num("domain", "species_every", d["species_every"], lo=1, integer=True,
+        unit="fluid steps per species update (1: every step)")
     f = cfg["fluid"]
     num("fluid", "nu", f["nu"], lo=0, lo_open=True, unit="m^2/s")
     num("fluid", "rho0", f["rho0"], lo=0, lo_open=True, unit="kg/m^3")
@@ -295,7 +298,7 @@ def build_simulation(cfg):
         if D is None or beta is None:
             raise SetupError(f"species {n!r}: give D (m^2/s) and beta (m^3/mol); not in the paper's Table 1")
         D_lu = un.diffusivity(float(D))
-        U.check_species(n, D_lu, u_char, t["advection"])
+        U.check_species(n, D_lu, u_char, t["advection"], every=int(d["species_every"]))
         for face in t["fixed"]:
             if face not in FACES:
                 raise SetupError(f"species {n!r}: fixed wall {face!r}; allowed {FACES}")
@@ -317,7 +320,7 @@ def build_simulation(cfg):
                      periodic=tuple(d["periodic"]), gravity_lu=un.acceleration(float(f["gravity"])),
                      external_force=[un.force_density(float(x)) for x in f["force"]], species=specs,
                      wall_reactions=reactions, magic=float(f["magic"]), check_every=int(f["check_every"]),
-                     buoyancy_reference=f["buoyancy_reference"])
+                     buoyancy_reference=f["buoyancy_reference"], species_every=int(d["species_every"]))
     if "conc" in cfg.get("output", {}).get("fields", ()) and sim.conc is None:
         # refused here, not only when the output is attached: the run has not made its directory yet
         raise SetupError("[output] fields = ['conc'] is not allowed: the scene has no species")

@@ -82,13 +82,23 @@ def advance(nsteps, t0,
             r_nodes, r_ptr, r_species, r_nspec, r_coeffs, r_rmax, r_KM, area, to_conc, rates,
             offset, n_i, n_j, where, I0r, Wr, d_gV, d_beta, d_Cref, cnode,
             # a fixed force field added after the buoyancy (the [lift] table); has_field False: none
-            field, has_field):
-    """Advance nsteps steps from time step t0.  Returns (steps done, status, parity): status OK or
-    NODE_NOT_FINITE / NODE_OUTSIDE (the step it stopped in is not done); parity 1 when the last
-    step left the populations in fd and the concentrations in Cn (the caller swaps its arrays).
+            field, has_field,
+            # the species every `every` steps (D above is then every x D_lu): uk, the velocity x every, and
+            # fsave, the force of the sheet's support cells before the spreading (both unused at every = 1)
+            every, uk, fsave):
+    """Advance nsteps steps from time step t0.  Returns (steps done, status, f parity, C parity): status
+    OK or NODE_NOT_FINITE / NODE_OUTSIDE (the step it stopped in is not done); f parity 1 when the last
+    step left the populations in fd, C parity 1 when the concentrations are in Cn (the caller swaps).
 
     I0, W must hold the kernel weights of pos on entry (they are kept current); P the plane row
-    sums of C (adr.plane_row_sums) if buoyancy is the plane mean; src must be zero."""
+    sums of C (adr.plane_row_sums) if buoyancy is the plane mean.  src holds the sources of the steps
+    since the last species pass (zero at every = 1).
+
+    every > 1 (species_every_step): the species pass runs at the steps t with t % every == 0, with
+    D = every x D_lu and the velocity every x u, and consumes the sources of the `every` steps since
+    the one before (the wall and node reactions run every step).  F then holds the buoyancy (+ ext,
+    + field) of the last pass at the start of every step: the sheet's support cells are saved before
+    its force is spread and put back after the fluid step, so F returns exactly to that base."""
     ns, nx, ny, nz = C.shape
     N = nx * ny * nz
     nn = pos.shape[0]
@@ -96,8 +106,11 @@ def advance(nsteps, t0,
     u1 = u.reshape((3, N))
     F1 = F.reshape((3, N))
     parity = 0
+    cparity = 0
+    hold = every > 1 and ns > 0 and nn > 0   # the sheet's force is taken back out of F after each step
     for i in range(nsteps):
         t = t0 + i
+        species_now = ns > 0 and t % every == 0
         # 2. wall reactions
         for r in range(wr_face.shape[0]):
             adr.wall_reaction(C, src, wr_face[r], wr_sub[r], wr_prod[r, :wr_nprod[r]], wr_yield[r, :wr_nprod[r]],
@@ -120,10 +133,10 @@ def advance(nsteps, t0,
                         for q in range(3):
                             pos[p, q] += mobility * node_forces[p, q]
                 if not _all_finite(pos):
-                    return i, NODE_NOT_FINITE, parity
+                    return i, NODE_NOT_FINITE, parity, cparity
             started[0] = True
             if t % CHECK_INSIDE_EVERY == 0 and not _inside(pos, nx, ny, nz):
-                return i, NODE_OUTSIDE, parity
+                return i, NODE_OUTSIDE, parity, cparity
             kernel.node_weights(pos, nx, ny, nz, I0, W)
             network.sheet_forces(pos, bonds, rest, kappa_s, triplets, cbend, box, eps, omega, r0, r0w, weight,
                                  fnode, es_node, eb_node, energies)
@@ -144,23 +157,42 @@ def advance(nsteps, t0,
                                                         r_species[r, :r_nspec[r]], r_coeffs[r, :r_nspec[r]], area,
                                                         r_rmax[r], r_KM[r], to_conc, src)
         # 1. + 3. + the incompressible correction + 5. ADR, one pass
-        if ns > 0:
+        if species_now:
             if buoyancy == adr.BUOYANCY_PLANE_MEAN:
                 adr.plane_means(P, ny, mean)
-            adr.species_pass(C, Cn, u, src, D, scheme, kinds, cw, incompressible, px, py, pz,
+            ua = u
+            if every > 1:
+                scale_into(u, uk, every)
+                ua = uk
+            adr.species_pass(C, Cn, ua, src, D, scheme, kinds, cw, incompressible, px, py, pz,
                              buoyancy, beta, C_ref, g, mean, F, ext, has_ext, P)
             C, Cn = Cn, C
-        if has_field:
+            cparity = 1 - cparity
+        if has_field and (ns == 0 or species_now):
             for q in range(3):
                 F[q] += field[q]
         if nn > 0:
+            if hold:
+                kernel.save_support(F, I0, fsave)
             kernel.spread_weighted(fnode, I0, W, F)               # the sheet's force
         # 6. fluid
         K.fill_ghosts(fs, links_dq, links_dp, links_sq, links_sp)
         fluid_kernel(fs, fd, rho1, u1, F1, nx, ny, nz, wp, wm)
         fs, fd = fd, fs
         parity = 1 - parity
-    return nsteps, OK, parity
+        if hold:
+            kernel.restore_support(F, I0, fsave)
+    return nsteps, OK, parity, cparity
+
+
+@njit(cache=True)
+def scale_into(u, uk, every):
+    """uk = every x u (the species' velocity over `every` steps; numpy's u * every, elementwise)."""
+    a = u.reshape(u.size)
+    b = uk.reshape(uk.size)
+    m = a.dtype.type(every)
+    for i in range(a.size):
+        b[i] = a[i] * m
 
 
 class _DependentCache(FunctionCache):

@@ -150,10 +150,15 @@ def check_mach(u_lu, what="characteristic velocity"):
                          f"(u dt/dx = {u_lu:.3g}); reduce dt or the velocity")
 
 
-def check_species(name, D_lu, u_lu, advection):
+def check_species(name, D_lu, u_lu, advection, every=1):
+    """The FTCS limits of the species' update; every > 1: updated every `every` steps by every x dt
+    (domain.species_every), so the limits apply to every x D_lu and every x u_lu."""
+    D_lu, u_lu = D_lu * every, u_lu * every
+    fix = "reduce dt" if every == 1 else f"lower domain.species_every (now {every}) or dt"
+    what = "D_lu = D dt/dx^2" if every == 1 else f"species_every x D dt/dx^2 = {every} D_lu"
     if not (0.0 <= D_lu <= D_FTCS_MAX):
-        raise SetupError(f"species {name!r}: D_lu = D dt/dx^2 = {D_lu:.4g} above the FTCS limit {D_FTCS_MAX:.4g} "
-                         f"(or negative); reduce dt")
+        raise SetupError(f"species {name!r}: {what} = {D_lu:.4g} above the FTCS limit {D_FTCS_MAX:.4g} "
+                         f"(or negative); {fix}")
     if advection == "central":
         if u_lu > 0 and (D_lu == 0 or u_lu / D_lu > PECLET_CENTRAL_MAX):
             pe = np.inf if D_lu == 0 else u_lu / D_lu
@@ -163,10 +168,12 @@ def check_species(name, D_lu, u_lu, advection):
     elif advection == "upwind":
         s = 6.0 * D_lu + 3.0 * u_lu
         if s > 1.0:
-            raise SetupError(f"species {name!r}: 6 D_lu + 3 |u|_lu = {s:.3g} > 1, upwind FTCS not positive; reduce dt")
+            raise SetupError(f"species {name!r}: 6 D_lu + 3 |u|_lu = {s:.3g} > 1 (species_every = {every}), "
+                             f"upwind FTCS not positive; {fix}")
     elif advection == "minmod":
         s = 6.0 * D_lu + 6.0 * u_lu  # TVD limit of the limited slope: CFL 1/2 summed over 3 axes
         if s > 1.0:
-            raise SetupError(f"species {name!r}: 6 D_lu + 6 |u|_lu = {s:.3g} > 1, minmod FTCS not TVD; reduce dt")
+            raise SetupError(f"species {name!r}: 6 D_lu + 6 |u|_lu = {s:.3g} > 1 (species_every = {every}), "
+                             f"minmod FTCS not TVD; {fix}")
     else:
         check_choice(f"species.{name}", "advection", advection, ADVECTIONS)

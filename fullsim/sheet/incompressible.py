@@ -61,5 +61,6 @@ class IncompressibleAdvection:
     """Engine coupler: source += C div_h(u) for every species (see the module docstring)."""
 
     def apply(self, sim):
-        if sim.conc is not None:
-            _add_correction(sim.conc, sim.u, sim.source, *sim.periodic)
+        # with species_every = k the correction belongs to the update, by k dt (k u)
+        if sim.species_due():
+            _add_correction(sim.conc, sim.species_velocity(), sim.source, *sim.periodic)

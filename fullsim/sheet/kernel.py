@@ -182,6 +182,42 @@ def spread_weighted(values, I0, W, out):
     return out
 
 
+@numba.njit(cache=True)
+def save_support(out, I0, buf):
+    """buf[n, k] = out[k] on the support cells of node n (clamped as in spread_weighted): the values
+    restore_support writes back, so that out returns exactly to what it was before the spreading."""
+    ncomp, nx, ny, nz = out.shape
+    for p in range(I0.shape[0]):
+        i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
+        for q in range(ncomp):
+            for a in range(SUPPORT):
+                x = _clamp(i0 + a, nx)
+                for b in range(SUPPORT):
+                    y = _clamp(j0 + b, ny)
+                    for c in range(SUPPORT):
+                        buf[p, q, a, b, c] = out[q, x, y, _clamp(k0 + c, nz)]
+
+
+@numba.njit(cache=True)
+def restore_support(out, I0, buf):
+    """Write save_support's values back (all were read before any spreading, so the order of the
+    overlapping supports does not matter)."""
+    ncomp, nx, ny, nz = out.shape
+    for p in range(I0.shape[0]):
+        i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
+        for q in range(ncomp):
+            for a in range(SUPPORT):
+                x = _clamp(i0 + a, nx)
+                for b in range(SUPPORT):
+                    y = _clamp(j0 + b, ny)
+                    for c in range(SUPPORT):
+                        out[q, x, y, _clamp(k0 + c, nz)] = buf[p, q, a, b, c]
+
+
+def support_buffer(n, dtype=np.float64):
+    return np.zeros((n, 3, SUPPORT, SUPPORT, SUPPORT), dtype)
+
+
 def weights_arrays(n):
     return np.zeros((n, 3), np.int64), np.zeros((n, 3, SUPPORT))
 

@@ -1,7 +1,7 @@
 """Larger time step at the same physics: error against the paper's dt on a short run.
 
 python -m fullsim.tools.dt_study [SCENE] [--seconds T] [--factors 1 5 10 20 40] [--out DIR]
-                                 [--from RUN]
+                                 [--from RUN] [--species-every 1 2 5 10]
 
 Runs SCENE for T simulated seconds with dt = factor x 1.67e-3 s (tau = 0.5 + 0.5 factor,
 TRT) and compares with factor 1 (the paper's dt, tau = 1) at the same physical time:
@@ -9,6 +9,9 @@ TRT) and compares with factor 1 (the paper's dt, tau = 1) at the same physical t
   flow:   |u - u_1| / |u_1| (L2 over the box, SI velocities)
   conc:   |dC - dC_1| / |dC_1| with dC = C(T) - C_init of every species (L2)
 and the wall time per simulated minute of each run.  Prints a table and writes DIR/dt_study.json.
+
+--species-every K1 K2 ... keeps one dt (a single --factors value) and varies domain.species_every
+instead (the species updated every K steps by K dt): the errors are then against the first K (give 1).
 
 --from RUN starts every run from RUN/checkpoint.npz instead of the scene's initial state (the sheet's
 node positions and the concentrations as they are there, the fluid at rest): the error of the slow
@@ -55,9 +58,9 @@ def apply_seed(sim, cp, seed):
     cp.positions[:] = seed["positions"]
 
 
-def run_one(scene, factor, seconds, sets=(), seed=None):
+def run_one(scene, factor, seconds, sets=(), seed=None, every=1):
     dt = PAPER_DT * factor
-    cfg = load_scene(scene, [f"domain.dt={dt!r}", *sets])
+    cfg = load_scene(scene, [f"domain.dt={dt!r}", f"domain.species_every={int(every)}", *sets])
     sim, _ = setup_run(cfg)
     cp = sim.couplers[0]
     if seed is not None:
@@ -70,12 +73,14 @@ def run_one(scene, factor, seconds, sets=(), seed=None):
     try:
         sim.step(n - 1)
     except (ZeroDivisionError, FloatingPointError, ValueError) as e:   # node left the box / blew up
-        return {"factor": factor, "dt": dt, "tau": sim.tau, "steps": n, "failed": f"step {sim.time_step}: {e!r}"}
+        return {"factor": factor, "every": every, "dt": dt, "tau": sim.tau, "steps": n,
+                "failed": f"step {sim.time_step}: {e!r}"}
     wall = time.perf_counter() - t0
     u_si = sim.units.velocity_si(sim.u.astype(float))
     dC = sim.conc - np.array([s.C_init for s in sim.species_specs]).reshape(-1, 1, 1, 1)
     h1 = cp.heights()
-    return {"factor": factor, "dt": dt, "tau": sim.tau, "steps": n, "x0": x0, "x": cp.positions.copy(),
+    return {"factor": factor, "every": every, "dt": dt, "tau": sim.tau, "steps": n, "x0": x0,
+            "x": cp.positions.copy(),
             "d_centre": float(h1[0] - h0[0]), "d_corners": float(np.mean(h1[1]) - np.mean(h0[1])),
             "u": u_si, "dC": dC, "wall_per_sim_min": wall / ((n - 1) * dt / 60.0),
             "umax_um_s": float(np.sqrt((u_si ** 2).sum(0)).max() * 1e6)}
@@ -98,30 +103,41 @@ def main(argv=None):
     p.add_argument("--out", default=None)
     p.add_argument("--from", dest="seed", default=None, metavar="RUN",
                    help="start every run from RUN/checkpoint.npz (a run of the same scene)")
+    p.add_argument("--species-every", type=int, nargs="+", default=None, metavar="K",
+                   help="one dt (a single --factors value), domain.species_every = each K; errors against the first")
     a = p.parse_args(argv)
+    if a.species_every is not None:
+        if len(a.factors) != 1:
+            p.error("--species-every needs a single --factors value (the dt of every run)")
+        if min(a.species_every) < 1:
+            p.error(f"--species-every {a.species_every}: each K must be an integer >= 1")
+        cases = [(a.factors[0], k) for k in a.species_every]
+    else:
+        cases = [(f, 1) for f in a.factors]
     seed = load_seed(a.seed) if a.seed else None
     if seed is not None:
         print(f"seeded from {a.seed}/checkpoint.npz at t = {seed['time_s'] / 60:.2f} min (written at dt = "
               f"{seed['dt']:.4g} s)")
-    runs = [run_one(a.scene, f, a.seconds, a.set, seed) for f in a.factors]
+    runs = [run_one(a.scene, f, a.seconds, a.set, seed, every) for f, every in cases]
     ref = runs[0]
     rows = []
-    print(f"{a.scene}: T = {a.seconds} s; errors relative to dt = {ref['dt']:.4g} s "
+    print(f"{a.scene}: T = {a.seconds} s; errors relative to dt = {ref['dt']:.4g} s, species every {ref['every']} "
           f"(RMS sheet displacement {np.sqrt(((ref['x'] - ref['x0']) ** 2).sum(1).mean()):.3g} dx, "
           f"max |u| {ref['umax_um_s']:.3g} um/s)")
-    print(f"{'factor':>6} {'dt (s)':>9} {'tau':>6} {'steps':>7} {'sheet':>9} {'flow':>9} {'conc':>9} "
+    print(f"{'factor':>6} {'every':>5} {'dt (s)':>9} {'tau':>6} {'steps':>7} {'sheet':>9} {'flow':>9} {'conc':>9} "
           f"{'wall s/sim min':>14} {'d centre':>9} {'d corners':>9}")
     for r in runs:
         if "failed" in r:
             rows.append(r)
-            print(f"{r['factor']:6g} {r['dt']:9.4g} {r['tau']:6.2f} {r['steps']:7d}   unstable: {r['failed']}")
+            print(f"{r['factor']:6g} {r['every']:5d} {r['dt']:9.4g} {r['tau']:6.2f} {r['steps']:7d}   "
+                  f"unstable: {r['failed']}")
             continue
         c = compare(ref, r)
-        row = {k: r[k] for k in ("factor", "dt", "tau", "steps", "wall_per_sim_min", "umax_um_s",
+        row = {k: r[k] for k in ("factor", "every", "dt", "tau", "steps", "wall_per_sim_min", "umax_um_s",
                                  "d_centre", "d_corners")} | c
         rows.append(row)
-        print(f"{r['factor']:6g} {r['dt']:9.4g} {r['tau']:6.2f} {r['steps']:7d} {c['sheet_error']:9.2e} "
-              f"{c['flow_error']:9.2e} {c['conc_error']:9.2e} {r['wall_per_sim_min']:14.3g} "
+        print(f"{r['factor']:6g} {r['every']:5d} {r['dt']:9.4g} {r['tau']:6.2f} {r['steps']:7d} "
+              f"{c['sheet_error']:9.2e} {c['flow_error']:9.2e} {c['conc_error']:9.2e} {r['wall_per_sim_min']:14.3g} "
               f"{r['d_centre']:9.4f} {r['d_corners']:9.4f}")
     if a.out:
         Path(a.out).mkdir(parents=True, exist_ok=True)

@@ -9,6 +9,7 @@ of the same kernels the driver calls:
 
   lbm        ghost-layer fill + fused stream-collide (Guo forcing, writes rho and u)
   adr        adr.species_pass: ADR of every species, the incompressible correction, the buoyancy
+             (per step: the pass's time / domain.species_every)
   ibm        kernel weights, interpolation of u, elastic / steric / gravity forces, spreading
   chemistry  node reactions (interpolate the substrate, Michaelis-Menten, spread the source)
   walls      enzyme-coated wall fluxes
@@ -109,7 +110,8 @@ def measure(scene, steps, sets=(), repeats=5, python_step=False, lbmpy=False, ro
     threads = numba.get_num_threads()
     ncell = int(np.prod(sim.shape))
     out = {"scene": scene, "dt": sim.units.dt, "tau": sim.tau, "cells": ncell, "shape": list(sim.shape),
-           "species": list(sim.species), "threads": threads, "precision": sim.precision, "steps": steps,
+           "species": list(sim.species),
+           "species_every": sim.species_every, "threads": threads, "precision": sim.precision, "steps": steps,
            "repeats": repeats, "loadavg_before": os.getloadavg()}
     sheet = next((cp for cp in sim.couplers if hasattr(cp, "jit_args")), None)
     out["nodes"] = int(sheet.positions.shape[0]) if sheet is not None else 0
@@ -177,7 +179,8 @@ def _parts(sim, sheet, steps, repeats):
              j["buoyancy"], j["beta"], j["C_ref"], float(sim.gravity_lu), j["mean"], sim.body_force, ext,
              bool(ext.any()), j["P"])
         _species_loop(1, *a)
-        parts["adr"] = _median_time(lambda: _species_loop(n, *a), repeats) / n
+        # one pass every species_every steps: its cost per step
+        parts["adr"] = _median_time(lambda: _species_loop(n, *a), repeats) / n / sim.species_every
         if sim.wall_reactions:
             w = (sim.conc, sim.source, *j["walls"])
             _walls_loop(1, *w)
@@ -207,7 +210,8 @@ def _lbmpy_mlups(shape, precision, threads):
 
 def report(r):
     lines = [f"{r['scene']}: {'x'.join(map(str, r['shape']))} = {r['cells']} cells, {r['nodes']} nodes, species "
-             f"{r['species']}, dt = {r['dt']:.4g} s (tau = {r['tau']:.2f}), {r['precision']}, {r['threads']} threads",
+             f"{r['species']} (updated every {r.get('species_every', 1)} steps), dt = {r['dt']:.4g} s "
+             f"(tau = {r['tau']:.2f}), {r['precision']}, {r['threads']} threads",
              f"  warm-up (compile / load caches) {r['warmup_s']:.1f} s; "
              f"{'jitted driver' if r['jitted'] else 'Python step (a coupler the driver does not know)'}",
              f"  coupled step {r['ms_per_step']:.3f} ms = {r['coupled_mlups']:.1f} cell-MLUPS; "
