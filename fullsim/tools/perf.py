@@ -1,6 +1,7 @@
 """Wall time per simulated minute of a sheet scene and where it goes.
 
 python -m fullsim.tools.perf [SCENE] [--steps N] [--set KEY=VALUE ...] [--lbmpy] [--python-step]
+                             [--versus KEY=VALUE ...]
 
 Times N coupled steps as the run loop takes them (`Simulation.step` in strides of at most 1000
 steps, i.e. the jitted driver of fullsim.stepper), after a warm-up whose time (Numba compilation
@@ -19,7 +20,13 @@ of the same kernels the driver calls:
 --lbmpy times a bare lbmpy D3Q19 TRT kernel with Guo forcing (the optional `bench` extra) on the
 scene's own box with the same thread count, in a subprocess alternated `--rounds` times with the
 timing of the coupled step (so both see the same machine load), and prints the ratio of the coupled
-step's cell-update rate to lbmpy's.  Medians of the timed repetitions.
+step's cell-update rate to lbmpy's: of the medians, and the median over the rounds of each round's
+ratio to the mean of the lbmpy runs before and after it (paired: robust to a machine whose speed
+drifts over minutes).  Medians of the timed repetitions.
+
+--versus KEY=VALUE ... builds a second run with those settings added and alternates the two, one
+repetition each, `--repeats` times: the median ms per step of each and the median of the paired
+ratios (A / B).  A lever's speed-up is measured so, side by side, not across runs minutes apart.
 """
 import argparse
 import json
@@ -131,6 +138,10 @@ def measure(scene, steps, sets=(), repeats=5, python_step=False, lbmpy=False, ro
             ts.append((time.perf_counter() - t) / steps)
     if lbmpy:
         lb.append(_lbmpy_mlups(sim.shape, sim.precision, threads))
+        paired = [ncell / float(np.median(ts[i * repeats:(i + 1) * repeats])) / 1e6 / (0.5 * (lb[i] + lb[i + 1]))
+                  for i in range(rounds)]
+        out["ratio_to_lbmpy_paired"] = float(np.median(paired))
+        out["ratio_to_lbmpy_rounds"] = paired
     t_step = float(np.median(ts))
     out["ms_per_step"] = 1e3 * t_step
     out["ms_per_step_runs"] = [1e3 * t for t in ts]
@@ -230,10 +241,44 @@ def report(r):
         lines.append(f"  lbmpy D3Q19 TRT (bare kernel, {r.get('lbmpy_simd', '?')} SIMD, same box and threads) "
                      f"{r['lbmpy_mlups']:.1f} MLUPS "
                      f"(runs {', '.join(f'{v:.1f}' for v in r['lbmpy_mlups_runs'])}); coupled step / lbmpy = "
-                     f"{r['ratio_to_lbmpy']:.2f}")
+                     f"{r['ratio_to_lbmpy']:.2f}; paired by round {r['ratio_to_lbmpy_paired']:.2f} "
+                     f"({', '.join(f'{v:.2f}' for v in r['ratio_to_lbmpy_rounds'])})")
     lines.append(f"  load average (1 min) before / after: {r['loadavg_before'][0]:.2f} / {r['loadavg_after'][0]:.2f} "
                  f"on {os.cpu_count()} cores")
     return "\n".join(lines)
+
+
+def versus(scene, steps, sets=(), extra=(), repeats=9):
+    """A: the scene with `sets`; B: with `extra` added.  Alternated one repetition each (A first in
+    odd rounds, B first in even ones), after a warm-up of both; medians and the paired A / B ratio."""
+    sims = []
+    for add in ((), tuple(extra)):
+        sim, _ = setup_run(load_scene(scene, list(sets) + list(add)))
+        t0 = time.perf_counter()
+        sim.step(5)
+        sims.append((sim, time.perf_counter() - t0))
+    ta, tb = [], []
+    for i in range(repeats):
+        order = (0, 1) if i % 2 == 0 else (1, 0)
+        for k in order:
+            t = time.perf_counter()
+            _run_steps(sims[k][0], steps)
+            (ta if k == 0 else tb).append((time.perf_counter() - t) / steps)
+    ratio = [a / b for a, b in zip(ta, tb)]
+    return {"scene": scene, "sets": list(sets), "extra": list(extra), "steps": steps, "repeats": repeats,
+            "threads": numba.get_num_threads(), "warmup_s": [w for _, w in sims],
+            "a_ms_per_step": 1e3 * float(np.median(ta)), "b_ms_per_step": 1e3 * float(np.median(tb)),
+            "a_runs": [1e3 * t for t in ta], "b_runs": [1e3 * t for t in tb],
+            "speedup_paired": float(np.median(ratio)), "loadavg": os.getloadavg()}
+
+
+def versus_report(r):
+    return (f"{r['scene']} ({', '.join(r['sets']) or 'scene settings'}), {r['threads']} threads, {r['steps']} steps "
+            f"x {r['repeats']} alternated:\n  A {r['a_ms_per_step']:.3f} ms / step; B (+ {', '.join(r['extra'])}) "
+            f"{r['b_ms_per_step']:.3f} ms / step; A / B paired median {r['speedup_paired']:.2f}\n"
+            f"  A runs {', '.join(f'{v:.3f}' for v in r['a_runs'])}\n"
+            f"  B runs {', '.join(f'{v:.3f}' for v in r['b_runs'])}\n"
+            f"  load average (1 min) after {r['loadavg'][0]:.2f} on {os.cpu_count()} cores")
 
 
 def main(argv=None):
@@ -246,10 +291,15 @@ def main(argv=None):
     p.add_argument("--python-step", action="store_true", help="also time the step from Python (sim.jitted = False)")
     p.add_argument("--rounds", type=int, default=3, help="with --lbmpy: lbmpy runs alternated with the timing")
     p.add_argument("--json", help="write the measurement to this file")
+    p.add_argument("--versus", nargs="+", metavar="KEY=VALUE",
+                   help="alternate the scene with and without these settings (a lever's paired speed-up)")
     p.add_argument("--caption-table", action="store_true",
                    help="SCENE is a comma-separated list: one markdown row per scene (its run's projected wall time)")
     a = p.parse_args(argv)
-    if a.caption_table:
+    if a.versus:
+        res = versus(a.scene, a.steps, a.set, a.versus, max(a.repeats, 1))
+        print(versus_report(res))
+    elif a.caption_table:
         rows = [measure(s, a.steps, a.set, a.repeats, parts=False) for s in a.scene.split(",")]
         print(caption_table(rows))
         res = rows

@@ -24,3 +24,11 @@ def test_caption_table_projects_each_scene_over_its_own_duration(capsys):
     for cells in got.values():
         steps, ms, wall = int(cells[5]), float(cells[6]), float(cells[7])
         assert abs(wall - steps * ms / 6e4) <= 0.05 + 1e-3 * wall
+
+
+def test_versus_alternates_two_runs_that_differ_only_by_the_extra_settings():
+    sets = ["domain.shape=[16, 16, 10]", "sheet.nodes=[6, 6]", 'sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [1, 4]}]',
+            "scene.threads=1"]
+    r = perf.versus("fig2b", 3, sets, ["domain.species_every=4"], repeats=3)
+    assert len(r["a_runs"]) == len(r["b_runs"]) == 3 and r["speedup_paired"] > 0
+    assert "species_every=4" in perf.versus_report(r)
