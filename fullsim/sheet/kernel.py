@@ -137,6 +137,8 @@ def interpolate_weighted(field, I0, W, out):
     starts at +0.0 never becomes -0.0).  The terms of each out[p, q] come in the cell order of
     interpolate_reference."""
     ncomp, nx, ny, nz = field.shape
+    if ncomp == 3:
+        return _interpolate3(field, I0, W, out)
     for p in range(I0.shape[0]):
         i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
         z0, z1, z2, z3 = _clamp(k0, nz), _clamp(k0 + 1, nz), _clamp(k0 + 2, nz), _clamp(k0 + 3, nz)
@@ -158,11 +160,51 @@ def interpolate_weighted(field, I0, W, out):
 
 
 @numba.njit(cache=True)
+def _interpolate3(field, I0, W, out):
+    """interpolate_weighted of a 3-component field (the velocity): the three sums side by side, each
+    with its terms in the same order (bit-identical), so that they are three independent chains of
+    additions instead of one three times as long (the loop is bound by the addition's latency)."""
+    _, nx, ny, nz = field.shape
+    for p in range(I0.shape[0]):
+        i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
+        z0, z1, z2, z3 = _clamp(k0, nz), _clamp(k0 + 1, nz), _clamp(k0 + 2, nz), _clamp(k0 + 3, nz)
+        w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        for a in range(SUPPORT):
+            x = _clamp(i0 + a, nx)
+            wa = W[p, 0, a]
+            for b in range(SUPPORT):
+                y = _clamp(j0 + b, ny)
+                wab = wa * W[p, 1, b]
+                c0, c1, c2, c3 = wab * w0, wab * w1, wab * w2, wab * w3
+                a0 += c0 * field[0, x, y, z0]
+                a1 += c0 * field[1, x, y, z0]
+                a2 += c0 * field[2, x, y, z0]
+                a0 += c1 * field[0, x, y, z1]
+                a1 += c1 * field[1, x, y, z1]
+                a2 += c1 * field[2, x, y, z1]
+                a0 += c2 * field[0, x, y, z2]
+                a1 += c2 * field[1, x, y, z2]
+                a2 += c2 * field[2, x, y, z2]
+                a0 += c3 * field[0, x, y, z3]
+                a1 += c3 * field[1, x, y, z3]
+                a2 += c3 * field[2, x, y, z3]
+        out[p, 0] = a0
+        out[p, 1] = a1
+        out[p, 2] = a2
+    return out
+
+
+@numba.njit(cache=True)
 def spread_weighted(values, I0, W, out):
     """Add values[n, k] of the nodes whose weights are I0, W into out[k, nx, ny, nz] (node by node, so
     every cell receives the nodes' contributions in node order).  Branch-free as interpolate_weighted:
     a support cell outside the box has weight 0 and receives its +0.0 at the clamped index."""
     ncomp, nx, ny, nz = out.shape
+    if ncomp == 3:
+        return _spread3(values, I0, W, out)
     for p in range(I0.shape[0]):
         i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
         z0, z1, z2, z3 = _clamp(k0, nz), _clamp(k0 + 1, nz), _clamp(k0 + 2, nz), _clamp(k0 + 3, nz)
@@ -216,6 +258,39 @@ def restore_support(out, I0, buf):
 
 def support_buffer(n, dtype=np.float64):
     return np.zeros((n, 3, SUPPORT, SUPPORT, SUPPORT), dtype)
+
+
+@numba.njit(cache=True)
+def _spread3(values, I0, W, out):
+    """spread_weighted of 3 components (the force), the components inside the cell loop: every cell
+    still receives the nodes' contributions in node order (bit-identical), with the indices and
+    weights computed once for the three."""
+    _, nx, ny, nz = out.shape
+    for p in range(I0.shape[0]):
+        i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
+        z0, z1, z2, z3 = _clamp(k0, nz), _clamp(k0 + 1, nz), _clamp(k0 + 2, nz), _clamp(k0 + 3, nz)
+        w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
+        v0, v1, v2 = values[p, 0], values[p, 1], values[p, 2]
+        for a in range(SUPPORT):
+            x = _clamp(i0 + a, nx)
+            wa = W[p, 0, a]
+            for b in range(SUPPORT):
+                y = _clamp(j0 + b, ny)
+                wab = wa * W[p, 1, b]
+                c0, c1, c2, c3 = wab * w0, wab * w1, wab * w2, wab * w3
+                out[0, x, y, z0] += c0 * v0
+                out[0, x, y, z1] += c1 * v0
+                out[0, x, y, z2] += c2 * v0
+                out[0, x, y, z3] += c3 * v0
+                out[1, x, y, z0] += c0 * v1
+                out[1, x, y, z1] += c1 * v1
+                out[1, x, y, z2] += c2 * v1
+                out[1, x, y, z3] += c3 * v1
+                out[2, x, y, z0] += c0 * v2
+                out[2, x, y, z1] += c1 * v2
+                out[2, x, y, z2] += c2 * v2
+                out[2, x, y, z3] += c3 * v2
+    return out
 
 
 def weights_arrays(n):
