@@ -88,25 +88,25 @@ def spread_reference(values, positions, out):
     return out
 
 
-@numba.njit(cache=True, inline="always")
-def _phi1(r):
-    r = abs(r)
-    if r < 1.0:
-        return (3.0 - 2.0 * r + math.sqrt(1.0 + 4.0 * r - 4.0 * r * r)) / 8.0
-    if r < 2.0:
-        return (5.0 - 2.0 * r - math.sqrt(max(-7.0 + 12.0 * r - 4.0 * r * r, 0.0))) / 8.0
-    return 0.0
-
-
 @numba.njit(cache=True)
 def _weights(x, n, w):
-    i0 = int(math.floor(x - 0.5)) - 1
+    """The 4 weights of a node at x: with d = x - 0.5 - floor(x - 0.5) in [0, 1) the cells lie at
+    distances 1 + d, d, 1 - d, 2 - d, and phi of all four shares one root, sqrt(1 + 4 d - 4 d^2)
+    (one sqrt instead of four; the weights then sum to 1 up to round-off).  Cells outside (0, n)
+    are dropped and the rest renormalised."""
+    f = math.floor(x - 0.5)
+    i0 = int(f) - 1
+    d = (x - 0.5) - f
+    q = math.sqrt(max(1.0 + 4.0 * d - 4.0 * d * d, 0.0))
+    w[0] = (3.0 - 2.0 * d - q) / 8.0
+    w[1] = (3.0 - 2.0 * d + q) / 8.0
+    w[2] = (1.0 + 2.0 * d + q) / 8.0
+    w[3] = (1.0 + 2.0 * d - q) / 8.0
+    if i0 >= 0 and i0 + SUPPORT <= n:
+        return i0
     s = 0.0
     for a in range(SUPPORT):
-        i = i0 + a
-        if 0 <= i < n:
-            w[a] = _phi1(x - (i + 0.5))
-        else:
+        if not (0 <= i0 + a < n):
             w[a] = 0.0
         s += w[a]
     for a in range(SUPPORT):

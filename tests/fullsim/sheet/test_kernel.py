@@ -81,3 +81,19 @@ def test_numba_agrees_with_reference():
 def test_node_outside_box_refused():
     with pytest.raises(ValueError, match="outside the box"):
         kernel.check_inside(np.array([[1.0, 2.0, 9.5]]), (10, 10, 9))
+
+
+def test_node_weights_equal_the_reference_phi_in_the_box_and_at_its_walls():
+    """node_weights (one shared root per axis) against weights_1d (phi of each distance), for nodes
+    anywhere in a 7-cell axis: the interior (the four weights sum to 1) and within 2 dx of a wall
+    (cells dropped, the rest renormalised)."""
+    from fullsim.sheet.kernel import weights_1d
+
+    x = np.concatenate([np.linspace(0.05, 6.95, 301), [0.5, 1.0, 1.5, 2.0, 2.5, 3.5, 6.5]])
+    pos = np.stack([x, np.full_like(x, 3.3), np.full_like(x, 2.7)], axis=1)
+    I0, W = kernel.weights_arrays(len(x))
+    kernel.node_weights(pos, 7, 7, 7, I0, W)
+    for p, xp in enumerate(x):
+        i0, w = weights_1d(xp, 7)
+        assert I0[p, 0] == i0
+        np.testing.assert_allclose(W[p, 0], w, rtol=0, atol=4e-16)
