@@ -15,9 +15,9 @@ Order of one step (time n -> n+1), all in lattice units:
 The force of a step is thus computed from the fields of the previous time level
 (explicit coupling, as in immersed-boundary LBM practice).
 
-With species_every = k > 1 the species (3.'s buoyancy and 5.) are updated at the steps n with
-n % k == 0 only, by k dt: the ADR with k D_lu and k u(n), consuming the sources that 2. and 4. added
-over the k steps since the last update (the reactions and the sheet run every step).  Between the
+With species_every = k > 1 the chemistry (2., the buoyancy of 3., the sheet's reactions in 4., and 5.)
+runs at the steps n with n % k == 0 only, by k dt: the reactions' amounts times k, the ADR with
+k D_lu and k u(n); the sheet and the fluid run every step.  Between the
 updates body_force starts every step from that update's buoyancy (+ the external force and field),
 and the couplers' force is taken out of it again after the fluid step.  The ADR's FTCS limits are
 checked with k D_lu and k u (build time and run time).
@@ -228,6 +228,7 @@ class Simulation:
         k = self.species_every
         hold = k > 1 and self.conc is not None
         due = self.species_due()
+        rate_factor = k if hold else 1
         if not hold:
             F.fill(0.0)
             if self.conc is not None:
@@ -241,7 +242,8 @@ class Simulation:
             sp = self.species
             adr.wall_reaction(self.conc, self.source, adr.FACES.index(wr.face), sp[wr.substrate],
                               np.array([sp[p] for p in wr.products], np.int64),
-                              np.array(list(wr.products.values()), float), wr.r_max_lu, wr.K_M, wr.first_order)
+                              np.array(list(wr.products.values()), float), wr.r_max_lu * rate_factor, wr.K_M,
+                              wr.first_order)
         if self._buoyant:
             # F = rho0 g sum beta_i (C_i - C_i0), g = (0, 0, -g)
             if self.buoyancy_reference == "plane_mean":
@@ -267,17 +269,12 @@ class Simulation:
                                    s.advection == "upwind", self._face_kinds[i], self._face_values[i])
             self.conc, self._conc_new = self._conc_new, self.conc
             if hold:
-                self.source.fill(0.0)   # consumed: the next update takes the next k steps' sources
+                self.source.fill(0.0)   # consumed (the steps between the updates add none)
         self._fluid_step(F, base)
 
     def _one_step_between(self):
-        """A step between two species updates (species_every > 1): the reactions add to the source,
-        the couplers to the held force, which is put back after the fluid step."""
-        for wr in self.wall_reactions:
-            sp = self.species
-            adr.wall_reaction(self.conc, self.source, adr.FACES.index(wr.face), sp[wr.substrate],
-                              np.array([sp[p] for p in wr.products], np.int64),
-                              np.array(list(wr.products.values()), float), wr.r_max_lu, wr.K_M, wr.first_order)
+        """A step between two species updates (species_every > 1): the couplers add to the held force,
+        which is put back after the fluid step."""
         base = self.body_force.copy()
         for cp in self.couplers:
             cp.apply(self)
@@ -357,8 +354,7 @@ class Simulation:
         field = np.asarray(self.force_field, self.dtype) if has_field else np.zeros((3, 1, 1, 1), self.dtype)
         every = self.species_every
         if ns:
-            if every == 1:
-                self.source.fill(0.0)   # the Python step leaves its last source there
+            self.source.fill(0.0)   # the Python step leaves its last source there
             if j["buoyancy"] == adr.BUOYANCY_PLANE_MEAN:
                 adr.plane_row_sums(self.conc, self._beta, j["P"])
         done = 0
@@ -432,8 +428,7 @@ class Simulation:
         d = {"f": self._f.copy(), "rho": self.rho.copy(), "u": self.u.copy(), "time_step": self.time_step}
         if self.conc is not None:
             d["conc"] = self.conc.copy()
-            if self.species_every > 1:   # mid-cycle: the sources so far and the held force
-                d["source"] = self.source.copy()
+            if self.species_every > 1:   # mid-cycle: the held force
                 d["body_force"] = self.body_force.copy()
         for k, cp in enumerate(self.couplers):
             if hasattr(cp, "state"):
@@ -451,15 +446,12 @@ class Simulation:
         if self.conc is not None:
             self.conc[:] = d["conc"]
             if self.species_every > 1:
-                if "source" in d:
-                    self.source[:] = d["source"]
+                if "body_force" in d:
                     self.body_force[:] = d["body_force"]
                 elif self.time_step % self.species_every:
-                    raise ValueError(f"the state at time step {self.time_step} has no source and force of "
+                    raise ValueError(f"the state at time step {self.time_step} has no held force of "
                                      f"species_every = {self.species_every}, and the step is not a species "
                                      f"update; resume it with the species_every it was written with")
-                else:
-                    self.source.fill(0.0)
         for k, cp in enumerate(self.couplers):
             if hasattr(cp, "load_state"):
                 pre = f"coupler{k}."

@@ -91,12 +91,11 @@ def advance(nsteps, t0,
     step left the populations in fd, C parity 1 when the concentrations are in Cn (the caller swaps).
 
     I0, W must hold the kernel weights of pos on entry (they are kept current); P the plane row
-    sums of C (adr.plane_row_sums) if buoyancy is the plane mean.  src holds the sources of the steps
-    since the last species pass (zero at every = 1).
+    sums of C (adr.plane_row_sums) if buoyancy is the plane mean; src must be zero.
 
-    every > 1 (species_every_step): the species pass runs at the steps t with t % every == 0, with
-    D = every x D_lu and the velocity every x u, and consumes the sources of the `every` steps since
-    the one before (the wall and node reactions run every step).  F then holds the buoyancy (+ ext,
+    every > 1 (domain.species_every): the wall and node reactions and the species pass run at the
+    steps t with t % every == 0, by every x dt (every x the reactions' amounts, D = every x D_lu,
+    the velocity every x u); the sheet moves every step.  F then holds the buoyancy (+ ext,
     + field) of the last pass at the start of every step: the sheet's support cells are saved before
     its force is spread and put back after the fluid step, so F returns exactly to that base."""
     ns, nx, ny, nz = C.shape
@@ -111,10 +110,11 @@ def advance(nsteps, t0,
     for i in range(nsteps):
         t = t0 + i
         species_now = ns > 0 and t % every == 0
-        # 2. wall reactions
-        for r in range(wr_face.shape[0]):
-            adr.wall_reaction(C, src, wr_face[r], wr_sub[r], wr_prod[r, :wr_nprod[r]], wr_yield[r, :wr_nprod[r]],
-                              wr_rmax[r], wr_KM[r], wr_first[r])
+        # 2. wall reactions (at the species updates, by every x dt)
+        if species_now:
+            for r in range(wr_face.shape[0]):
+                adr.wall_reaction(C, src, wr_face[r], wr_sub[r], wr_prod[r, :wr_nprod[r]],
+                                  wr_yield[r, :wr_nprod[r]], wr_rmax[r] * every, wr_KM[r], wr_first[r])
         # 1. + 3. without species: F = 0 + external force (with species: in adr.species_pass below)
         if ns == 0:
             F[:] = 0.0
@@ -145,7 +145,7 @@ def advance(nsteps, t0,
                 network.add_displaced_buoyancy(fnode, cnode, d_beta, d_Cref, d_gV)
             if mobility != 0.0:
                 node_forces[:] = fnode
-            if r_ptr.shape[0] > 1:
+            if r_ptr.shape[0] > 1 and species_now:
                 if offset != 0.0:
                     network.face_points_into(pos, n_i, n_j, offset, box, where)
                     kernel.node_weights(where, nx, ny, nz, I0r, Wr)
@@ -155,7 +155,7 @@ def advance(nsteps, t0,
                 for r in range(r_ptr.shape[0] - 1):
                     rates[r] = reactions.react_weighted(C, Iu, Wu, r_nodes[r_ptr[r]:r_ptr[r + 1]], r_species[r, 0],
                                                         r_species[r, :r_nspec[r]], r_coeffs[r, :r_nspec[r]], area,
-                                                        r_rmax[r], r_KM[r], to_conc, src)
+                                                        r_rmax[r], r_KM[r], to_conc * every, src)
         # 1. + 3. + the incompressible correction + 5. ADR, one pass
         if species_now:
             if buoyancy == adr.BUOYANCY_PLANE_MEAN:

@@ -111,10 +111,10 @@ class SheetCoupler:
             self._node_forces[:] = f
         kernel.spread(f, pos, sim.body_force)
         t1 = time.perf_counter()
-        if self._react is not None:
+        if self._react is not None and sim.species_due():   # by species_every x dt
             where = pos if self._offset == 0.0 else network.face_points(pos, *self.spec.nodes, self._offset,
                                                                          self.shape)
-            self.last_rates = self._react(sim.conc, where, sim.source)
+            self.last_rates = self._react(sim.conc, where, sim.source, sim.species_every)
         self.timers["ibm"] += t1 - t0
         self.timers["chemistry"] += time.perf_counter() - t1
 

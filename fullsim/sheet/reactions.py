@@ -114,9 +114,10 @@ def make_sheet_chemistry(reactions, area, to_conc):
     if not area > 0:
         raise ValueError(f"coated area per node = {area}; must be > 0 m^2")
 
-    def react(conc, positions, source):
+    def react(conc, positions, source, every=1):
+        """every: the amounts of `every` steps at once (domain.species_every)."""
         return {r.enzyme: _react(conc, positions, r.nodes, r.substrate, r.species, r.coeffs,
-                                 area, r.r_max, r.K_M, to_conc, source) for r in reactions}
+                                 area, r.r_max, r.K_M, to_conc * every, source) for r in reactions}
 
     react.area, react.to_conc = float(area), float(to_conc)
     return react

@@ -34,11 +34,11 @@ def test_a_diffusing_mode_decays_by_the_ftcs_factor_of_k_dt(every, jitted):
 
 def test_the_error_against_every_step_grows_as_k_minus_1():
     """fig2b's chemistry and sheet on a small box, 480 steps: the relative L2 difference from k = 1 of
-    the concentration change, the sheet's displacement and the flow, at k = 2, 4, 8.  The update lags
-    the velocity and the sources by up to k - 1 steps, so the error of the concentrations and the sheet
-    is first order in (k - 1) dt: e_k / (k - 1) is the same at every k.  The flow's error grows faster
-    (e_8 / e_2 = 19 where 7 is linear: the force changes in jumps every k steps); it is held to
-    shrinking with k and to its size at k = 2."""
+    the concentration change, the sheet's displacement and the flow, at k = 2, 4, 8.  The update uses
+    the velocity of its first step for all k and the buoyancy is held over the k - 1 steps after it,
+    so the error of the concentrations and the sheet is first order in (k - 1) dt: e_k / (k - 1) is
+    the same at every k.  The flow's error grows faster (e_8 / e_2 = 30 where 7 is linear: the force
+    changes in jumps every k steps); it is held to shrinking with k and to its size at k = 2."""
     runs = {}
     for k in (1, 2, 4, 8):
         sim, _ = setup_run(load_scene("fig2b", SMALL + CAT + [f"domain.species_every={k}"]))

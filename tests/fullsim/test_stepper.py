@@ -52,7 +52,7 @@ CASES = {
     "displaced": ("fig2b", SMALL + CAT + ['sheet.buoyancy="displaced"', "sheet.wall_r0_dx=3.0"]),
     # a prescribed lift (a fixed force field), no chemistry
     "lift": ("lift", SMALL + ["sheet.wall_r0_dx=3.0"]),
-    # the species every 4 (3) steps: the held force, the sources over the cycle, the scaled velocity
+    # the chemistry every 4 (3) steps: the held force, the reactions by k dt, the scaled velocity
     "every4": ("fig2b", SMALL + CAT + ["domain.species_every=4"]),
     "every3_slip_single": ("fig1c", SMALL + CAT + ["domain.species_every=3", "sheet.node_radius=1.3e-4",
                                                    'fluid.precision="single"']),
@@ -110,7 +110,7 @@ def test_unknown_coupler_runs_the_python_step():
 
 @pytest.mark.parametrize("case", ["fig2b", "every4"])
 def test_resume_on_the_jitted_path_is_bit_identical(case):
-    scene, sets = CASES[case]   # every4: saved at step 21, mid-cycle: the sources and the held force
+    scene, sets = CASES[case]   # every4: saved at step 21, mid-cycle: the held force
     a, _ = setup_run(load_scene(scene, sets))
     a.step(21)
     saved = {k: np.array(v, copy=True) for k, v in a.state().items()}
