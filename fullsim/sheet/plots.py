@@ -2,17 +2,23 @@
 import numpy as np
 
 
-def face_curvature(gaussian_curvature, nodes):
-    """Per-face K / max|K| (mean of the four nodes) and max|K|, for colouring the sheet."""
+def node_curvature(gaussian_curvature, nodes):
+    """K on the (n_i, n_j) node grid with each edge node showing its inner neighbour: the angle deficit
+    on the edge also holds the edge's geodesic curvature (the paper's maps are smooth up to the edge)."""
     n_i, n_j = nodes
-    K = np.asarray(gaussian_curvature).reshape(n_i, n_j).copy()
-    # the angle deficit on the edge also holds the edge's geodesic curvature: show the
-    # nearest interior value there instead (the paper's maps are smooth up to the edge)
+    K = np.asarray(gaussian_curvature, float).reshape(n_i, n_j).copy()
     K[0, :], K[-1, :] = K[1, :], K[-2, :]
     K[:, 0], K[:, -1] = K[:, 1], K[:, -2]
-    kmax = float(np.max(np.abs(K)))
+    return K
+
+
+def face_curvature(gaussian_curvature, nodes, scale=None):
+    """Per-face K / scale (mean of the four nodes) and the scale used: `scale` where given (one
+    scale across a figure's panels, so that a nearly flat sheet stays pale), else this sheet's own
+    max|K| (1 for a flat sheet)."""
+    K = node_curvature(gaussian_curvature, nodes)
+    kmax = float(np.max(np.abs(K))) if scale is None else float(scale)
     kmax = kmax if kmax > 0 else 1.0
-    # normalised by the largest |K|, as the paper's colour bar
     return 0.25 * (K[:-1, :-1] + K[1:, :-1] + K[:-1, 1:] + K[1:, 1:]) / kmax, kmax
 
 

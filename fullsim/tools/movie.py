@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..export import SNAPSHOT_PREFIX
-from ..sheet.plots import face_curvature
+from ..sheet.plots import face_curvature, node_curvature
 
 SIZE_IN, DPI = (8.0, 6.0), 80          # 640 x 480 pixels: a multiple of H.264's 16-pixel blocks
 
@@ -55,10 +55,7 @@ def _run_geometry(run_dir, n_nodes):
 
 def _interior_kmax(K, nodes):
     """max|K| with the edge nodes showing their inner neighbour (as face_curvature); 0 for a flat sheet."""
-    K = np.asarray(K, float).reshape(nodes).copy()
-    K[0, :], K[-1, :] = K[1, :], K[-2, :]
-    K[:, 0], K[:, -1] = K[:, 1], K[:, -2]
-    return float(np.abs(K).max())
+    return float(np.abs(node_curvature(K, nodes)).max())
 
 
 def frame_limits(snaps, nodes):
@@ -94,8 +91,8 @@ def render_frames(snaps, nodes, dx=None):
         ax.clear()
         p = s["positions"] * scale
         X, Y, Z = (p[:, q].reshape(n_i, n_j) for q in range(3))
-        Kf, k = face_curvature(s["gaussian_curvature"], nodes)      # Kf = face K / k
-        ax.plot_surface(X, Y, Z, facecolors=cm.coolwarm(norm(np.clip(Kf * k / kmax, -1, 1))), rstride=1,
+        Kf, _ = face_curvature(s["gaussian_curvature"], nodes, scale=kmax)
+        ax.plot_surface(X, Y, Z, facecolors=cm.coolwarm(norm(np.clip(Kf, -1, 1))), rstride=1,
                         cstride=1, linewidth=0.2, edgecolor="k", shade=False)
         ax.set_xlim(*(v * scale for v in lim["x"]))
         ax.set_ylim(*(v * scale for v in lim["y"]))
