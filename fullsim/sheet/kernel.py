@@ -225,9 +225,9 @@ def spread_weighted(values, I0, W, out):
 
 
 @numba.njit(cache=True)
-def save_support(out, I0, buf):
-    """buf[n, k] = out[k] on the support cells of node n (clamped as in spread_weighted): the values
-    restore_support writes back, so that out returns exactly to what it was before the spreading."""
+def _copy_support(out, I0, buf, to_buf):
+    """buf[n, k] <- out[k] (to_buf) or out[k] <- buf[n, k] on the support cells of node n, clamped as in
+    spread_weighted."""
     ncomp, nx, ny, nz = out.shape
     for p in range(I0.shape[0]):
         i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
@@ -237,23 +237,25 @@ def save_support(out, I0, buf):
                 for b in range(SUPPORT):
                     y = _clamp(j0 + b, ny)
                     for c in range(SUPPORT):
-                        buf[p, q, a, b, c] = out[q, x, y, _clamp(k0 + c, nz)]
+                        z = _clamp(k0 + c, nz)
+                        if to_buf:
+                            buf[p, q, a, b, c] = out[q, x, y, z]
+                        else:
+                            out[q, x, y, z] = buf[p, q, a, b, c]
+
+
+@numba.njit(cache=True)
+def save_support(out, I0, buf):
+    """buf holds out's values on the nodes' support cells: the values restore_support writes back, so
+    that out returns exactly to what it was before the spreading."""
+    _copy_support(out, I0, buf, True)
 
 
 @numba.njit(cache=True)
 def restore_support(out, I0, buf):
     """Write save_support's values back (all were read before any spreading, so the order of the
     overlapping supports does not matter)."""
-    ncomp, nx, ny, nz = out.shape
-    for p in range(I0.shape[0]):
-        i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
-        for q in range(ncomp):
-            for a in range(SUPPORT):
-                x = _clamp(i0 + a, nx)
-                for b in range(SUPPORT):
-                    y = _clamp(j0 + b, ny)
-                    for c in range(SUPPORT):
-                        out[q, x, y, _clamp(k0 + c, nz)] = buf[p, q, a, b, c]
+    _copy_support(out, I0, buf, False)
 
 
 def support_buffer(n, dtype=np.float64):
