@@ -18,7 +18,8 @@ from chemomorph.io import savez_atomic
 
 from .units import SetupError
 
-__all__ = ["FILENAME", "RUN_CONTROL_KEYS", "write", "load", "wall_seconds", "config_differences", "unfinished"]
+__all__ = ["FILENAME", "RUN_CONTROL_KEYS", "write", "load", "wall_seconds", "config_differences", "unfinished",
+           "seed", "load_seed"]
 
 FILENAME = "checkpoint.npz"
 CONFIG_KEY = "scene_config_json"
@@ -115,3 +116,42 @@ def unfinished(run_dir: Path) -> bool:
         return json.loads(meta.read_text()).get("stopped_by", "steps") != "steps"
     except ValueError:
         return True
+
+
+# ------------------------------------------------------------------ seeds
+SEED_DTYPES = {"rho": np.float32, "u": np.float32}   # the fluid is rebuilt at equilibrium from these
+
+
+def seed(state: dict) -> dict:
+    """A compact warm start from an engine state: rho and u in single precision, the species and the
+    sheet as they are, no populations (19 x the cells: most of a state's bytes).  A seed is about a
+    sixth of the state, small enough to keep in git, so a long branch can go on in another session."""
+    out = {}
+    for k, v in state.items():
+        if k in ("f", "body_force"):
+            continue   # rebuilt: the populations at equilibrium, the held force at the next species update
+        out[k] = np.asarray(v).astype(SEED_DTYPES[k]) if k in SEED_DTYPES else v
+    out["seed"] = np.array(True)
+    return out
+
+
+def load_seed(sim, d: dict) -> None:
+    """Start `sim` from a seed: the populations at equilibrium with the seed's rho and u (their
+    non-equilibrium part relaxes within a few steps, tau ~ 1), the species, the sheet and the clock
+    as kept.  Not an exact resume: a run from a seed differs from the uninterrupted run by that
+    relaxation."""
+    rho = np.asarray(d["rho"], float)
+    if rho.shape != sim.shape:
+        raise ValueError(f"seed fluid has shape {rho.shape}, simulation needs {sim.shape}")
+    sim.set_equilibrium(rho, np.asarray(d["u"], float))
+    sim.time_step = int(d["time_step"])
+    if sim.conc is not None:
+        if "conc" not in d or d["conc"].shape != sim.conc.shape:
+            raise ValueError("seed has no species of the simulation's shape")
+        sim.conc[:] = d["conc"]
+        if sim.species_every > 1 and sim.time_step % sim.species_every:
+            sim.time_step -= sim.time_step % sim.species_every   # a species update comes first
+    for k, cp in enumerate(sim.couplers):
+        if hasattr(cp, "load_state"):
+            pre = f"coupler{k}."
+            cp.load_state({key[len(pre):]: v for key, v in d.items() if key.startswith(pre)})

@@ -113,11 +113,17 @@ class _Run:
             return False
         lo, ilo, hi, ihi = kernels.sheet_extremes(y, self.disc.h_index)
         if lo <= 0 or hi >= self.G:
-            where = self.disc.x[ilo if lo <= 0 else ihi]
             self.fail(t, f"sheet height {lo if lo <= 0 else hi:.4g} outside (0, H/h0 = {self.G:g}) "
-                         f"at t~ = {t:.6g}, x/L = {where:.4f}")
+                         f"at t~ = {t:.6g}, {self.where(ilo if lo <= 0 else ihi)}")
             return False
         return True
+
+    def where(self, i) -> str:
+        """Where sheet cell i is, for messages."""
+        return f"x/L = {self.disc.x[i]:.4f}"
+
+    def position(self, i) -> float:
+        return float(self.disc.x[i])
 
     def fail(self, t, message):
         self.status = "failed"
@@ -127,7 +133,7 @@ class _Run:
         h = y[self.disc.h_index]
         i = int(np.argmin(h) if name == "touchdown" else np.argmax(h))
         self.status = name
-        self.event = TerminalEvent(name, float(t), float(self.disc.x[i]), float(h[i]))
+        self.event = TerminalEvent(name, float(t), self.position(i), float(h[i]))
         self.message = self.event.describe()
 
     def track(self, t, y) -> bool:

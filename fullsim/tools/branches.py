@@ -11,20 +11,27 @@ below tol / window (0.1 dx / 30 min = 5.6 nm/s at dx = 0.1 mm; the chemical plum
 The test is made every ``--check`` minutes (default 10) from one window in; ``--cap`` (default 240)
 simulated minutes ends a point that does not become steady (``steady`` = false).  The up branch takes
 the values in the order given, the down branch the same values back from the second-to-last.
+``--down-only`` walks values given from the highest down, all as the down branch, the first from t = 0:
+the down branch of a shape that only forms at the top of the range.
 
 DIR/branches.csv, one row per finished point: ``index``, ``direction`` (up | down), the value,
 ``steady``, ``minutes`` (simulated, this point), ``t_min`` (the run's clock), ``rest_dx`` (the floor
 rest height, spec.wall_r0), ``centre_dx``, ``midedge_dx``, ``corner_dx`` (mean of the four mid-edge
 nodes and of the four corners), ``max_dx`` (heights above the floor, dx), ``drift_dx`` (the largest
 node displacement over the last window), ``label`` and ``lifted_shape`` (fullsim.sheet.shape),
-``wall_s``, ``status`` (done | failed) and ``message``.  DIR/branches.png: centre height against the
+``wall_s``, ``status`` (done | failed), ``message`` and ``start`` (t0, state: the previous point's
+whole end state, or seed: its seed, below).  DIR/branches.png: centre height against the
 value, the up and the down branch in two colours (filled: steady).  DIR/points/<id>/end.npz: the node
 positions (``python -m fullsim.sheet.shape`` reads it), end.png the sheet, end_state.npz the whole end state
-(the next point's start; large, so not kept in git).
+(the next point's start; large, so not kept in git) and seed.npz a compact one (fullsim.checkpoint.seed:
+no populations, the fluid rebuilt at equilibrium; about 1 MB, kept in git).
 
 Resumable and killable: a point's state is checkpointed every ``--checkpoint-every`` wall minutes
 (DIR/points/<id>/partial.npz, atomic), finished points are never rerun, and the same command again
 continues where it stopped (a different scene, parameter, value list or criterion is refused).
+With partial.npz the point resumes exactly.  Beside it partial_seed.npz (a seed plus the steadiness
+history) lets a clone without the large files go on from the same place, warm but not exact
+(``start`` = seed), as does seed.npz for the next point.
 ``--until`` stops after that many wall minutes with the point in progress checkpointed.  A failed point
 (a node outside the box, a non-finite field) ends the branch: the points after it have no start.
 """
@@ -44,13 +51,17 @@ from chemomorph.config import dumps
 from chemomorph.io import savez_atomic, write_text_atomic
 
 COLUMNS = ["index", "direction", "value", "steady", "minutes", "t_min", "rest_dx", "centre_dx", "midedge_dx",
-           "corner_dx", "max_dx", "drift_dx", "label", "lifted_shape", "wall_s", "status", "message"]
+           "corner_dx", "max_dx", "drift_dx", "label", "lifted_shape", "wall_s", "status", "message", "start"]
 STATE_PREFIX = "state."
 STATE_FILE = "end_state.npz"   # the whole end state (fluid, species, sheet): the next point's start
+SEED_FILE = "seed.npz"         # its compact form (fullsim.checkpoint.seed), kept in git
 
 
-def points(values, down=True):
-    """[(direction, value)]: the values up, then back down from the second-to-last."""
+def points(values, down=True, down_only=False):
+    """[(direction, value)]: the values up, then back down from the second-to-last; with down_only
+    the values (highest first) as the down branch."""
+    if down_only:
+        return [("down", v) for v in values]
     up = [("up", v) for v in values]
     return up + ([("down", v) for v in values[-2::-1]] if down else [])
 
@@ -110,6 +121,7 @@ def _state_of(d):
 def run_point(scene, sets, key, value, start, crit, out, until_at=None, ckpt_wall_s=300.0, log=print):
     """One point: from the state `start` (None: t = 0) to steady or the cap.  Returns (row, done);
     done False when the wall-clock limit `until_at` (perf_counter) stopped it (partial.npz written)."""
+    from .. import checkpoint
     from ..scene import load_scene, setup_run
     from ..sheet import plots, shape
 
@@ -118,15 +130,25 @@ def run_point(scene, sets, key, value, start, crit, out, until_at=None, ckpt_wal
     sim, _ = setup_run(cfg)
     cp = next(c for c in sim.couplers if hasattr(c, "positions"))
     n_i, n_j = cp.spec.nodes
-    partial = out / "partial.npz"
+    partial, partial_seed = out / "partial.npz", out / "partial_seed.npz"
     history, checks, wall_prior = [], 0, 0.0
-    if partial.is_file():
-        d = _load_npz(partial)
-        sim.load_state(_state_of(d))
+    begun = "t0" if start is None else ("seed" if "seed" in start else "state")
+    if partial.is_file() or partial_seed.is_file():
+        d = _load_npz(partial if partial.is_file() else partial_seed)
+        if partial.is_file():
+            sim.load_state(_state_of(d))
+        else:
+            checkpoint.load_seed(sim, _state_of(d))
+            log(f"  {key} = {value:g}: warm start from {partial_seed} (the fluid at equilibrium)")
+            begun = "seed"
         history = list(d["history"])
         checks, wall_prior = int(d["checks"]), float(d["wall_s"])
+        begun = str(d["start"]) if "start" in d and begun != "seed" else begun
     elif start is not None:
-        sim.load_state(start)
+        if "seed" in start:
+            checkpoint.load_seed(sim, start)
+        else:
+            sim.load_state(start)
     if not history:
         history = [cp.positions.copy()]
     steps = int(round(60.0 * crit.check / sim.units.dt))
@@ -135,9 +157,12 @@ def run_point(scene, sets, key, value, start, crit, out, until_at=None, ckpt_wal
     t0 = last_ckpt = time.perf_counter()
 
     def save_partial():
-        savez_atomic(partial, history=np.array(history), checks=np.array(checks),
-                     wall_s=np.array(wall_prior + time.perf_counter() - t0),
-                     **{STATE_PREFIX + k: v for k, v in sim.state().items()})
+        state = sim.state()
+        common = dict(history=np.array(history), checks=np.array(checks), start=np.array(begun),
+                      wall_s=np.array(wall_prior + time.perf_counter() - t0))
+        savez_atomic(partial, **common, **{STATE_PREFIX + k: v for k, v in state.items()})
+        savez_atomic(partial_seed, **common, **{STATE_PREFIX + k: v for k, v in checkpoint.seed(state).items()},
+                     compressed=True)
 
     status, message, steady, drift = "done", "", False, crit.drift(history)
     while True:
@@ -174,15 +199,20 @@ def run_point(scene, sets, key, value, start, crit, out, until_at=None, ckpt_wal
            "rest_dx": cp.lat.r0_wall,
            "centre_dx": c, "midedge_dx": m, "corner_dx": k, "max_dx": mx,
            "drift_dx": drift if drift is not None else float("nan"), "label": res["label"],
-           "lifted_shape": res.get("lifted_shape", ""), "wall_s": wall, "status": status, "message": message}
+           "lifted_shape": res.get("lifted_shape", ""), "wall_s": wall, "status": status, "message": message,
+           "start": begun}
     if status == "done":
         savez_atomic(out / "end.npz", positions=pos, nodes=np.array([n_i, n_j]), label=np.array(res["label"]),
                      time_s=np.array(sim.units.time_si(sim.time_step)))
-        savez_atomic(out / STATE_FILE, **{STATE_PREFIX + k: v for k, v in sim.state().items()})
+        state = sim.state()
+        savez_atomic(out / STATE_FILE, **{STATE_PREFIX + k: v for k, v in state.items()})
+        savez_atomic(out / SEED_FILE, **{STATE_PREFIX + k: v for k, v in checkpoint.seed(state).items()},
+                     compressed=True)
         snap = cp.snapshot()
         plots.sheet_png(snap, (n_i, n_j), sim.units.time_si(sim.time_step), out / "end.png")
     write_text_atomic(out / "row.json", dumps(row))
     partial.unlink(missing_ok=True)
+    partial_seed.unlink(missing_ok=True)
     return row, True
 
 
@@ -236,7 +266,7 @@ def plot(outdir, rows, key, title=""):
 
 
 def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=True, until_minutes=None,
-             ckpt_wall_s=300.0, log=print):
+             ckpt_wall_s=300.0, log=print, down_only=False):
     """Run (or continue) the branches; returns the rows of the finished points."""
     from ..sweep import validate_point
 
@@ -244,12 +274,17 @@ def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=Tru
     values = [float(v) for v in values]
     if len(values) < 1 or not all(math.isfinite(v) for v in values):
         raise ValueError(f"--values {values!r}: give one or more finite numbers")
-    pts = points(values, down)
+    if down_only and any(b >= a for a, b in zip(values, values[1:])):
+        raise ValueError(f"--values {values!r}: with --down-only give them from the highest down, each below "
+                         f"the one before")
+    pts = points(values, down, down_only)
     for v in sorted(set(values)):   # every point's scene is checked before the first step
         validate_point(scene, list(sets) + [f"{key}={v!r}"])
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     spec = {"scene": scene, "param": key, "values": values, "sets": list(sets), "down": down, **crit.as_dict()}
+    if down_only:
+        spec["down_only"] = True
     f = outdir / "branches.json"
     if f.is_file():
         old = json.loads(f.read_text())
@@ -271,7 +306,9 @@ def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=Tru
             continue
         if start is None and k > 0:
             prev = outdir / "points" / point_id(k - 1, *pts[k - 1]) / STATE_FILE
-            if not prev.is_file() and not (d / "partial.npz").is_file():
+            if not prev.is_file():
+                prev = prev.with_name(SEED_FILE)
+            if not prev.is_file() and not any((d / f).is_file() for f in ("partial.npz", "partial_seed.npz")):
                 raise ValueError(f"{prev} is missing: the point {point_id(k, direction, v)} starts from it; "
                                  f"rerun the branches into a new --out")
             start = _state_of(_load_npz(prev)) if prev.is_file() else None
@@ -308,6 +345,8 @@ def main(argv=None):
     ap.add_argument("--cap", type=float, default=240.0, help="simulated minutes at most per point (240)")
     ap.add_argument("--check", type=float, default=10.0, help="simulated minutes between tests (10)")
     ap.add_argument("--no-down", action="store_true", help="the up branch only")
+    ap.add_argument("--down-only", action="store_true",
+                    help="the values, highest first, as the down branch, the first from t = 0")
     ap.add_argument("--until", type=float, default=None, metavar="MINUTES", help="wall-clock limit of this call")
     ap.add_argument("--checkpoint-every", type=float, default=5.0, metavar="MINUTES",
                     help="wall minutes between checkpoints of the point in progress (5)")
@@ -321,11 +360,11 @@ def main(argv=None):
     try:
         crit = Criterion(a.window, a.tol, a.cap, a.check)
         rows = branches(a.scene, a.param, values, a.set, a.out, crit, not a.no_down, a.until,
-                        60.0 * a.checkpoint_every, log=lambda s: print(s, flush=True))
+                        60.0 * a.checkpoint_every, log=lambda s: print(s, flush=True), down_only=a.down_only)
     except (SetupError, ValueError) as e:
         print("error: " + " ".join(str(e).split()), file=sys.stderr)
         return 2
-    print(f"{len(rows)} of {len(points(values, not a.no_down))} points in {a.out}/branches.csv")
+    print(f"{len(rows)} of {len(points(values, not a.no_down, a.down_only))} points in {a.out}/branches.csv")
     return 0
 
 

@@ -20,6 +20,9 @@ class Killed(Exception):
 def test_points_go_up_then_back_down():
     assert branches.points([1.0, 2.0, 3.0]) == [("up", 1.0), ("up", 2.0), ("up", 3.0), ("down", 2.0), ("down", 1.0)]
     assert branches.points([1.0, 2.0], down=False) == [("up", 1.0), ("up", 2.0)]
+    assert branches.points([3.0, 2.0], down_only=True) == [("down", 3.0), ("down", 2.0)]
+    with pytest.raises(ValueError, match="highest down"):
+        branches.branches("lift", "lift.weights", [1.0, 2.0], SMALL, "/tmp/x-never", down_only=True)
 
 
 def test_criterion_refuses_bad_values():
@@ -81,6 +84,39 @@ def test_killed_point_resumes_exactly(tmp_path):
             np.load(out / "points" / "00_up_4" / "end_state.npz") as b:
         np.testing.assert_array_equal(a["state.f"], b["state.f"])
     assert json.loads((out / "branches.json").read_text())["param"] == "lift.weights"
+
+
+def test_clone_without_large_files_goes_on_from_the_seeds(tmp_path):
+    """A clone of a branch directory keeps only the small files (seed.npz, partial_seed.npz): the branch
+    goes on from them, warm (the fluid at equilibrium), and ends close to the uninterrupted branch."""
+    crit = branches.Criterion(**CRIT)
+    ref = tmp_path / "ref"
+    ref_rows = branches.branches("lift", "lift.weights", [4.0, 2.0], SMALL, ref, crit, log=lambda s: None,
+                                 down_only=True)
+
+    def kill_in_second_point(s):
+        if "= 2: 5 min" in s:
+            raise Killed
+
+    out = tmp_path / "cut"
+    with pytest.raises(Killed):
+        branches.branches("lift", "lift.weights", [4.0, 2.0], SMALL, out, crit, ckpt_wall_s=0.0,
+                          log=kill_in_second_point, down_only=True)
+    first, second = out / "points" / "00_down_4", out / "points" / "01_down_2"
+    state_bytes = (first / "end_state.npz").stat().st_size
+    assert (first / "seed.npz").stat().st_size < state_bytes / 4
+    for f in (first / "end_state.npz", second / "partial.npz"):   # what git does not keep
+        f.unlink()
+    rows = branches.branches("lift", "lift.weights", [4.0, 2.0], SMALL, out, crit, log=lambda s: None,
+                             down_only=True)
+    assert [r["start"] for r in rows] == ["t0", "seed"] and [r["start"] for r in ref_rows] == ["t0", "state"]
+    assert rows[1]["t_min"] == pytest.approx(ref_rows[1]["t_min"], rel=1e-6)
+    with np.load(ref / "points" / "01_down_2" / "end.npz") as a, np.load(second / "end.npz") as b:
+        moved = np.abs(a["positions"] - np.load(first / "end.npz")["positions"]).max()
+        gap = np.abs(a["positions"] - b["positions"]).max()
+    assert moved > 0.05          # the second point moves the sheet ...
+    assert gap < 0.02 * moved    # ... and the warm start follows it to within 2 % of that motion
+    assert not (second / "partial_seed.npz").exists()
 
 
 def test_cli_refuses_bad_values(capsys):

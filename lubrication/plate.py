@@ -1,0 +1,128 @@
+"""The lubrication model in two lateral dimensions: the sheet as a plate over (x, y).
+
+Unknowns (dimensionless as in eqns (23)-(24), x and y in units of the chamber length L): the sheet
+height h(x, y) on the sheet, the depletion c(x, y) on the whole chamber, and the pressure P(x, y)
+above the sheet.  With g = H/h0 - h (the gap to the ceiling) and e = h0/H (docs/lubrication-2d.md)::
+
+    p^- - p^+ = B lap^2 h                                   (the plate: bending pressure)
+    q^- = -h^3 grad p^-,   q^+ = -g^3 (grad p^+ + G)        (the two layers' fluxes)
+    G   = Ra ( 2 e (c_ini/C0 - c) grad h + (1 - e h) grad c )
+    h_t = -div q^-                                          (kinematic condition)
+    0   = div (q^- + q^+)                                   (incompressible: P is algebraic)
+    c_t = D lap c + Q (c_ini/C0 - c) / ((K_M + c_ini)/C0 - c) f(x, y)
+
+with P = p^+.  In one lateral dimension q^- + q^+ = 0 and the first four lines give eqn (23).
+Free sheet edges: h_nn = h_nnn = 0, p^+ = p^- (lap^2 h = 0) and no net flux through the edge
+(the fluid drawn under the edge leaves above it); no flux of c at the chamber walls.
+
+This module holds the model's parameters and their validation: no grids, no solvers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+from .model import SheetModel, _finite_nonneg, _require
+
+__all__ = ["Rect", "PlateModel"]
+
+
+def _finite(name, v):
+    _require(isinstance(v, (int, float)) and math.isfinite(v), name, "a finite number", v)
+
+
+@dataclass(frozen=True)
+class Rect:
+    """An axis-aligned rectangle [x0, x1] x [y0, y1] in units of L (a patch or the sheet)."""
+
+    x0: float
+    x1: float
+    y0: float
+    y1: float
+
+    def __post_init__(self):
+        for n in ("x0", "x1", "y0", "y1"):
+            _finite(f"rect.{n}", getattr(self, n))
+        _require(self.x1 > self.x0, "rect.x1", f"> rect.x0 = {self.x0}", self.x1)
+        _require(self.y1 > self.y0, "rect.y1", f"> rect.y0 = {self.y0}", self.y1)
+
+    def inside(self, other: Rect) -> bool:
+        return (other.x0 <= self.x0 and self.x1 <= other.x1 and other.y0 <= self.y0
+                and self.y1 <= other.y1)
+
+
+@dataclass(frozen=True)
+class PlateModel:
+    """Dimensionless numbers and geometry of one 2D lubrication scene (the chamber [0, 1] x [0, width])."""
+
+    Ra: float = 1.0
+    B: float = 2.1e-7
+    D: float = 0.19
+    Q: float = 0.19
+    h0_over_H: float = 0.1
+    cini_over_C0: float = 1.0
+    KM_over_C0: float = 100.0 / 55.6
+    width: float = 1.0
+    sheet: Rect = field(default_factory=lambda: Rect(0.21875, 0.78125, 0.21875, 0.78125))
+    patches: tuple[Rect, ...] = field(default_factory=lambda: (Rect(0.3, 0.7, 0.3, 0.7),))
+
+    def __post_init__(self):
+        for n in ("Ra", "B", "D", "Q", "cini_over_C0", "KM_over_C0"):
+            _finite_nonneg(n, getattr(self, n))
+        e = self.h0_over_H
+        _require(isinstance(e, (int, float)) and math.isfinite(e) and 0 < e < 1,
+                 "h0_over_H", "in the open interval (0, 1)", e)
+        _require(isinstance(self.width, (int, float)) and math.isfinite(self.width) and self.width > 0,
+                 "width", "a finite number > 0 (the chamber's width / its length L)", self.width)
+        _require(isinstance(self.sheet, Rect), "sheet", "a Rect", self.sheet)
+        _require(self.sheet.inside(Rect(0.0, 1.0, 0.0, self.width)), "sheet",
+                 f"inside the chamber [0, 1] x [0, {self.width:g}]", self.sheet)
+        for p in self.patches:
+            _require(isinstance(p, Rect), "patches", "a sequence of Rect", p)
+            _require(p.inside(self.sheet), "patch", f"inside the sheet {self.sheet}", p)
+        if self.KM_over_C0 == 0 and self.cini_over_C0 == 0 and self.Q > 0:
+            raise ValueError("KM_over_C0 = 0 and cini_over_C0 = 0 make the reaction rate 0/0: "
+                             "KM_over_C0 + cini_over_C0 must be > 0")
+
+    @property
+    def contact_strength(self) -> float:
+        """The 1D model's contact regularisation is not built for the plate: always 0."""
+        return 0.0
+
+    @property
+    def ceiling(self) -> float:
+        """H/h0: the height of the chamber ceiling in units of h0."""
+        return 1.0 / self.h0_over_H
+
+    def replace(self, **changes) -> PlateModel:
+        names = {f.name for f in fields(self)}
+        unknown = set(changes) - names
+        if unknown:
+            raise ValueError(f"unknown model parameter(s) {sorted(unknown)}; allowed: {sorted(names)}")
+        d = {f.name: getattr(self, f.name) for f in fields(self)}
+        d.update(changes)
+        return PlateModel(**d)
+
+    def growth_rate(self, k: float) -> float:
+        """Linear growth rate s(|k|) of a mode about h = 1, c = 0: the 1D one, isotropic in (x, y)."""
+        return self.as_strip().growth_rate(k)
+
+    @classmethod
+    def strip(cls, m: SheetModel, width: float = 0.25) -> PlateModel:
+        """The 1D model `m` as a y-uniform plate: the sheet and patches span the chamber's width."""
+        _require(m.sheet_ends == "free", "sheet_ends", "'free' for a plate", m.sheet_ends)
+        _require(m.contact_strength == 0, "contact_strength", "0 for a plate (not built in 2D)",
+                 m.contact_strength)
+        return cls(Ra=m.Ra, B=m.B, D=m.D, Q=m.Q, h0_over_H=m.h0_over_H, cini_over_C0=m.cini_over_C0,
+                   KM_over_C0=m.KM_over_C0, width=width,
+                   sheet=Rect(m.sheet_start, m.sheet_end, 0.0, width),
+                   patches=tuple(Rect(p.start, p.end, 0.0, width) for p in m.patches))
+
+    def as_strip(self) -> SheetModel:
+        """The x-section of this plate as a 1D model (patches projected on x)."""
+        from .model import Patch
+        return SheetModel(Ra=self.Ra, B=self.B, D=self.D, Q=self.Q, h0_over_H=self.h0_over_H,
+                          cini_over_C0=self.cini_over_C0, KM_over_C0=self.KM_over_C0,
+                          sheet_start=self.sheet.x0, sheet_end=self.sheet.x1,
+                          patches=tuple(Patch(p.x0, p.x1) for p in self.patches))

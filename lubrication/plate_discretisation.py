@@ -1,0 +1,351 @@
+"""Finite volumes for the plate model (lubrication.plate): grids, operators, the residual of the
+index-1 DAE, its exact sparse Jacobian, and the state-vector layout.
+
+The chamber [0, 1] x [0, width] has square cells of side dx = 1/n; the sheet's cells are the chamber
+cells it covers (its edges on chamber faces), so the c~ values beside every sheet face are at hand.
+
+On every sheet face (x-faces and y-faces alike), with hL, hR the heights either side:
+
+* the lower layer's face mobility m^- = 2 hL^2 hR^2 / (hL + hR), the inverse of the exact mean of
+  h^-3 over the segment from hL to hR; the upper layer's m^+ the same in g = H/h0 - h.  In one
+  lateral dimension q^- + q^+ = 0 combines them into 1/M = 1/m^- + 1/m^+: the 1D solver's face
+  mobility (lubrication.discretisation), so a y-uniform plate gives the 1D discrete equations.
+* W = B lap^2 h on the cells (13-point stencil); grad W at a face by the two cells beside it.
+* free edges: two ghost cells per edge by linear extrapolation along the normal (h_nn = h_nnn = 0 on
+  the edge face; corners as the tensor product), and the ghost of W is -W of the edge cell
+  (lap^2 h = 0 on the edge face: p^+ = p^-).  There the net flux is zero, q^- = -M (grad_n W - G_n).
+* a sheet edge on a chamber wall is a plane of symmetry: mirror ghosts, no flux of either layer.  A
+  strip across the chamber is then the 1D model, and a quarter of a symmetric layout holds the whole.
+
+State vector: [c (chamber cells), h (sheet cells), P (sheet cells)], each row-major with x first;
+this class owns the layout.  P is fixed to 0 in one cell (the pressure's gauge: only grad P enters),
+which takes the place of that cell's redundant flux balance.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.sparse as sp
+
+from .plate import PlateModel
+
+__all__ = ["PlateDiscretisation"]
+
+MIN_CELLS = 6
+
+
+def _on_faces(v, n, name, what):
+    a = v * n
+    if abs(a - round(a)) > 1e-9 * max(n, 1):
+        raise ValueError(f"n = {n} does not put {what} = {v:g} on a chamber face: n * {name} must be an integer")
+    return int(round(a))
+
+
+GHOSTS = {"free": {1: (2.0, -1.0), 2: (3.0, -2.0)},   # linear extrapolation: h_nn = h_nnn = 0 on the face
+          "wall": {1: (1.0, 0.0), 2: (0.0, 1.0)}}    # mirror image: a plane of symmetry
+
+
+def _ext1(n, kinds=("free", "free")):
+    """(n + 4, n): two ghost cells per end, by the rule of that end's kind (GHOSTS)."""
+    rows, cols, vals = list(range(2, n + 2)), list(range(n)), [1.0] * n
+    for g in (1, 2):
+        for k in range(2):
+            for end, kind in enumerate(kinds):
+                w = GHOSTS[kind][g][k]
+                if w:
+                    rows.append(2 - g if end == 0 else n + 1 + g)
+                    cols.append(k if end == 0 else n - 1 - k)
+                    vals.append(w)
+    return sp.csr_matrix((vals, (rows, cols)), shape=(n + 4, n))
+
+
+def _band(n_rows, n_cols, offsets, weights):
+    """(n_rows, n_cols) with weights[k] at column row + offsets[k]."""
+    r = np.arange(n_rows)
+    rows = np.repeat(r, len(offsets))
+    cols = (r[:, None] + np.asarray(offsets)).ravel()
+    return sp.csr_matrix((np.tile(weights, n_rows), (rows, cols)), shape=(n_rows, n_cols))
+
+
+def _covered_fraction(xe, ye, rects):
+    """Fraction of each cell of the tensor grid covered by the rectangles (their overlaps clipped to 1)."""
+    frac = np.zeros((xe.size - 1, ye.size - 1))
+    for p in rects:
+        fx = (np.clip(xe[1:], p.x0, p.x1) - np.clip(xe[:-1], p.x0, p.x1)) / np.diff(xe)
+        fy = (np.clip(ye[1:], p.y0, p.y1) - np.clip(ye[:-1], p.y0, p.y1)) / np.diff(ye)
+        frac += np.outer(fx, fy)
+    return np.minimum(frac, 1.0)
+
+
+def _neumann_laplacian(n, dx):
+    main = np.full(n, -2.0)
+    main[[0, -1]] = -1.0
+    return sp.diags([np.ones(n - 1), main, np.ones(n - 1)], [-1, 0, 1], format="csr") / dx**2
+
+
+class PlateDiscretisation:
+    """Grids, operators and state layout of one plate model with n cells per chamber length."""
+
+    def __init__(self, model: PlateModel, n: int):
+        if not (isinstance(n, (int, np.integer)) and n >= 8):
+            raise ValueError(f"n = {n!r} is not allowed: it must be an integer >= 8 (cells per chamber length)")
+        n = int(n)
+        self.model, self.n = model, n
+        self.dx = dx = 1.0 / n
+        self.Nx = n
+        self.Ny = _on_faces(model.width, n, "width", "the chamber width")
+        s = model.sheet
+        self.ia, ib = _on_faces(s.x0, n, "sheet.x0", "the sheet edge x0"), _on_faces(s.x1, n, "sheet.x1", "x1")
+        self.ja, jb = _on_faces(s.y0, n, "sheet.y0", "the sheet edge y0"), _on_faces(s.y1, n, "sheet.y1", "y1")
+        self.nx, self.ny = ib - self.ia, jb - self.ja
+        if min(self.nx, self.ny) < MIN_CELLS:
+            raise ValueError(f"n = {n} gives the sheet {self.nx} x {self.ny} cells: at least {MIN_CELLS} needed "
+                             f"each way; use n >= {math.ceil(MIN_CELLS / min(s.x1 - s.x0, s.y1 - s.y0))}")
+        for p in model.patches:
+            if min(p.x1 - p.x0, p.y1 - p.y0) < 2 * dx:
+                raise ValueError(f"n = {n} is too coarse for the patch {p}: a side is under two cells "
+                                 f"(dx = {dx:g}); use n >= {math.ceil(2 / min(p.x1 - p.x0, p.y1 - p.y0))}")
+        self.xc = (np.arange(self.Nx) + 0.5) * dx
+        self.yc = (np.arange(self.Ny) + 0.5) * dx
+        self.x = self.xc[self.ia:ib]
+        self.y = self.yc[self.ja:jb]
+        self.patch_fraction = _covered_fraction(np.arange(self.Nx + 1) * dx, np.arange(self.Ny + 1) * dx,
+                                                model.patches).ravel()
+        self.n_chamber, self.n_sheet = self.Nx * self.Ny, self.nx * self.ny
+        self.c_index = np.arange(self.n_chamber)
+        self.h_index = self.n_chamber + np.arange(self.n_sheet)
+        self.p_index = self.n_chamber + self.n_sheet + np.arange(self.n_sheet)
+        self.size = self.n_chamber + 2 * self.n_sheet
+        self.gauge = 0                       # the sheet cell whose P is 0
+        # a sheet edge on a chamber wall is a plane of symmetry (no flux through it); elsewhere free
+        self.edge_kinds = {"x": tuple("wall" if i in (0, self.Nx) else "free" for i in (self.ia, ib)),
+                           "y": tuple("wall" if j in (0, self.Ny) else "free" for j in (self.ja, jb))}
+        m = model
+        self.e, self.ci, self.kmci, self.G = m.h0_over_H, m.cini_over_C0, m.KM_over_C0 + m.cini_over_C0, m.ceiling
+        self._build()
+
+    # ------------------------------------------------------------------ operators
+    def _build(self):
+        nx, ny, dx = self.nx, self.ny, self.dx
+        Ex, Ey = _ext1(nx, self.edge_kinds["x"]), _ext1(ny, self.edge_kinds["y"])
+        E = sp.kron(Ex, Ey, format="csr")                       # sheet -> ghost-extended (nx+4)(ny+4)
+        sel = lambda n: _band(n, n + 4, [2], [1.0])            # noqa: E731  interior of an extended axis
+        d4 = lambda n: _band(n, n + 4, [0, 1, 2, 3, 4], [1.0, -4.0, 6.0, -4.0, 1.0])   # noqa: E731
+        d2 = lambda n: _band(n, n + 4, [1, 2, 3], [1.0, -2.0, 1.0])   # noqa: E731
+        L4 = (sp.kron(d4(nx), sel(ny)) + 2 * sp.kron(d2(nx), d2(ny)) + sp.kron(sel(nx), d4(ny))) / dx**4
+        self.L4 = (L4 @ E).tocsr()                              # lap^2 on the sheet cells, ghosts eliminated
+
+        def face_diff(n, edge_w):   # (n+1, n): (v_f - v_{f-1}) / dx on the faces, edge rows edge_w * (+-v)
+            G = sp.lil_matrix((n + 1, n))
+            for f in range(1, n):
+                G[f, f], G[f, f - 1] = 1.0, -1.0
+            G[0, 0], G[n, n - 1] = edge_w, -edge_w
+            return G.tocsr() / dx
+
+        grad_w = lambda n: face_diff(n, 2.0)   # noqa: E731  ghost W = -W at the edges
+        grad_p = lambda n: face_diff(n, 0.0)   # noqa: E731  interior faces only
+
+        def div(n):      # (n, n+1): cells from faces
+            return (_band(n, n + 1, [1], [1.0]) - _band(n, n + 1, [0], [1.0])) / dx
+
+        def edge(n, kinds):   # (free, inner): 1 on free-edge faces, 1 on inner faces; a wall face has neither
+            free, inner = np.zeros(n + 1), np.ones(n + 1)
+            inner[[0, n]] = 0.0
+            free[[0, n]] = [kind == "free" for kind in kinds]
+            return free, inner
+
+        self.axes = []
+        Iy, Ix = sp.identity(ny, format="csr"), sp.identity(nx, format="csr")
+        for axis in ("x", "y"):
+            if axis == "x":
+                SL = sp.kron(_band(nx + 1, nx + 4, [1], [1.0]), sel(ny)) @ E
+                SR = sp.kron(_band(nx + 1, nx + 4, [2], [1.0]), sel(ny)) @ E
+                GW, GP, DIV = sp.kron(grad_w(nx), Iy), sp.kron(grad_p(nx), Iy), sp.kron(div(nx), Iy)
+                free, inner = (np.kron(v, np.ones(ny)) for v in edge(nx, self.edge_kinds["x"]))
+                f, j = np.meshgrid(np.arange(nx + 1), np.arange(ny), indexing="ij")
+                cl = np.clip(self.ia + f - 1, 0, self.Nx - 1) * self.Ny + self.ja + j
+                cr = np.clip(self.ia + f, 0, self.Nx - 1) * self.Ny + self.ja + j
+            else:
+                SL = sp.kron(sel(nx), _band(ny + 1, ny + 4, [1], [1.0])) @ E
+                SR = sp.kron(sel(nx), _band(ny + 1, ny + 4, [2], [1.0])) @ E
+                GW, GP, DIV = sp.kron(Ix, grad_w(ny)), sp.kron(Ix, grad_p(ny)), sp.kron(Ix, div(ny))
+                free, inner = (np.kron(np.ones(nx), v) for v in edge(ny, self.edge_kinds["y"]))
+                i, g = np.meshgrid(np.arange(nx), np.arange(ny + 1), indexing="ij")
+                cl = (self.ia + i) * self.Ny + np.clip(self.ja + g - 1, 0, self.Ny - 1)
+                cr = (self.ia + i) * self.Ny + np.clip(self.ja + g, 0, self.Ny - 1)
+            nf = free.size
+            CL = sp.csr_matrix((np.ones(nf), (np.arange(nf), cl.ravel())), shape=(nf, self.n_chamber))
+            CR = sp.csr_matrix((np.ones(nf), (np.arange(nf), cr.ravel())), shape=(nf, self.n_chamber))
+            B = self.model.B
+            self.axes.append(dict(SL=SL.tocsr(), SR=SR.tocsr(), GWL=(GW @ (B * self.L4)).tocsr(), GP=GP.tocsr(),
+                                  DIV=DIV.tocsr(), CL=CL, CR=CR, edge=free, inner=inner))
+        self.lap_c = (sp.kron(_neumann_laplacian(self.Nx, dx), sp.identity(self.Ny))
+                      + sp.kron(sp.identity(self.Nx), _neumann_laplacian(self.Ny, dx))).tocsr()
+        self._build_pattern()
+
+    # ------------------------------------------------------------------ layout
+    def initial_state(self) -> np.ndarray:
+        y = np.zeros(self.size)
+        y[self.h_index] = 1.0
+        return y
+
+    def unpack(self, Y):
+        """(h, c, P) from one state (size,) or a stack (n_t, size): h, P (.., nx, ny), c (.., Nx, Ny)."""
+        Y = np.asarray(Y)
+        lead = Y.shape[:-1]
+        return (Y[..., self.h_index].reshape(lead + (self.nx, self.ny)),
+                Y[..., self.c_index].reshape(lead + (self.Nx, self.Ny)),
+                Y[..., self.p_index].reshape(lead + (self.nx, self.ny)))
+
+    # ------------------------------------------------------------------ residual
+    def _faces(self, ax, h, c, P, W):
+        m = self.model
+        hL, hR = ax["SL"] @ h, ax["SR"] @ h
+        gL, gR = self.G - hL, self.G - hR
+        mlo = 2 * hL**2 * hR**2 / (hL + hR)
+        mup = 2 * gL**2 * gR**2 / (gL + gR)
+        M = mlo * mup / (mlo + mup)
+        cL, cR = ax["CL"] @ c, ax["CR"] @ c
+        cf, dc = 0.5 * (cL + cR), (cR - cL) / self.dx
+        hf, dh = 0.5 * (hL + hR), (hR - hL) / self.dx
+        Gf = m.Ra * (2 * self.e * (self.ci - cf) * dh + (1 - self.e * hf) * dc)
+        dW = ax["GWL"] @ h
+        dP = ax["GP"] @ P
+        edge, inner = ax["edge"], ax["inner"]
+        qlo = -inner * mlo * (dP + dW) - edge * M * (dW - Gf)
+        qsum = inner * (-mlo * (dP + dW) - mup * (dP + Gf))
+        return dict(hL=hL, hR=hR, gL=gL, gR=gR, mlo=mlo, mup=mup, M=M, cf=cf, dc=dc, hf=hf, dh=dh, Gf=Gf,
+                    dW=dW, dP=dP, qlo=qlo, qsum=qsum)
+
+    def residual(self, y, yp, out=None):
+        """F(y, y') of the DAE: h' + div q^-, div(q^- + q^+) (P = 0 in the gauge cell), c' - (D lap c + R)."""
+        m = self.model
+        c, h, P = y[self.c_index], y[self.h_index], y[self.p_index]
+        out = np.empty(self.size) if out is None else out
+        rh = np.array(yp[self.h_index], dtype=float)
+        rp = np.zeros(self.n_sheet)
+        for ax in self.axes:
+            f = self._faces(ax, h, c, P, None)
+            rh += ax["DIV"] @ f["qlo"]
+            rp += ax["DIV"] @ f["qsum"]
+        rp[self.gauge] = P[self.gauge]
+        out[self.h_index] = rh
+        out[self.p_index] = rp
+        out[self.c_index] = yp[self.c_index] - (m.D * (self.lap_c @ c) + self.reaction(c))
+        return out
+
+    def reaction(self, c):
+        m = self.model
+        return m.Q * self.patch_fraction * (self.ci - c) / (self.kmci - c)
+
+    def consistent(self, h, c) -> np.ndarray:
+        """The state with sheet h (nx, ny) and chamber c (Nx, Ny), and the pressure that balances them:
+        the flux balance is linear in P, so one sparse solve of its block of the Jacobian."""
+        from scipy.sparse.linalg import spsolve
+
+        y = np.zeros(self.size)
+        y[self.h_index], y[self.c_index] = np.ravel(h), np.ravel(c)
+        r = self.residual(y, np.zeros(self.size))[self.p_index]
+        J = self.jacobian(y, 0.0).tocsr()[self.p_index][:, self.p_index]
+        y[self.p_index] = -spsolve(J.tocsc(), r)
+        return y
+
+    def rates(self, y):
+        """h_t and c_t of a consistent state (P solving its balance): the differential part of y'."""
+        r = self.residual(y, np.zeros(self.size))
+        return -r[self.h_index], -r[self.c_index]
+
+    # ------------------------------------------------------------------ Jacobian
+    def jacobian(self, y, cj) -> sp.csc_matrix:
+        """The exact dF/dy + cj dF/dy' (sparse, CSC)."""
+        m = self.model
+        c, h, P = y[self.c_index], y[self.h_index], y[self.p_index]
+        ns, nc = self.n_sheet, self.n_chamber
+        Jhh = sp.identity(ns, format="csr") * cj
+        Jhp = sp.csr_matrix((ns, ns))
+        Jhc = sp.csr_matrix((ns, nc))
+        Jph, Jpp, Jpc = sp.csr_matrix((ns, ns)), sp.csr_matrix((ns, ns)), sp.csr_matrix((ns, nc))
+        d = sp.diags
+        for ax in self.axes:
+            f = self._faces(ax, h, c, P, None)
+            a, b = f["hL"], f["hR"]
+            s2 = (a + b) ** 2
+            dmlo_a, dmlo_b = 2 * a * b**2 * (a + 2 * b) / s2, 2 * b * a**2 * (b + 2 * a) / s2
+            ga, gb = f["gL"], f["gR"]
+            t2 = (ga + gb) ** 2
+            dmup_a, dmup_b = -2 * ga * gb**2 * (ga + 2 * gb) / t2, -2 * gb * ga**2 * (gb + 2 * ga) / t2
+            mlo, mup, M = f["mlo"], f["mup"], f["M"]
+            S = (mlo + mup) ** 2
+            dM_a = (mup**2 * dmlo_a + mlo**2 * dmup_a) / S
+            dM_b = (mup**2 * dmlo_b + mlo**2 * dmup_b) / S
+            e, Ra, dx = self.e, m.Ra, self.dx
+            gam_L = -2 * Ra * e * (self.ci - f["cf"]) / dx - Ra * e * f["dc"] / 2   # dG/dhL
+            gam_R = 2 * Ra * e * (self.ci - f["cf"]) / dx - Ra * e * f["dc"] / 2    # dG/dhR
+            kap_L = -Ra * e * f["dh"] - Ra * (1 - e * f["hf"]) / dx                 # dG/dcL
+            kap_R = -Ra * e * f["dh"] + Ra * (1 - e * f["hf"]) / dx                 # dG/dcR
+            edge, inner = ax["edge"], ax["inner"]
+            dPW, dPG, dWG = f["dP"] + f["dW"], f["dP"] + f["Gf"], f["dW"] - f["Gf"]
+            SL, SR, GWL, GP, CL, CR, DIV = (ax[k] for k in ("SL", "SR", "GWL", "GP", "CL", "CR", "DIV"))
+            qlo_h = (d(-inner * dPW * dmlo_a - edge * (dWG * dM_a - M * gam_L)) @ SL
+                     + d(-inner * dPW * dmlo_b - edge * (dWG * dM_b - M * gam_R)) @ SR
+                     - d(inner * mlo + edge * M) @ GWL)
+            qlo_p = -d(inner * mlo) @ GP
+            qlo_c = d(edge * M * kap_L) @ CL + d(edge * M * kap_R) @ CR
+            qs_h = (d(inner * (-dPW * dmlo_a - dPG * dmup_a - mup * gam_L)) @ SL
+                    + d(inner * (-dPW * dmlo_b - dPG * dmup_b - mup * gam_R)) @ SR
+                    - d(inner * mlo) @ GWL)
+            qs_p = -d(inner * (mlo + mup)) @ GP
+            qs_c = -(d(inner * mup * kap_L) @ CL + d(inner * mup * kap_R) @ CR)
+            Jhh = Jhh + DIV @ qlo_h
+            Jhp = Jhp + DIV @ qlo_p
+            Jhc = Jhc + DIV @ qlo_c
+            Jph = Jph + DIV @ qs_h
+            Jpp = Jpp + DIV @ qs_p
+            Jpc = Jpc + DIV @ qs_c
+        g = self.gauge
+        keep = np.ones(ns)
+        keep[g] = 0.0
+        Jph, Jpc = d(keep) @ Jph, d(keep) @ Jpc
+        Jpp = d(keep) @ Jpp + sp.csr_matrix(([1.0], ([g], [g])), shape=(ns, ns))
+        dR = m.Q * self.patch_fraction * (self.ci - self.kmci) / (self.kmci - c) ** 2
+        Jcc = sp.identity(nc, format="csr") * cj - m.D * self.lap_c - d(dR)
+        zero_ch = sp.csr_matrix((nc, ns))
+        return sp.bmat([[Jcc, zero_ch, zero_ch], [Jhc, Jhh, Jhp], [Jpc, Jph, Jpp]], format="csc")
+
+    def _build_pattern(self):
+        """The Jacobian's structure, from the operators' structures (no cancellation can drop an entry)."""
+        A = lambda M: abs(M).astype(bool).astype(float)   # noqa: E731
+        ns, nc = self.n_sheet, self.n_chamber
+        hh = sp.identity(ns, format="csr")
+        hc = sp.csr_matrix((ns, nc))
+        hp = sp.csr_matrix((ns, ns))
+        for ax in self.axes:
+            hh = hh + A(ax["DIV"]) @ (A(ax["SL"]) + A(ax["SR"]) + A(ax["GWL"]))
+            hp = hp + A(ax["DIV"]) @ A(ax["GP"])
+            hc = hc + A(ax["DIV"]) @ (A(ax["CL"]) + A(ax["CR"]))
+        pp = hp + sp.identity(ns, format="csr")
+        cc = sp.identity(nc, format="csr") + A(self.lap_c)
+        pat = sp.bmat([[cc, None, None], [hc, hh, hp], [hc, hh, pp]], format="csc")
+        pat.data[:] = 1.0
+        pat.sum_duplicates()
+        pat.sort_indices()
+        self.sparsity = pat
+        self._pattern_keys = self._keys(pat)
+
+    def _keys(self, J):
+        cols = np.repeat(np.arange(J.shape[1]), np.diff(J.indptr))
+        return cols.astype(np.int64) * self.size + J.indices
+
+    def jacobian_data(self, J, out):
+        """Write J's entries into `out`, the CSC data of the sparsity pattern (SUNDIALS' sparse template)."""
+        J = J.tocsc()
+        J.sum_duplicates()
+        J.sort_indices()
+        keys = self._keys(J)
+        pos = np.searchsorted(self._pattern_keys, keys)
+        if pos.size and (pos.max() >= self._pattern_keys.size or np.any(self._pattern_keys[pos] != keys)):
+            raise RuntimeError("the plate Jacobian has an entry outside its sparsity pattern")
+        out[:] = 0.0
+        out[pos] = J.data

@@ -1,0 +1,164 @@
+"""IDA on the plate model: the index-1 DAE (h, c differential; P algebraic) with its exact sparse
+Jacobian, and the solution as named (t, x, y) fields.
+
+The stepping loop, the state checks (finite, 0 < h~ < H/h0), the touchdown and ceiling events and
+the trackers are the 1D solver's (lubrication.solvers._Run).  Deviations from the SUNDIALS defaults
+are lubrication.options' (tolerances, steps per output), plus: the sparse direct solver (SuperLU_MT)
+with the exact Jacobian, as the Jacobian has ~25 entries a row in any layout of the 2D stencils.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from chemomorph.trackers import finish_all, start_all
+
+from .options import SolverOptions
+from .plate import PlateModel
+from .plate_discretisation import PlateDiscretisation
+from .solution import STATUSES, TerminalEvent, _attr, _flatten
+from .solvers import StepState, _Run, validate_times
+
+__all__ = ["PlateSolution", "solve_plate"]
+
+
+@dataclass
+class PlateSolution:
+    """t [n_t]; x [nx], y [ny] sheet cell centres, h [n_t, nx, ny] and the pressure P [n_t, nx, ny];
+    xc [Nx], yc [Ny] chamber cell centres and c [n_t, Nx, Ny] (x, y in units of L).  ``status`` and
+    ``message`` as in lubrication.solution.Solution."""
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    h: np.ndarray
+    xc: np.ndarray
+    yc: np.ndarray
+    c: np.ndarray
+    P: np.ndarray
+    status: str
+    message: str
+    stats: dict
+    event: TerminalEvent | None = None
+    method: str = "ida"
+    variables: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        assert self.status in STATUSES, self.status
+        assert self.h.shape == (self.t.size, self.x.size, self.y.size)
+        assert self.c.shape == (self.t.size, self.xc.size, self.yc.size)
+
+    @property
+    def success(self) -> bool:
+        return self.status == "completed"
+
+    def arrays(self) -> dict:
+        return dict(t=self.t, x=self.x, y=self.y, h=self.h, xc=self.xc, yc=self.yc, c=self.c, P=self.P)
+
+    def summary(self) -> str:
+        s = self.stats
+        line = (f"ida (plate {self.x.size} x {self.y.size}): {self.status} at t~ = {self.t[-1]:.6g}; steps "
+                f"{s.get('steps')}, nfev {s.get('nfev')}, njev {s.get('njev')}, solve "
+                f"{s.get('solve_seconds', 0):.3g} s")
+        if self.event is not None:
+            line += "; " + self.event.describe()
+        elif self.status == "failed":
+            line += "; " + self.message
+        return line
+
+    def to_xarray(self, model=None, **attrs):
+        import xarray as xr
+
+        data = {"h": (("t", "x", "y"), self.h, {"long_name": "sheet height h/h0", "units": "1"}),
+                "P": (("t", "x", "y"), self.P, {"long_name": "pressure above the sheet (dimensionless)"}),
+                "c": (("t", "xc", "yc"), self.c, {"long_name": "chamber concentration c/C0", "units": "1"})}
+        coords = {"t": ("t", self.t, {"long_name": "time t~ (dimensionless)", "units": "1"}),
+                  "x": ("x", self.x, {"long_name": "sheet cell centre x/L", "units": "1"}),
+                  "y": ("y", self.y, {"long_name": "sheet cell centre y/L", "units": "1"}),
+                  "xc": ("xc", self.xc, {"long_name": "chamber cell centre x/L", "units": "1"}),
+                  "yc": ("yc", self.yc, {"long_name": "chamber cell centre y/L", "units": "1"})}
+        flat = {"status": self.status, "message": self.message, "method": self.method}
+        if self.event is not None:
+            flat.update(_flatten("event", asdict(self.event)))
+        stats = dict(self.stats)
+        options = stats.pop("options", None)
+        flat.update(_flatten("stats", stats))
+        if model is not None:
+            flat.update(_flatten("model", asdict(model)))
+        if options is not None:
+            flat.update(_flatten("solver", options))
+        flat.update({k: _attr(v) for k, v in attrs.items()})
+        return xr.Dataset(data, coords=coords, attrs=flat)
+
+    def to_netcdf(self, path, model=None, **attrs):
+        path = Path(path)
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        self.to_xarray(model, **attrs).to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
+        os.replace(tmp, path)
+        return path
+
+
+class _PlateRun(_Run):
+    """The 1D stepping loop; positions reported as the sheet cell's (x, y)."""
+
+    def where(self, i) -> str:
+        d = self.disc
+        return f"(x, y)/L = ({d.x[i // d.ny]:.4f}, {d.y[i % d.ny]:.4f})"
+
+    def position(self, i) -> float:
+        return float(self.disc.x[i // self.disc.ny])
+
+
+def solve_plate(model: PlateModel, n: int, t_out, options: SolverOptions | None = None,
+                trackers=()) -> PlateSolution:
+    """Integrate the plate model from h~ = 1, c~ = 0, P = 0 (a consistent start: no flow) on IDA."""
+    import sksundae as sun
+
+    opts = (options or SolverOptions(method="ida", linsolver="sparse"))
+    if opts.method != "ida":
+        raise ValueError(f"solver.method = {opts.method!r} is not allowed for a plate scene: it must be 'ida' "
+                         f"(h and c differential, the pressure algebraic)")
+    opts = opts.replace(linsolver="sparse")
+    times = validate_times(t_out)
+    t_setup = time.perf_counter()
+    disc = PlateDiscretisation(model, n)
+    run = _PlateRun(disc, times, opts, trackers)
+    jdata_shape = disc.sparsity.nnz
+
+    def resfn(t, y, yp, res):
+        disc.residual(y, yp, res)
+
+    def jacfn(t, y, yp, res, cj, JJ):
+        disc.jacobian_data(disc.jacobian(y, cj), JJ)
+
+    def eventsfn(t, y, yp, events):
+        run.events(y, events)
+
+    eventsfn.terminal = [True, True]
+    eventsfn.direction = [-1, -1]
+    solver = sun.ida.IDA(resfn, jacfn=jacfn, eventsfn=eventsfn, num_events=2, algebraic_idx=disc.p_index,
+                         linsolver="sparse", sparsity=disc.sparsity, **opts.sundials_kwargs())
+    y0 = disc.initial_state()
+    yp0 = np.zeros(disc.size)
+    yp0[disc.h_index], yp0[disc.c_index] = disc.rates(y0)
+    setup_seconds = time.perf_counter() - t_setup
+    start_all(run.trackers, StepState(disc, y0), 0.0)
+    t0 = time.perf_counter()
+    r = run.sundials_loop(solver, y0, yp0)
+    solve_seconds = time.perf_counter() - t0
+    counters = dict(nfev=int(r.nfev), njev=int(r.njev)) if r is not None else {}
+    counters.update(finish_all(run.trackers, StepState(disc, run.out_y[-1] if run.out_y else None),
+                               run.out_t[-1] if run.out_t else 0.0))
+    stats = dict(steps=run.steps, solve_seconds=solve_seconds, setup_seconds=setup_seconds, n_state=disc.size,
+                 n_sheet=disc.n_sheet, n_chamber=disc.n_chamber, jacobian_nnz=jdata_shape, options=asdict(opts),
+                 **counters)
+    Y = np.array(run.out_y)
+    h, c, P = disc.unpack(Y)
+    return PlateSolution(t=np.array(run.out_t), x=disc.x.copy(), y=disc.y.copy(), h=h, xc=disc.xc.copy(),
+                         yc=disc.yc.copy(), c=c, P=P, status=run.status, message=run.message, stats=stats,
+                         event=run.event)

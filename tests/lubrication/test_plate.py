@@ -1,0 +1,148 @@
+"""The plate model (lubrication in x and y): its reduction to the 1D solver, its exact Jacobian, the
+dispersion relation in 2D with its observed order, and the symmetry of a square layout."""
+import numpy as np
+import pytest
+
+from lubrication.model import Patch, SheetModel
+from lubrication.options import SolverOptions
+from lubrication.plate import PlateModel, Rect
+from lubrication.plate_discretisation import PlateDiscretisation
+from lubrication.plate_solver import solve_plate
+from lubrication.solvers import solve
+
+TIGHT = SolverOptions(method="ida", linsolver="sparse", rtol=1e-8, atol=1e-11)
+T_OUT = [0.004, 0.008, 0.012]
+
+
+def _fig6(**kw):
+    return SheetModel(patches=(Patch(0.3, 0.7),), **kw)
+
+
+@pytest.mark.filterwarnings("ignore:Custom sparse Jacobian")
+def test_strip_across_the_chamber_is_the_1d_model():
+    """A y-uniform layout (sheet and patch across the chamber's width, its side edges on the walls)
+    gives the 1D solver's h(x, t) and c(x, t): the discrete equations coincide, so to the solvers'
+    tolerance, far below the signal h~ - 1 ~ 1e-3."""
+    n = 64
+    one = solve(_fig6(), n, T_OUT, TIGHT)
+    plate = solve_plate(PlateModel.strip(_fig6(), width=8 / n), n, T_OUT, TIGHT)
+    assert one.success and plate.success
+    signal = np.abs(one.h[-1] - 1).max()
+    assert signal > 5e-4
+    np.testing.assert_allclose(plate.h, np.repeat(one.h[:, :, None], plate.y.size, axis=2), rtol=0,
+                               atol=1e-6 * signal)
+    np.testing.assert_allclose(plate.c, np.repeat(one.c[:, :, None], plate.yc.size, axis=2), rtol=0,
+                               atol=1e-6 * np.abs(one.c).max())
+
+
+@pytest.mark.filterwarnings("ignore:Custom sparse Jacobian")
+def test_strip_along_y_is_the_1d_model_too():
+    """The strip turned by 90 degrees: the sheet spans the chamber in x (its x-edges on the walls) and
+    has free edges in y.  Only the y-operators carry the physics, and h(y) is the 1D h(x)."""
+    n = 32
+    m1 = _fig6()
+    one = solve(m1, n, T_OUT[:1], TIGHT)
+    turned = PlateModel(width=1.0, sheet=Rect(0.0, 1.0, m1.sheet_start, m1.sheet_end),
+                        patches=(Rect(0.0, 1.0, 0.3, 0.7),))
+    plate = solve_plate(turned, n, T_OUT[:1], TIGHT)
+    assert plate.success
+    signal = np.abs(one.h[-1] - 1).max()
+    np.testing.assert_allclose(plate.h[-1], np.repeat(one.h[-1][None, :], plate.x.size, axis=0), rtol=0,
+                               atol=1e-6 * signal)
+
+
+def _random_state(d, rng):
+    y = d.initial_state()
+    y[d.h_index] += 0.05 * rng.standard_normal(d.n_sheet)
+    y[d.c_index] = 0.1 * rng.random(d.n_chamber)
+    y[d.p_index] = rng.standard_normal(d.n_sheet)
+    return y
+
+
+@pytest.mark.parametrize("sheet", [Rect(0.25, 0.75, 0.25, 0.75), Rect(0.0, 0.75, 0.25, 1.0)],
+                         ids=["free-edges", "two-walls"])
+def test_jacobian_is_exact(sheet):
+    """The assembled Jacobian against central differences of the residual, at a random state, for free
+    edges and for edges on the chamber walls; and every nonzero inside the declared pattern."""
+    m = PlateModel(Ra=50.0, B=2.1e-4, sheet=sheet, patches=(Rect(0.375, 0.625, 0.375, 0.625),))
+    d = PlateDiscretisation(m, 16)
+    rng = np.random.default_rng(3)
+    y, yp, cj = _random_state(d, rng), rng.standard_normal(d.size), 2.5
+    J = d.jacobian(y, cj).toarray()
+    fd = np.empty_like(J)
+    for k in range(d.size):
+        e = 1e-6
+        dy = np.zeros(d.size)
+        dy[k] = e
+        fd[:, k] = (d.residual(y + dy, yp + cj * dy) - d.residual(y - dy, yp - cj * dy)) / (2 * e)
+    scale = np.abs(J).max()
+    assert np.abs(J - fd).max() < 1e-7 * scale
+    outside = d.sparsity.toarray() == 0
+    assert np.abs(fd[outside]).max() == 0
+    data = np.empty(d.sparsity.nnz)
+    d.jacobian_data(d.jacobian(y, cj), data)
+    np.testing.assert_array_equal(data, _on_pattern(d, J))
+
+
+def _on_pattern(d, J):
+    P = d.sparsity.tocsc()
+    cols = np.repeat(np.arange(P.shape[1]), np.diff(P.indptr))
+    return J[P.indices, cols]
+
+
+def _growth(n, mode, width=1.0):
+    """Discrete growth rate of cos(m pi x) cos(k pi y / width) on a sheet filling the chamber (all its
+    edges on walls), no reaction: h_t / h at a small amplitude."""
+    m = PlateModel(Ra=1.0, B=2.1e-7, Q=0.0, width=width, sheet=Rect(0.0, 1.0, 0.0, width), patches=())
+    d = PlateDiscretisation(m, n)
+    X, Y = np.meshgrid(d.x, d.y, indexing="ij")
+    shape = np.cos(mode[0] * np.pi * X) * np.cos(mode[1] * np.pi * Y / width)
+    eps = 1e-7
+    y = d.consistent(1.0 + eps * shape, np.zeros((d.Nx, d.Ny)))
+    ht, _ = d.rates(y)
+    s = float(ht @ shape.ravel() / (eps * shape.ravel() @ shape.ravel()))
+    k = np.pi * np.hypot(mode[0], mode[1] / width)
+    return s, m.growth_rate(k)
+
+
+@pytest.mark.parametrize("mode", [(6, 4), (7, 0), (0, 7)])
+def test_growth_rate_is_the_dispersion_relation_at_second_order(mode):
+    """s(k) = M(1) (2 Ra e c_ini k^2 - B k^6), k = |(kx, ky)|: isotropic in 2D.  The discrete rate
+    converges to it with observed order 2 (cell-centred modes are exact eigenvectors of the mirror
+    walls)."""
+    errs = []
+    for n in (32, 64):
+        s, exact = _growth(n, mode)
+        errs.append(abs(s - exact) / abs(exact))
+    order = np.log2(errs[0] / errs[1])
+    assert errs[1] < 0.005
+    assert 1.8 < order < 2.3
+
+
+@pytest.mark.filterwarnings("ignore:Custom sparse Jacobian")
+def test_square_layout_stays_symmetric_under_x_y_exchange():
+    """A square sheet with a square central patch in a square chamber: h(x, y) = h(y, x) and the
+    four-fold symmetry hold along the run (the discretisation treats x and y alike)."""
+    m = PlateModel(sheet=Rect(0.21875, 0.78125, 0.21875, 0.78125), patches=(Rect(0.3125, 0.6875, 0.3125, 0.6875),))
+    sol = solve_plate(m, 32, [0.004], SolverOptions(method="ida", rtol=1e-8, atol=1e-11))
+    assert sol.success
+    h = sol.h[-1]
+    amp = np.abs(h - 1).max()
+    assert amp > 1e-5
+    np.testing.assert_allclose(h, h.T, rtol=0, atol=1e-6 * amp)
+    np.testing.assert_allclose(h, h[::-1, :], rtol=0, atol=1e-6 * amp)
+
+
+def test_bad_input_names_the_parameter():
+    with pytest.raises(ValueError, match="sheet"):
+        PlateModel(sheet=Rect(0.5, 1.2, 0.0, 0.5))
+    with pytest.raises(ValueError, match="patch"):
+        PlateModel(sheet=Rect(0.25, 0.75, 0.25, 0.75), patches=(Rect(0.1, 0.3, 0.3, 0.4),))
+    with pytest.raises(ValueError, match="rect.x1"):
+        Rect(0.5, 0.4, 0.0, 1.0)
+    with pytest.raises(ValueError, match="n \\* sheet.x0"):
+        PlateDiscretisation(PlateModel(sheet=Rect(0.2001, 0.8, 0.2, 0.8), patches=()), 32)
+    with pytest.raises(ValueError, match="width"):
+        PlateModel(width=-1.0)
+    with pytest.raises(ValueError, match="'ida'"):
+        solve_plate(PlateModel(), 32, [0.001], SolverOptions(method="cvode"))
