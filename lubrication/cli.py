@@ -12,7 +12,7 @@ from chemomorph.io import savez_atomic, write_text_atomic
 from chemomorph.provenance import versions
 from chemomorph.trackers import ProgressTracker
 
-__all__ = ["main", "run_scene", "write_solution"]
+__all__ = ["main", "run_scene", "write_solution", "write_plate_solution"]
 
 
 def _versions() -> dict:
@@ -47,8 +47,46 @@ def write_solution(sol, model, scene, out: Path, flow=None, plots: bool = True, 
                   title=f"{scene.name}: flow at t~ = {sol.t[-1]:.4g}")
 
 
+def write_plate_solution(sol, model, scene, out: Path, plots: bool = True, netcdf: bool = False) -> None:
+    """A plate run: DIR/solution.npz (t, x, y, h, xc, yc, c, P), DIR/meta.json, (``netcdf``) DIR/solution.nc,
+    (``plots``) DIR/maps.png."""
+    out.mkdir(parents=True, exist_ok=True)
+    savez_atomic(out / "solution.npz", **sol.arrays())
+    meta = dict(scene=scene.name, description=scene.description, kind="plate", status=sol.status,
+                message=sol.message, method=sol.method, event=asdict(sol.event) if sol.event else None,
+                solve_seconds=sol.stats["solve_seconds"], stats=sol.stats, model=asdict(model), n=scene.n,
+                times=list(scene.times), solver=asdict(scene.solver), config=scene.config, versions=_versions(),
+                sign_convention="eqn (24) with +Q (depletion grows where the enzyme works)")
+    write_text_atomic(out / "meta.json", dumps(meta))
+    if netcdf:
+        sol.to_netcdf(out / "solution.nc", model=model, scene=scene.name, n=scene.n)
+    if plots:
+        from .plotting import plot_plate
+        plot_plate(sol, out / "maps.png", title=scene.name)
+
+
+def run_plate_scene(scene, out: Path | None, progress: bool = True, netcdf: bool = False) -> list:
+    from .plate_discretisation import PlateDiscretisation
+    from .plate_solver import solve_plate
+
+    (label, model), = scene.runs
+    PlateDiscretisation(model, scene.n)   # geometry errors before any work
+    trackers = [ProgressTracker(scene.times[-1], desc=scene.name, unit="t~",
+                                bar_format="{l_bar}{bar}| t~ {n:.4g}/{total:.4g} [{elapsed}<{remaining}]")
+                ] if progress else []
+    sol = solve_plate(model, scene.n, scene.times, scene.solver, trackers=trackers)
+    print(sol.summary())
+    if out is not None:
+        write_plate_solution(sol, model, scene, out, netcdf=netcdf)
+    return [(label, sol)]
+
+
 def run_scene(scene, out: Path | None, progress: bool = True, netcdf: bool = False) -> list:
     """Run every model of a scene; write results under ``out`` when given."""
+    from .plate_scene import PlateScene
+
+    if isinstance(scene, PlateScene):
+        return run_plate_scene(scene, out, progress, netcdf)
     from .discretisation import Discretisation
     from .flow import reconstruct_flow
     from .plotting import plot_sweep

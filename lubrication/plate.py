@@ -66,6 +66,7 @@ class PlateModel:
     width: float = 1.0
     sheet: Rect = field(default_factory=lambda: Rect(0.21875, 0.78125, 0.21875, 0.78125))
     patches: tuple[Rect, ...] = field(default_factory=lambda: (Rect(0.3, 0.7, 0.3, 0.7),))
+    masks: tuple[Rect, ...] = ()     # enzyme-free rectangles painted over the patches (an AP rim: sheet - centre)
 
     def __post_init__(self):
         for n in ("Ra", "B", "D", "Q", "cini_over_C0", "KM_over_C0"):
@@ -78,9 +79,10 @@ class PlateModel:
         _require(isinstance(self.sheet, Rect), "sheet", "a Rect", self.sheet)
         _require(self.sheet.inside(Rect(0.0, 1.0, 0.0, self.width)), "sheet",
                  f"inside the chamber [0, 1] x [0, {self.width:g}]", self.sheet)
-        for p in self.patches:
-            _require(isinstance(p, Rect), "patches", "a sequence of Rect", p)
-            _require(p.inside(self.sheet), "patch", f"inside the sheet {self.sheet}", p)
+        for name, rects in (("patch", self.patches), ("mask", self.masks)):
+            for p in rects:
+                _require(isinstance(p, Rect), name + "es", "a sequence of Rect", p)
+                _require(p.inside(self.sheet), name, f"inside the sheet {self.sheet}", p)
         if self.KM_over_C0 == 0 and self.cini_over_C0 == 0 and self.Q > 0:
             raise ValueError("KM_over_C0 = 0 and cini_over_C0 = 0 make the reaction rate 0/0: "
                              "KM_over_C0 + cini_over_C0 must be > 0")

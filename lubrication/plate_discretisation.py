@@ -69,14 +69,26 @@ def _band(n_rows, n_cols, offsets, weights):
     return sp.csr_matrix((np.tile(weights, n_rows), (rows, cols)), shape=(n_rows, n_cols))
 
 
-def _covered_fraction(xe, ye, rects):
-    """Fraction of each cell of the tensor grid covered by the rectangles (their overlaps clipped to 1)."""
-    frac = np.zeros((xe.size - 1, ye.size - 1))
-    for p in rects:
-        fx = (np.clip(xe[1:], p.x0, p.x1) - np.clip(xe[:-1], p.x0, p.x1)) / np.diff(xe)
-        fy = (np.clip(ye[1:], p.y0, p.y1) - np.clip(ye[:-1], p.y0, p.y1)) / np.diff(ye)
-        frac += np.outer(fx, fy)
-    return np.minimum(frac, 1.0)
+def _covered_fraction(xe, ye, patches, masks=()):
+    """Fraction of each cell of the tensor grid covered by the union of the patches less the union of
+    the masks, exactly: the rectangles' edges cut the plane into atoms that each lie wholly inside or
+    outside every rectangle."""
+    rects = tuple(patches) + tuple(masks)
+    if not patches:
+        return np.zeros((xe.size - 1, ye.size - 1))
+    ax = np.unique([v for p in rects for v in (p.x0, p.x1)])
+    ay = np.unique([v for p in rects for v in (p.y0, p.y1)])
+    mx, my = 0.5 * (ax[1:] + ax[:-1]), 0.5 * (ay[1:] + ay[:-1])
+    inside = lambda ps: np.any([np.outer((p.x0 < mx) & (mx < p.x1), (p.y0 < my) & (my < p.y1))   # noqa: E731
+                                for p in ps], axis=0) if ps else np.zeros((mx.size, my.size), bool)
+    active = inside(patches) & ~inside(masks)                         # (atoms x, atoms y)
+
+    def overlap(e, a):   # (cells, atoms): length of cell k inside atom l
+        return np.clip(np.minimum(e[1:, None], a[None, 1:]) - np.maximum(e[:-1, None], a[None, :-1]), 0, None)
+
+    Ox, Oy = overlap(xe, ax), overlap(ye, ay)
+    area = np.outer(np.diff(xe), np.diff(ye))
+    return np.minimum(Ox @ active.astype(float) @ Oy.T / area, 1.0)
 
 
 def _neumann_laplacian(n, dx):
@@ -112,7 +124,7 @@ class PlateDiscretisation:
         self.x = self.xc[self.ia:ib]
         self.y = self.yc[self.ja:jb]
         self.patch_fraction = _covered_fraction(np.arange(self.Nx + 1) * dx, np.arange(self.Ny + 1) * dx,
-                                                model.patches).ravel()
+                                                model.patches, model.masks).ravel()
         self.n_chamber, self.n_sheet = self.Nx * self.Ny, self.nx * self.ny
         self.c_index = np.arange(self.n_chamber)
         self.h_index = self.n_chamber + np.arange(self.n_sheet)

@@ -248,3 +248,39 @@ def plot_sweep(results: list[tuple[str, Solution]], path: Path, title: str = "")
     ax.legend(fontsize=8)
     ax.set_title(title)
     fig.savefig(path, dpi=120)
+
+
+def plot_plate(sol, path, title: str = "", max_rows: int = 4):
+    """The plate's h~ - 1 (on the sheet) and c~ (on the chamber, the sheet outlined) at up to
+    `max_rows` output times, one row each, every map with its own colour bar."""
+    import matplotlib as mpl
+    mpl.use("Agg")
+    import matplotlib.pyplot as plt
+
+    idx = np.unique(np.linspace(1 if sol.t.size > 1 else 0, sol.t.size - 1, min(max_rows, sol.t.size)).astype(int))
+    fig, axes = plt.subplots(len(idx), 2, figsize=(8.0, 3.3 * len(idx)), squeeze=False)
+    dx = sol.xc[1] - sol.xc[0]
+    sheet = (sol.x[0] - dx / 2, sol.x[-1] + dx / 2, sol.y[0] - dx / 2, sol.y[-1] + dx / 2)
+    chamber = (0.0, sol.xc[-1] + dx / 2, 0.0, sol.yc[-1] + dx / 2)
+    for row, k in enumerate(idx):
+        dh = sol.h[k] - 1.0
+        lim = float(np.abs(dh).max()) or 1.0
+        a = axes[row, 0]
+        im = a.imshow(dh.T, origin="lower", extent=sheet, cmap="RdBu_r", vmin=-lim, vmax=lim)
+        fig.colorbar(im, ax=a, shrink=0.85, label="h~ - 1")
+        a.set_title(f"t~ = {sol.t[k]:.4g}: sheet height", fontsize=9)
+        a = axes[row, 1]
+        im = a.imshow(sol.c[k].T, origin="lower", extent=chamber, cmap="viridis")
+        fig.colorbar(im, ax=a, shrink=0.85, label="c~")
+        a.plot([sheet[0], sheet[1], sheet[1], sheet[0], sheet[0]], [sheet[2], sheet[2], sheet[3], sheet[3], sheet[2]],
+               "w-", lw=0.8)
+        a.set_title(f"t~ = {sol.t[k]:.4g}: depletion", fontsize=9)
+        for a in axes[row]:
+            a.set_xlabel("x/L")
+            a.set_ylabel("y/L")
+            a.set_aspect("equal")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)

@@ -164,6 +164,14 @@ def load_scene(scene: str, overrides: list[str] | tuple = ()) -> Scene:
     else:
         raise ValueError(f"unknown scene {scene!r}: give a TOML path or one of {builtin_scenes()}")
     cfg = tomllib.loads(text)
+    if cfg.get("kind", "strip") == "plate":   # the 2D model (lubrication.plate_scene)
+        from .plate_scene import apply_override, plate_scene_from_config
+        for item in overrides:
+            apply_override(cfg, *parse_assignment(item))
+        return plate_scene_from_config(cfg)
+    kind = cfg.pop("kind", "strip")
+    if kind != "strip":
+        raise ValueError(f"kind = {kind!r} is not allowed: it must be 'strip' (1D) or 'plate' (2D)")
     for item in overrides:
         _apply_override(cfg, *parse_assignment(item))
     return scene_from_config(cfg)

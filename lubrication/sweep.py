@@ -14,7 +14,8 @@ Outputs in DIR (default out/sweeps/<scene>):
 * ``results.csv``: one row per point: ``id`` (hash of the point's values, the name of its
   folder), the swept keys as given, ``status`` (completed | touchdown | ceiling | failed),
   ``t_reached`` (t~ of the last state), ``event_x`` (x/L of the touchdown / ceiling
-  contact, empty otherwise), ``max_abs_h_minus_1`` (max |h~ - 1| of the final profile),
+  contact, empty otherwise), ``max_abs_h_minus_1`` (max |h~ - 1| of the final profile; for a plate
+  scene, lubrication.plate_scene, the profile is the sheet's middle line in y),
   ``n_peaks`` (interior maxima of the final h~ with a prominence of at least
   :data:`PEAK_PROMINENCE` = 5 % of the final profile's range, max h~ - min h~, by
   ``scipy.signal.find_peaks``; 0 for a flat profile), ``solve_seconds`` (the integration
@@ -77,10 +78,21 @@ def validate_point(scene: str, sets: list[str]) -> None:
         raise ValueError(f"scene {sc.name!r} has {len(sc.runs)} runs (a [sweep] table): a sweep "
                          "point must be one run; sweep that parameter with --grid instead")
     model = sc.runs[0][1]
-    key = (sc.n_chamber, repr([getattr(model, k) for k in _GEOMETRY]))
+    if _is_plate(model):
+        from .plate_discretisation import PlateDiscretisation
+        key = (sc.n, repr((model.width, model.sheet, model.patches, model.masks)))
+        build = PlateDiscretisation
+    else:
+        key = (sc.n_chamber, repr([getattr(model, k) for k in _GEOMETRY]))
+        build = Discretisation
     if key not in _GEOMETRY_CHECKED:
-        Discretisation(model, sc.n_chamber)
+        build(model, sc.n_chamber)
         _GEOMETRY_CHECKED.add(key)
+
+
+def _is_plate(model) -> bool:
+    from .plate import PlateModel
+    return isinstance(model, PlateModel)
 
 
 def warm() -> float:
@@ -115,12 +127,19 @@ def _one(scene: str, item: dict) -> dict:
     try:
         sc = load_scene(scene, item["sets"])
         _, model = sc.runs[0]
-        sol = solve(model, sc.n_chamber, sc.times, sc.solver)
-        flow = None
-        if sc.flow:
-            flow = reconstruct_flow(Discretisation(model, sc.n_chamber), sol.h[-1], sol.c[-1])
-        write_solution(sol, model, sc, run_dir, flow, plots=False)
-        h = sol.h[-1]
+        if _is_plate(model):   # the 2D model: peaks counted on the sheet's middle line y = y_mid
+            from .cli import write_plate_solution
+            from .plate_solver import solve_plate
+            sol = solve_plate(model, sc.n, sc.times, sc.solver)
+            write_plate_solution(sol, model, sc, run_dir, plots=False)
+            h = sol.h[-1][:, sol.y.size // 2]
+        else:
+            sol = solve(model, sc.n_chamber, sc.times, sc.solver)
+            flow = None
+            if sc.flow:
+                flow = reconstruct_flow(Discretisation(model, sc.n_chamber), sol.h[-1], sol.c[-1])
+            write_solution(sol, model, sc, run_dir, flow, plots=False)
+            h = sol.h[-1]
         row.update(status=sol.status, t_reached=float(sol.t[-1]),
                    event_x=sol.event.position if sol.event is not None else "",
                    max_abs_h_minus_1=float(np.max(np.abs(h - 1.0))), n_peaks=count_peaks(h),
@@ -167,6 +186,8 @@ def plot_profiles(rows: list[dict], grid, out: Path, path: Path, title: str = ""
         try:
             with np.load(out / r["solution"]) as z:
                 x, h, tt = z["x"], z["h"], z["t"]
+            if h.ndim == 3:   # a plate: the sheet's middle line in y
+                h = h[:, :, h.shape[2] // 2]
         except OSError:
             continue
         v = engine._literal(t)

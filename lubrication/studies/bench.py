@@ -240,6 +240,9 @@ def _plot(path: Path, points):
 
 
 def main(out: Path, quick: bool = False) -> int:
+    from .plate_bench import run_plate_bench
+
     run_bench(out, quick=quick)
+    run_plate_bench(out, quick=quick)   # the 2D solver: plate_bench.csv, .md, .png
     print((out / "summary.md").read_text())
     return 0

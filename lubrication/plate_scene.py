@@ -1,0 +1,176 @@
+"""Plate scenes: TOML files with ``kind = "plate"`` that configure one run of the 2D model.
+
+    kind = "plate"
+    name = "fig2b-2d"
+    layout = "fig2b"            # a 3D scene (fullsim/scenes): its box, sheet and patches, read as 2D
+    enzyme = "CAT"              # the enzyme whose reaction the model carries (default: the one whose
+                                # substrate the 3D scene fills the chamber with)
+    n = 64                      # cells per chamber length (the sheet's edges must fall on faces)
+    t_end = 0.012
+    outputs = [0.004, 0.008, 0.012]
+    [model]                     # dimensionless numbers (lubrication.plate.PlateModel), and instead of
+                                # a layout: width, sheet = [x0, x1, y0, y1], patches, masks = [[...], ...]
+    [solver]                    # lubrication.options.SolverOptions (method "ida")
+
+A 3D layout is read in the units the 3D scenes use: the chamber length L is the box's nx dx, its
+width ny / nx; the sheet spans (n - 1) b0 about its centre; node k of n owns the share
+[k, k + 1] / n of the sheet's side (the 3D scenes' "12 of 16 nodes = 75 %").  Patches are painted in
+their order: those of the model's enzyme become ``patches``, any other painted over them ``masks``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+from .options import SolverOptions
+from .plate import PlateModel, Rect
+
+__all__ = ["PlateScene", "layout_from_3d", "plate_scene_from_config"]
+
+TOP_KEYS = {"kind", "name", "description", "layout", "enzyme", "n", "t_end", "outputs", "model", "solver"}
+MODEL_KEYS = {f.name for f in fields(PlateModel)}
+NUMBER_KEYS = ("Ra", "B", "D", "Q", "h0_over_H", "cini_over_C0", "KM_over_C0", "width")
+
+
+@dataclass(frozen=True)
+class PlateScene:
+    name: str
+    description: str
+    n: int
+    times: tuple[float, ...]
+    solver: SolverOptions
+    runs: tuple[tuple[str, PlateModel], ...]
+    config: dict = field(default_factory=dict)
+    flow: bool = False
+
+    @property
+    def n_chamber(self) -> int:
+        """Cells per chamber length (the 1D scenes' name for it)."""
+        return self.n
+
+
+def layout_from_3d(scene: str, enzyme: str | None = None) -> dict:
+    """width, sheet, patches and masks (PlateModel keywords) of a 3D scene's sheet, and the enzyme."""
+    from fullsim import chemistry
+    from fullsim.scene import load_scene
+
+    cfg = load_scene(scene)
+    nx, ny, _ = cfg["domain"]["shape"]
+    dx = float(cfg["domain"]["dx"])
+    sh = cfg["sheet"]
+    n_i, n_j = sh["nodes"]
+    b0 = float(sh.get("spacing_dx", 1.5))
+    centre = sh.get("centre_xy") or (0.5 * nx * dx, 0.5 * ny * dx)
+    side = ((n_i - 1) * b0 / nx, (n_j - 1) * b0 / nx)           # in L = nx dx
+    x0, y0 = centre[0] / (nx * dx) - 0.5 * side[0], centre[1] / (nx * dx) - 0.5 * side[1]
+    patches = sh.get("patch", sh.get("patches", []))
+    if enzyme is None:
+        filled = {s for s, v in cfg.get("species", {}).items() if float(v.get("C_init", 0.0)) > 0}
+        candidates = sorted({p["enzyme"] for p in patches
+                             if chemistry.ALIASES.get(chemistry.enzyme(p["enzyme"]).substrate,
+                                                      chemistry.enzyme(p["enzyme"]).substrate) in filled
+                             or chemistry.enzyme(p["enzyme"]).substrate in filled})
+        if len(candidates) != 1:
+            raise ValueError(f"layout = {scene!r}: the sheet's enzymes that act on the chamber's reactants are "
+                             f"{candidates}; name one with enzyme = ...")
+        enzyme = candidates[0]
+
+    def rect(p):
+        (i0, i1), (j0, j1) = p["i"], p["j"]
+        return Rect(x0 + side[0] * i0 / n_i, x0 + side[0] * (i1 + 1) / n_i,
+                    y0 + side[1] * j0 / n_j, y0 + side[1] * (j1 + 1) / n_j)
+
+    act, masks = [], []
+    for p in patches:
+        r = rect(p)
+        overlaps = lambda a, b: a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1   # noqa: E731
+        if p["enzyme"] == enzyme:
+            if any(overlaps(r, m) for m in masks):
+                raise ValueError(f"layout = {scene!r}: a {enzyme} patch is painted over another enzyme's; "
+                                 f"write the plate's patches and masks by hand")
+            act.append(r)
+        elif any(overlaps(r, a) for a in act):
+            masks.append(r)
+    if not act:
+        raise ValueError(f"layout = {scene!r} has no {enzyme} patch")
+    return dict(width=ny / nx, sheet=Rect(x0, x0 + side[0], y0, y0 + side[1]), patches=tuple(act),
+                masks=tuple(masks), enzyme=enzyme)
+
+
+def _number(name, v, lo=None, integer=False):
+    ok = isinstance(v, int) if integer else isinstance(v, (int, float)) and not isinstance(v, bool)
+    if not ok or not math.isfinite(v) or (lo is not None and v < lo):
+        kind = "an integer" if integer else "a finite number"
+        raise ValueError(f"{name} = {v!r} is not allowed: it must be {kind}" + (f" >= {lo}" if lo is not None else ""))
+
+
+def _rects(name, v):
+    if not isinstance(v, (list, tuple)):
+        raise ValueError(f"model.{name} = {v!r} is not allowed: give a list of [x0, x1, y0, y1]")
+    out = []
+    for r in v:
+        if not (isinstance(r, (list, tuple)) and len(r) == 4):
+            raise ValueError(f"model.{name} entry {r!r} is not allowed: each is [x0, x1, y0, y1] (units of L)")
+        out.append(Rect(*(float(a) for a in r)))
+    return tuple(out)
+
+
+def apply_override(cfg: dict, key: str, value) -> None:
+    """One --set KEY=VALUE: a top key, section.key (model, solver), or a bare model or solver key."""
+    solver_keys = {f.name for f in fields(SolverOptions)}
+    if "." in key:
+        sec, sub = key.split(".", 1)
+        if sec not in ("model", "solver"):
+            raise ValueError(f"unknown plate scene key {key!r}: sections are model, solver")
+        cfg.setdefault(sec, {})[sub] = value
+    elif key in TOP_KEYS - {"model", "solver", "kind"}:
+        cfg[key] = value
+    elif key in MODEL_KEYS:
+        cfg.setdefault("model", {})[key] = value
+    elif key in solver_keys:
+        cfg.setdefault("solver", {})[key] = value
+    else:
+        raise ValueError(f"unknown plate scene key {key!r}; allowed: "
+                         f"{sorted((TOP_KEYS - {'model', 'solver', 'kind'}) | MODEL_KEYS | solver_keys)}")
+
+
+def plate_scene_from_config(cfg: dict) -> PlateScene:
+    unknown = set(cfg) - TOP_KEYS
+    if unknown:
+        raise ValueError(f"unknown key(s) {sorted(unknown)} in the plate scene; allowed: {sorted(TOP_KEYS)}")
+    model_cfg = dict(cfg.get("model", {}))
+    bad = set(model_cfg) - MODEL_KEYS
+    if bad:
+        raise ValueError(f"unknown key(s) {sorted(bad)} in model; allowed: {sorted(MODEL_KEYS)}")
+    solver_cfg = {"method": "ida", "linsolver": "sparse", **cfg.get("solver", {})}
+    solver = SolverOptions.from_dict(solver_cfg)
+    n = cfg.get("n", 64)
+    _number("n", n, 8, integer=True)
+    t_end = cfg.get("t_end")
+    _number("t_end", t_end)
+    if t_end <= 0:
+        raise ValueError(f"t_end = {t_end} is not allowed: the final time must be after the start t~ = 0")
+    outs = cfg.get("outputs", [t_end])
+    for t in outs:
+        _number("outputs entry", t)
+    times = tuple(sorted({float(t) for t in outs if 0 < t < t_end} | {float(t_end)}))
+    kw = {}
+    enzyme = cfg.get("enzyme")
+    if "layout" in cfg:
+        lay = layout_from_3d(cfg["layout"], enzyme)
+        enzyme = lay.pop("enzyme")
+        kw.update(lay)
+    for k in NUMBER_KEYS:
+        if k in model_cfg:
+            _number(f"model.{k}", model_cfg[k])
+            kw[k] = float(model_cfg[k])
+    if "sheet" in model_cfg:
+        kw["sheet"] = _rects("sheet", [model_cfg["sheet"]])[0]
+    for k in ("patches", "masks"):
+        if k in model_cfg:
+            kw[k] = _rects(k, model_cfg[k])
+    model = PlateModel(**kw)
+    return PlateScene(name=str(cfg.get("name", "plate")), description=str(cfg.get("description", "")), n=n,
+                      times=times, solver=solver, runs=(("run", model),),
+                      config={**cfg, "enzyme": enzyme} if enzyme else cfg)

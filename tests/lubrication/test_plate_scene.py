@@ -1,0 +1,56 @@
+"""Plate scenes: the 3D layouts read as 2D (areas against the node counts), the CLI's outputs, bad keys."""
+import json
+
+import numpy as np
+import pytest
+
+from lubrication.cli import main
+from lubrication.plate_discretisation import PlateDiscretisation
+from lubrication.plate_scene import layout_from_3d
+from lubrication.scene import load_scene
+
+SIDE = 15 * 1.5 / 40   # the 16-node sheet's side in L: 15 b0 = 22.5 dx of the 40-cell box
+
+
+@pytest.mark.parametrize("scene, share", [("fig2b-2d", (12 / 16) ** 2), ("fig2c-2d", 1 - (12 / 16) ** 2),
+                                          ("fig3b-2d", 2 * (6 / 16) ** 2), ("fig3c-2d", 1 - 4 * (6 / 16) ** 2)])
+def test_3d_layouts_cover_their_node_share(scene, share):
+    """The active enzyme's area on the 2D grid is its share of the 16 x 16 nodes (rim, centre, corners,
+    cross), though the patch edges cut the cells: the covered fractions are exact."""
+    model = load_scene(scene).runs[0][1]
+    assert model.sheet.x1 - model.sheet.x0 == pytest.approx(SIDE)
+    d = PlateDiscretisation(model, 64)
+    assert d.patch_fraction.sum() * d.dx**2 == pytest.approx(share * SIDE**2, rel=1e-12)
+
+
+def test_layout_names_the_enzyme_it_carries():
+    assert layout_from_3d("fig2b")["enzyme"] == "CAT"      # under H2O2
+    assert layout_from_3d("fig2c")["enzyme"] == "AP"       # under PNPP
+    with pytest.raises(ValueError, match="no UR patch"):
+        layout_from_3d("fig2b", enzyme="UR")
+
+
+@pytest.mark.filterwarnings("ignore:Custom sparse Jacobian")
+def test_cli_runs_a_plate_scene_and_writes_its_fields(tmp_path):
+    out = tmp_path / "p"
+    rc = main(["run", "fig2b-2d", "--set", "n=32", "--set", "t_end=0.002", "--set", "outputs=[0.001]",
+               "--out", str(out), "--format", "netcdf", "--no-progress"])
+    assert rc == 0
+    with np.load(out / "solution.npz") as z:
+        assert z["h"].shape == (3, 18, 18) and z["c"].shape == (3, 32, 32)
+        assert np.abs(z["h"][-1] - 1).max() > 0
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["kind"] == "plate" and meta["status"] == "completed"
+    import xarray as xr
+    with xr.open_dataset(out / "solution.nc", engine="scipy") as ds:
+        assert ds["h"].dims == ("t", "x", "y") and ds["c"].dims == ("t", "xc", "yc")
+    assert (out / "maps.png").stat().st_size > 0
+
+
+def test_bad_plate_keys_are_refused_by_name(capsys):
+    with pytest.raises(ValueError, match="bogus"):
+        load_scene("fig2b-2d", ["bogus=1"])
+    with pytest.raises(ValueError, match="n = 7"):
+        load_scene("fig2b-2d", ["n=7"])
+    assert main(["run", "fig2b-2d", "--set", "n=40"]) == 2     # 0.21875 x 40 is not a whole cell
+    assert "sheet" in capsys.readouterr().err
