@@ -14,6 +14,11 @@ Deviations from the SUNDIALS defaults, and why:
   leaves garbage in the others ("Illegal values in constraints vector"), and type 0 cannot
   be passed.  Instead the touchdown event (h~ < touchdown_height) ends the run before the
   sheet reaches the wall, and every accepted step is checked for 0 < h~ < H/h0.
+* plate scenes (2D, lubrication.plate_solver): ``linsolver`` 'gmres' with an exact block-triangular
+  preconditioner (SUNDIALS: no preconditioner).  The chamber's reaction-diffusion does not depend on
+  h or P, so the Jacobian is block lower-triangular and two sparse LU factors (the chamber block, the
+  sheet's h-P block) invert it; GMRES then converges in about one iteration.  The two factors fill
+  in less than the coupled matrix's (2.6 x faster than 'sparse' at n = 128, 1.25 x at 64).
 * the analytic Jacobian (SUNDIALS: internal difference quotients) for CVODE; IDA keeps the
   SUNDIALS banded difference-quotient Jacobian, which costs 2*bandwidth+1 residuals.
 """
@@ -26,7 +31,7 @@ from dataclasses import asdict, dataclass, fields
 __all__ = ["SolverOptions", "METHODS"]
 
 METHODS = ("cvode", "ida", "cvode-plain", "scipy-bdf", "scipy-radau")
-LINSOLVERS = ("band", "sparse", "dense")
+LINSOLVERS = ("band", "sparse", "dense", "gmres")   # gmres: plate scenes only (lubrication.plate_solver)
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@
     outputs = [0.004, 0.008, 0.012]
     [model]                     # dimensionless numbers (lubrication.plate.PlateModel), and instead of
                                 # a layout: width, sheet = [x0, x1, y0, y1], patches, masks = [[...], ...]
-    [solver]                    # lubrication.options.SolverOptions (method "ida")
+    [solver]                    # lubrication.options.SolverOptions (method "ida", linsolver "gmres")
 
 A 3D layout is read in the units the 3D scenes use: the chamber length L is the box's nx dx, its
 width ny / nx; the sheet spans (n - 1) b0 about its centre; node k of n owns the share
@@ -143,7 +143,7 @@ def plate_scene_from_config(cfg: dict) -> PlateScene:
     bad = set(model_cfg) - MODEL_KEYS
     if bad:
         raise ValueError(f"unknown key(s) {sorted(bad)} in model; allowed: {sorted(MODEL_KEYS)}")
-    solver_cfg = {"method": "ida", "linsolver": "sparse", **cfg.get("solver", {})}
+    solver_cfg = {"method": "ida", "linsolver": "gmres", **cfg.get("solver", {})}
     solver = SolverOptions.from_dict(solver_cfg)
     n = cfg.get("n", 64)
     _number("n", n, 8, integer=True)

@@ -3,8 +3,9 @@ Jacobian, and the solution as named (t, x, y) fields.
 
 The stepping loop, the state checks (finite, 0 < h~ < H/h0), the touchdown and ceiling events and
 the trackers are the 1D solver's (lubrication.solvers._Run).  Deviations from the SUNDIALS defaults
-are lubrication.options' (tolerances, steps per output), plus: the sparse direct solver (SuperLU_MT)
-with the exact Jacobian, as the Jacobian has ~25 entries a row in any layout of the 2D stencils.
+are lubrication.options' (tolerances, steps per output, and the block-preconditioned GMRES it
+describes); ``linsolver = "sparse"`` is the direct alternative: SuperLU_MT on the exact coupled
+Jacobian.
 """
 
 from __future__ import annotations
@@ -114,16 +115,41 @@ class _PlateRun(_Run):
         return float(self.disc.x[i // self.disc.ny])
 
 
+def _block_preconditioner(disc):
+    """IDAPrecond's (setup, solve): the exact Jacobian, block lower-triangular in (c | h, P), inverted by
+    an LU of the chamber block and one of the sheet's h-P block; P z = r by block forward substitution."""
+    from scipy.sparse.linalg import splu
+
+    nc = disc.n_chamber
+    factors = {}
+
+    def setup(t, y, yp, res, cj):
+        J = disc.jacobian(y, cj).tocsr()
+        sheet = J[nc:]
+        factors["cc"] = splu(J[:nc, :nc].tocsc())
+        factors["ss"] = splu(sheet[:, nc:].tocsc())
+        factors["sc"] = sheet[:, :nc]
+
+    def solve(t, y, yp, res, r, z, cj, delta):
+        zc = factors["cc"].solve(np.asarray(r[:nc]))
+        z[:nc] = zc
+        z[nc:] = factors["ss"].solve(np.asarray(r[nc:]) - factors["sc"] @ zc)
+
+    return setup, solve
+
+
 def solve_plate(model: PlateModel, n: int, t_out, options: SolverOptions | None = None,
                 trackers=()) -> PlateSolution:
     """Integrate the plate model from h~ = 1, c~ = 0, P = 0 (a consistent start: no flow) on IDA."""
     import sksundae as sun
 
-    opts = (options or SolverOptions(method="ida", linsolver="sparse"))
+    opts = (options or SolverOptions(method="ida", linsolver="gmres"))
     if opts.method != "ida":
         raise ValueError(f"solver.method = {opts.method!r} is not allowed for a plate scene: it must be 'ida' "
                          f"(h and c differential, the pressure algebraic)")
-    opts = opts.replace(linsolver="sparse")
+    if opts.linsolver not in ("gmres", "sparse"):
+        raise ValueError(f"solver.linsolver = {opts.linsolver!r} is not allowed for a plate scene: it must be "
+                         f"'gmres' (the block-preconditioned default) or 'sparse' (direct, the coupled LU)")
     times = validate_times(t_out)
     t_setup = time.perf_counter()
     disc = PlateDiscretisation(model, n)
@@ -141,8 +167,12 @@ def solve_plate(model: PlateModel, n: int, t_out, options: SolverOptions | None 
 
     eventsfn.terminal = [True, True]
     eventsfn.direction = [-1, -1]
-    solver = sun.ida.IDA(resfn, jacfn=jacfn, eventsfn=eventsfn, num_events=2, algebraic_idx=disc.p_index,
-                         linsolver="sparse", sparsity=disc.sparsity, **opts.sundials_kwargs())
+    if opts.linsolver == "gmres":
+        kw = dict(linsolver="gmres", precond=sun.ida.IDAPrecond(*_block_preconditioner(disc)))
+    else:
+        kw = dict(linsolver="sparse", sparsity=disc.sparsity, jacfn=jacfn)
+    solver = sun.ida.IDA(resfn, eventsfn=eventsfn, num_events=2, algebraic_idx=disc.p_index,
+                         **kw, **opts.sundials_kwargs())
     y0 = disc.initial_state()
     yp0 = np.zeros(disc.size)
     yp0[disc.h_index], yp0[disc.c_index] = disc.rates(y0)

@@ -248,6 +248,9 @@ def solve(model: SheetModel, n_chamber: int, t_out, options: SolverOptions | Non
 
 # --------------------------------------------------------------------- integrators
 def _linsolver_kwargs(disc: Discretisation, opts: SolverOptions) -> dict:
+    if opts.linsolver == "gmres":
+        raise ValueError("linsolver = 'gmres' is not allowed for a 1D scene: it is the plate scenes' "
+                         "preconditioned solver; use 'band', 'sparse' or 'dense'")
     if opts.linsolver == "band":
         if disc.size > BAND_MAX_SIZE:
             raise ValueError(

@@ -1,5 +1,6 @@
 """python -m validation compare [--out DIR] [--quick] [--pairs fig6 fig8] [--dt-factors F ...]
-                              [--no-passive] [--threads N]"""
+                              [--no-passive] [--threads N]
+python -m validation plate [--out DIR] [--pairs fig2b fig2c fig3b] [--dt-factor F] [--threads N]"""
 from __future__ import annotations
 
 import argparse
@@ -23,7 +24,26 @@ def main(argv=None):
     c.add_argument("--no-passive", action="store_true",
                    help="skip the passive 3D control run (sheet enzyme rates 0)")
     c.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
+    pl = sub.add_parser("plate", help="the 2D lubrication model against the 3D one: early-time maps")
+    pl.add_argument("--out", default="out/validation", help="output folder (default out/validation)")
+    pl.add_argument("--pairs", nargs="+", default=["fig2b", "fig2c", "fig3b"])
+    pl.add_argument("--dt-factor", type=float, default=1.0,
+                    help="the 3D time step in units of the paper's 1.67e-3 s (default 1)")
+    pl.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
     args = ap.parse_args(argv)
+    if args.command == "plate":
+        from .plate_pairs import PLATE_PAIRS, run_plate_comparison
+        bad = [p for p in args.pairs if p not in PLATE_PAIRS]
+        if bad:
+            ap.error(f"--pairs {bad}: unknown; known {sorted(PLATE_PAIRS)}")
+        if not args.dt_factor > 0:
+            ap.error(f"--dt-factor {args.dt_factor}: must be > 0")
+        if args.threads < 1:
+            ap.error(f"--threads = {args.threads}; must be >= 1")
+        run_plate_comparison(args.out, tuple(args.pairs), args.dt_factor, args.threads,
+                             command="python -m validation " + " ".join(sys.argv[1:] if argv is None else argv))
+        print(Path(args.out, "plate_comparison.md").read_text())
+        return 0
     from .compare import PAIRS, run_comparison
 
     bad = [p for p in args.pairs if p not in PAIRS]

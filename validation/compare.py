@@ -87,10 +87,11 @@ def _lub_model(pair):
 
 
 def passive_sets(pair):
-    """--set list that switches off the chemistry of the 3D sheet (every enzyme rate = 0)."""
+    """--set list that switches off the chemistry of the 3D sheet (every enzyme rate = 0); pair: a Pair
+    or a 3D scene name."""
     from fullsim.scene import load_scene
 
-    rates = load_scene(pair.three_d)["sheet"]["rates"]
+    rates = load_scene(pair if isinstance(pair, str) else pair.three_d)["sheet"]["rates"]
     return [f"sheet.rates.{e}=0.0" for e in sorted(rates)]
 
 

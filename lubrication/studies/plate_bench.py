@@ -4,7 +4,8 @@
 
 Case: fig2b-2d (Fig 2b's catalase centre) at t~ = 0.004.
 
-* Grids n = 32, 64, 128 cells per chamber length at rtol 1e-8: the error of each against the finest,
+* Grids n = 32, 64, 128 cells per chamber length at rtol 1e-8, with the default block-preconditioned
+  GMRES and with the direct LU of the coupled Jacobian (linsolver "sparse"): the error of each against the finest,
   its cells averaged onto the coarser grid (the grids nest: the sheet's edges are on faces of all
   three), and the observed order from the three.
 * Tolerances rtol = 1e-4, 1e-6, 1e-8 on n = 64: the error against rtol = 1e-10 on the same grid.
@@ -32,11 +33,11 @@ def _coarsen(a, k):
     return a.reshape(*lead, nx // k, k, ny // k, k).mean(axis=(-3, -1))
 
 
-def _solve(model, n, t, rtol):
+def _solve(model, n, t, rtol, linsolver="gmres"):
     from lubrication.options import SolverOptions
     from lubrication.plate_solver import solve_plate
 
-    opts = SolverOptions(method="ida", linsolver="sparse", rtol=rtol, atol=rtol * 1e-3)
+    opts = SolverOptions(method="ida", linsolver=linsolver, rtol=rtol, atol=rtol * 1e-3)
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="Custom sparse Jacobian")
         sol = solve_plate(model, n, [t], opts)
@@ -45,12 +46,12 @@ def _solve(model, n, t, rtol):
     return sol
 
 
-def _timed(model, n, t, rtol, repeats):
-    _solve(model, n, t, rtol)   # imports, first SuperLU set-up
+def _timed(model, n, t, rtol, repeats, linsolver="gmres"):
+    _solve(model, n, t, rtol, linsolver)   # imports, first SuperLU set-up
     sols, secs = [], []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        sols.append(_solve(model, n, t, rtol))
+        sols.append(_solve(model, n, t, rtol, linsolver))
         secs.append(time.perf_counter() - t0)
     return sols[-1], statistics.median(secs), secs
 
@@ -71,15 +72,18 @@ def run_plate_bench(out: Path, quick: bool = False, repeats: int = 3, log=print)
     rows = []
     sols = {}
     for n in grids:
-        sol, med, _ = _timed(model, n, t, 1e-8, 1 if n >= 128 else repeats)
-        sols[n] = sol
-        rows.append(dict(study="grid", n=n, rtol=1e-8, n_state=sol.stats["n_state"], steps=sol.stats["steps"],
-                         njev=sol.stats["njev"], seconds=med))
-        log(f"  plate n = {n}: {med:.3g} s ({sol.stats['n_state']} unknowns, {sol.stats['steps']} steps)")
+        for lin in ("gmres", "sparse"):
+            sol, med, _ = _timed(model, n, t, 1e-8, 1 if n >= 128 else repeats, lin)
+            if lin == "gmres":
+                sols[n] = sol
+            rows.append(dict(study="grid" if lin == "gmres" else "grid, direct LU", n=n, rtol=1e-8,
+                             n_state=sol.stats["n_state"], steps=sol.stats["steps"], njev=sol.stats["njev"],
+                             seconds=med))
+            log(f"  plate n = {n} ({lin}): {med:.3g} s ({sol.stats['n_state']} unknowns, {sol.stats['steps']} steps)")
     finest = grids[-1]
     for r in rows:
-        r["err_h"], r["err_c"] = _errors(sols[r["n"]], sols[finest], finest // r["n"]) if r["n"] != finest \
-            else (float("nan"), float("nan"))
+        r["err_h"], r["err_c"] = _errors(sols[r["n"]], sols[finest], finest // r["n"]) \
+            if r["n"] != finest and r["study"] == "grid" else (float("nan"), float("nan"))
     if len(grids) == 3:
         a, b = _errors(sols[grids[0]], sols[grids[1]], 2), _errors(sols[grids[1]], sols[grids[2]], 2)
         for r in rows:

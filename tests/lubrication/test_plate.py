@@ -124,13 +124,26 @@ def test_square_layout_stays_symmetric_under_x_y_exchange():
     """A square sheet with a square central patch in a square chamber: h(x, y) = h(y, x) and the
     four-fold symmetry hold along the run (the discretisation treats x and y alike)."""
     m = PlateModel(sheet=Rect(0.21875, 0.78125, 0.21875, 0.78125), patches=(Rect(0.3125, 0.6875, 0.3125, 0.6875),))
-    sol = solve_plate(m, 32, [0.004], SolverOptions(method="ida", rtol=1e-8, atol=1e-11))
+    sol = solve_plate(m, 32, [0.004], TIGHT.replace(linsolver="gmres"))
     assert sol.success
     h = sol.h[-1]
     amp = np.abs(h - 1).max()
     assert amp > 1e-5
     np.testing.assert_allclose(h, h.T, rtol=0, atol=1e-6 * amp)
     np.testing.assert_allclose(h, h[::-1, :], rtol=0, atol=1e-6 * amp)
+
+
+@pytest.mark.filterwarnings("ignore:Custom sparse Jacobian")
+def test_preconditioned_gmres_gives_the_direct_solution():
+    """The default linear solver (GMRES, exact block-triangular preconditioner) and the direct LU of the
+    coupled Jacobian: the same run to the tolerance."""
+    m = PlateModel(sheet=Rect(0.25, 0.75, 0.25, 0.75), patches=(Rect(0.375, 0.625, 0.3, 0.7),))
+    a = solve_plate(m, 32, [0.004], TIGHT)
+    b = solve_plate(m, 32, [0.004], TIGHT.replace(linsolver="gmres"))
+    assert a.success and b.success
+    signal = np.abs(a.h[-1] - 1).max()
+    assert signal > 1e-5
+    np.testing.assert_allclose(b.h[-1], a.h[-1], rtol=0, atol=1e-5 * signal)
 
 
 def test_bad_input_names_the_parameter():
@@ -146,3 +159,5 @@ def test_bad_input_names_the_parameter():
         PlateModel(width=-1.0)
     with pytest.raises(ValueError, match="'ida'"):
         solve_plate(PlateModel(), 32, [0.001], SolverOptions(method="cvode"))
+    with pytest.raises(ValueError, match="linsolver"):
+        solve_plate(PlateModel(), 32, [0.001], SolverOptions(method="ida", linsolver="band"))
