@@ -116,14 +116,16 @@ class _PlateRun(_Run):
 
 
 def _block_preconditioner(disc):
-    """IDAPrecond's (setup, solve): the exact Jacobian, block lower-triangular in (c | h, P), inverted by
-    an LU of the chamber block and one of the sheet's h-P block; P z = r by block forward substitution."""
+    """IDAPrecond's (setup, solve) and their counter: the exact Jacobian, block lower-triangular in
+    (c | h, P), inverted by an LU of the chamber block and one of the sheet's h-P block; P z = r by block
+    forward substitution."""
     from scipy.sparse.linalg import splu
 
     nc = disc.n_chamber
-    factors = {}
+    factors = {"setups": 0}
 
     def setup(t, y, yp, res, cj):
+        factors["setups"] += 1
         J = disc.jacobian(y, cj).tocsr()
         sheet = J[nc:]
         factors["cc"] = splu(J[:nc, :nc].tocsc())
@@ -135,7 +137,7 @@ def _block_preconditioner(disc):
         z[:nc] = zc
         z[nc:] = factors["ss"].solve(np.asarray(r[nc:]) - factors["sc"] @ zc)
 
-    return setup, solve
+    return setup, solve, factors
 
 
 def solve_plate(model: PlateModel, n: int, t_out, options: SolverOptions | None = None,
@@ -167,8 +169,10 @@ def solve_plate(model: PlateModel, n: int, t_out, options: SolverOptions | None 
 
     eventsfn.terminal = [True, True]
     eventsfn.direction = [-1, -1]
+    factors = {}
     if opts.linsolver == "gmres":
-        kw = dict(linsolver="gmres", precond=sun.ida.IDAPrecond(*_block_preconditioner(disc)))
+        setup, psolve, factors = _block_preconditioner(disc)
+        kw = dict(linsolver="gmres", precond=sun.ida.IDAPrecond(setup, psolve))
     else:
         kw = dict(linsolver="sparse", sparsity=disc.sparsity, jacfn=jacfn)
     solver = sun.ida.IDA(resfn, eventsfn=eventsfn, num_events=2, algebraic_idx=disc.p_index,
@@ -182,6 +186,8 @@ def solve_plate(model: PlateModel, n: int, t_out, options: SolverOptions | None 
     r = run.sundials_loop(solver, y0, yp0)
     solve_seconds = time.perf_counter() - t0
     counters = dict(nfev=int(r.nfev), njev=int(r.njev)) if r is not None else {}
+    if "setups" in factors:   # GMRES: the exact Jacobian is built once per preconditioner set-up
+        counters["njev"] = factors["setups"]
     counters.update(finish_all(run.trackers, StepState(disc, run.out_y[-1] if run.out_y else None),
                                run.out_t[-1] if run.out_t else 0.0))
     stats = dict(steps=run.steps, solve_seconds=solve_seconds, setup_seconds=setup_seconds, n_state=disc.size,

@@ -167,7 +167,7 @@ def _fmt(v, spec=".3g"):
 
 def write_plate_report(report, out):
     lines = ["# The plate model against the 3D simulation: early-time maps", "",
-             f"Command: `{report['command']}`", "",
+             "Commands: " + "; ".join(sorted({f"`{i['command']}`" for i in report["pairs"].values()})), "",
              "h: the chemically driven 3D height (reacting - passive) on the nodes against the plate's h~ - 1 "
              "there; c: the depth-averaged depletion on the 3D cells.  Ratio: 3D / plate amplitude.  Regions: "
              "mean rise (h~ units) of the centre / mid-edges / corners.", "",
@@ -216,10 +216,12 @@ def plot_plate_pair(info, maps, path):
 def run_plate_comparison(out, pairs=("fig2b", "fig2c", "fig3b"), dt_factor=1.0, threads=1, command="", log=print):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    report = {"command": command, "pairs": {}}
+    f = out / "plate_comparison.json"
+    report = json.loads(f.read_text()) if f.is_file() else {"pairs": {}}   # a rerun of some pairs keeps the others
     for p in pairs:
         info, maps = compare_plate_pair(p, dt_factor, threads, log)
         info["png"] = f"plate_{p}.png"
+        info["command"] = command
         plot_plate_pair(info, maps, out / info["png"])
         report["pairs"][p] = info
         write_text_atomic(out / "plate_comparison.json", dumps(json.loads(dumps(report))))
