@@ -141,8 +141,9 @@ def _block_preconditioner(disc):
 
 
 def solve_plate(model: PlateModel, n: int, t_out, options: SolverOptions | None = None,
-                trackers=()) -> PlateSolution:
-    """Integrate the plate model from h~ = 1, c~ = 0, P = 0 (a consistent start: no flow) on IDA."""
+                trackers=(), initial=None) -> PlateSolution:
+    """Integrate the plate model on IDA from h~ = 1, c~ = 0, P = 0 (a consistent start: no flow), or from
+    ``initial``, a state of this grid with its pressure balanced (PlateDiscretisation.consistent)."""
     import sksundae as sun
 
     opts = (options or SolverOptions(method="ida", linsolver="gmres"))
@@ -177,7 +178,16 @@ def solve_plate(model: PlateModel, n: int, t_out, options: SolverOptions | None 
         kw = dict(linsolver="sparse", sparsity=disc.sparsity, jacfn=jacfn)
     solver = sun.ida.IDA(resfn, eventsfn=eventsfn, num_events=2, algebraic_idx=disc.p_index,
                          **kw, **opts.sundials_kwargs())
-    y0 = disc.initial_state()
+    if initial is None:
+        y0 = disc.initial_state()
+    else:
+        y0 = np.array(initial, dtype=float)
+        if y0.shape != (disc.size,):
+            raise ValueError(f"initial has shape {y0.shape}: this grid's state has {disc.size} entries")
+        unbalanced = np.abs(disc.residual(y0, np.zeros(disc.size))[disc.p_index]).max()
+        if not unbalanced <= 1e-8 * max(1.0, np.abs(y0[disc.p_index]).max()):
+            raise ValueError(f"initial: its pressure does not balance the fluxes (residual {unbalanced:.3g}); "
+                             f"build it with PlateDiscretisation.consistent(h, c)")
     yp0 = np.zeros(disc.size)
     yp0[disc.h_index], yp0[disc.c_index] = disc.rates(y0)
     setup_seconds = time.perf_counter() - t_setup

@@ -161,3 +161,37 @@ def test_bad_input_names_the_parameter():
         solve_plate(PlateModel(), 32, [0.001], SolverOptions(method="cvode"))
     with pytest.raises(ValueError, match="linsolver"):
         solve_plate(PlateModel(), 32, [0.001], SolverOptions(method="ida", linsolver="band"))
+
+
+@pytest.mark.filterwarnings("ignore:Custom sparse Jacobian")
+def test_strong_drive_ends_in_touchdown_with_place_and_time():
+    """An extreme case: Ra 300 folds the sheet onto the floor.  The run stops with the touchdown event,
+    says where (inside the sheet) and when, and keeps the outputs reached."""
+    m = PlateModel(Ra=300.0, B=2.1e-5, sheet=Rect(0.25, 0.75, 0.25, 0.75), patches=(Rect(0.375, 0.625, 0.375, 0.625),))
+    sol = solve_plate(m, 32, [1e-4, 1e-2], SolverOptions(method="ida", linsolver="gmres", rtol=1e-6, atol=1e-9))
+    assert sol.status == "touchdown"
+    ev = sol.event
+    assert 0.25 < ev.position < 0.75 and 0 < ev.time < 1e-2
+    assert ev.value <= 0.05 + 1e-9 and sol.t[-1] == pytest.approx(ev.time)
+    assert sol.h[-1].min() == pytest.approx(ev.value)
+
+
+@pytest.mark.filterwarnings("ignore:Custom sparse Jacobian")
+def test_stiff_bending_relaxes_a_bump_without_overshoot():
+    """A stiff case: B 1e4 x the scene's with no drive.  A bump relaxes over 100 of its bending times; IDA
+    stays stable with steps over 100 x the explicit limit of the grid's fastest mode, and the bump comes
+    down monotonically."""
+    m = PlateModel(Ra=0.0, Q=0.0, B=2.1e-3, sheet=Rect(0.25, 0.75, 0.25, 0.75), patches=())
+    d = PlateDiscretisation(m, 32)
+    X, Y = np.meshgrid(d.x, d.y, indexing="ij")
+    bump = 1.0 + 0.01 * np.exp(-((X - 0.5) ** 2 + (Y - 0.5) ** 2) / 0.01)
+    y0 = d.consistent(bump, np.zeros((d.Nx, d.Ny)))
+    h_t, _ = d.rates(y0)
+    tau_bend = 1.0 / np.abs(h_t).max() * 0.01   # the time the bump's top takes to move by its height
+    sol = solve_plate(m, 32, [tau_bend, 100 * tau_bend], TIGHT.replace(linsolver="gmres"), initial=y0)
+    assert sol.success
+    explicit_steps = 100 * tau_bend * abs(m.growth_rate(np.pi / d.dx)) / 2   # forward Euler on the grid mode
+    assert explicit_steps > 1e5 and sol.stats["steps"] < explicit_steps / 100
+    top = sol.h[:, 8, 8]
+    assert top[-1] < top[1] < top[0]
+    assert sol.h.min() > 0.98 and np.all(np.isfinite(sol.h))
