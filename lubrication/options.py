@@ -18,7 +18,8 @@ Deviations from the SUNDIALS defaults, and why:
   preconditioner (SUNDIALS: no preconditioner).  The chamber's reaction-diffusion does not depend on
   h or P, so the Jacobian is block lower-triangular and two sparse LU factors (the chamber block, the
   sheet's h-P block) invert it; GMRES then converges in about one iteration.  The two factors fill
-  in less than the coupled matrix's (2.6 x faster than 'sparse' at n = 128, 1.25 x at 64).
+  in less than the coupled matrix's (2.6-2.8 x faster than 'sparse' at n = 128, about even below
+  n = 64: docs/results/2026-12-19-plate-model.md).
 * the analytic Jacobian (SUNDIALS: internal difference quotients) for CVODE; IDA keeps the
   SUNDIALS banded difference-quotient Jacobian, which costs 2*bandwidth+1 residuals.
 """
