@@ -113,13 +113,7 @@ class SheetModel:
         return 1.0 / self.h0_over_H
 
     def replace(self, **changes) -> SheetModel:
-        names = {f.name for f in fields(self)}
-        unknown = set(changes) - names
-        if unknown:
-            raise ValueError(f"unknown model parameter(s) {sorted(unknown)}; allowed: {sorted(names)}")
-        d = {f.name: getattr(self, f.name) for f in fields(self)}
-        d.update(changes)
-        return SheetModel(**d)
+        return replace_checked(self, changes)
 
     def growth_rate(self, k: float) -> float:
         """Linear growth rate s(k) of a mode exp(ikx + st) about h = 1, c = 0 (docs/model-notes.md, 1.2)."""
@@ -129,6 +123,17 @@ class SheetModel:
     def fastest_wavenumber(self) -> float:
         """k at which s(k) is largest: k^4 = 2 Ra e (c_ini/C0) / (3 B)."""
         return (2 * self.Ra * self.h0_over_H * self.cini_over_C0 / (3 * self.B)) ** 0.25
+
+
+def replace_checked(model, changes: dict):
+    """A copy of the frozen dataclass `model` with `changes`, unknown names refused by name."""
+    names = {f.name for f in fields(model)}
+    unknown = set(changes) - names
+    if unknown:
+        raise ValueError(f"unknown model parameter(s) {sorted(unknown)}; allowed: {sorted(names)}")
+    d = {f.name: getattr(model, f.name) for f in fields(model)}
+    d.update(changes)
+    return type(model)(**d)
 
 
 def mobility(h, ceiling):

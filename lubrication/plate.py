@@ -21,9 +21,9 @@ This module holds the model's parameters and their validation: no grids, no solv
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
-from .model import SheetModel, _finite_nonneg, _require
+from .model import SheetModel, _finite_nonneg, _require, replace_checked
 
 __all__ = ["Rect", "PlateModel"]
 
@@ -98,13 +98,7 @@ class PlateModel:
         return 1.0 / self.h0_over_H
 
     def replace(self, **changes) -> PlateModel:
-        names = {f.name for f in fields(self)}
-        unknown = set(changes) - names
-        if unknown:
-            raise ValueError(f"unknown model parameter(s) {sorted(unknown)}; allowed: {sorted(names)}")
-        d = {f.name: getattr(self, f.name) for f in fields(self)}
-        d.update(changes)
-        return PlateModel(**d)
+        return replace_checked(self, changes)
 
     def growth_rate(self, k: float) -> float:
         """Linear growth rate s(|k|) of a mode about h = 1, c = 0: the 1D one, isotropic in (x, y)."""

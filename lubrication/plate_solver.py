@@ -10,10 +10,8 @@ Jacobian.
 
 from __future__ import annotations
 
-import os
 import time
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -22,7 +20,7 @@ from chemomorph.trackers import finish_all, start_all
 from .options import SolverOptions
 from .plate import PlateModel
 from .plate_discretisation import PlateDiscretisation
-from .solution import STATUSES, TerminalEvent, _attr, _flatten
+from .solution import STATUSES, TerminalEvent, run_attributes, write_netcdf
 from .solvers import StepState, _Run, validate_times
 
 __all__ = ["PlateSolution", "solve_plate"]
@@ -83,25 +81,10 @@ class PlateSolution:
                   "y": ("y", self.y, {"long_name": "sheet cell centre y/L", "units": "1"}),
                   "xc": ("xc", self.xc, {"long_name": "chamber cell centre x/L", "units": "1"}),
                   "yc": ("yc", self.yc, {"long_name": "chamber cell centre y/L", "units": "1"})}
-        flat = {"status": self.status, "message": self.message, "method": self.method}
-        if self.event is not None:
-            flat.update(_flatten("event", asdict(self.event)))
-        stats = dict(self.stats)
-        options = stats.pop("options", None)
-        flat.update(_flatten("stats", stats))
-        if model is not None:
-            flat.update(_flatten("model", asdict(model)))
-        if options is not None:
-            flat.update(_flatten("solver", options))
-        flat.update({k: _attr(v) for k, v in attrs.items()})
-        return xr.Dataset(data, coords=coords, attrs=flat)
+        return xr.Dataset(data, coords=coords, attrs=run_attributes(self, model, None, attrs))
 
     def to_netcdf(self, path, model=None, **attrs):
-        path = Path(path)
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        self.to_xarray(model, **attrs).to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
-        os.replace(tmp, path)
-        return path
+        return write_netcdf(self.to_xarray(model, **attrs), path)
 
 
 class _PlateRun(_Run):

@@ -99,18 +99,7 @@ class Solution:
         coords = {"t": ("t", self.t, {"long_name": "time t~ (dimensionless)", "units": "1"}),
                   "x": ("x", self.x, {"long_name": "sheet cell centre x/L", "units": "1"}),
                   "xc": ("xc", self.xc, {"long_name": "chamber cell centre x/L", "units": "1"})}
-        flat = {"status": self.status, "message": self.message, "method": self.method}
-        if self.event is not None:
-            flat.update(_flatten("event", asdict(self.event)))
-        stats = dict(self.stats)
-        options = stats.pop("options", None)
-        flat.update(_flatten("stats", stats))
-        if model is not None:
-            flat.update(_flatten("model", asdict(model)))
-        if solver is not None or options is not None:
-            flat.update(_flatten("solver", asdict(solver) if solver is not None else options))
-        flat.update({k: _attr(v) for k, v in attrs.items()})
-        return xr.Dataset(data, coords=coords, attrs=flat)
+        return xr.Dataset(data, coords=coords, attrs=run_attributes(self, model, solver, attrs))
 
     def to_netcdf(self, path, model=None, solver=None, **attrs):
         """Write :meth:`to_xarray` to ``path`` as netCDF3 (xarray's scipy engine); returns path.
@@ -118,11 +107,34 @@ class Solution:
         netCDF3 through scipy: no C library beyond scipy (already a dependency), and the
         classic format that every netCDF reader opens; the fields are float64, which it holds.
         """
-        path = Path(path)
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")   # same folder: os.replace is atomic
-        self.to_xarray(model, solver, **attrs).to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
-        os.replace(tmp, path)
-        return path
+        return write_netcdf(self.to_xarray(model, solver, **attrs), path)
+
+
+def run_attributes(sol, model=None, solver=None, attrs=None) -> dict:
+    """The netCDF attributes of a run: status, message, method, the terminal event (event_*), the
+    statistics (stats_*), the model (model_*), the solver options (solver_*: `solver`, else
+    stats["options"]) and `attrs`."""
+    flat = {"status": sol.status, "message": sol.message, "method": sol.method}
+    if sol.event is not None:
+        flat.update(_flatten("event", asdict(sol.event)))
+    stats = dict(sol.stats)
+    options = stats.pop("options", None)
+    flat.update(_flatten("stats", stats))
+    if model is not None:
+        flat.update(_flatten("model", asdict(model)))
+    if solver is not None or options is not None:
+        flat.update(_flatten("solver", asdict(solver) if solver is not None else options))
+    flat.update({k: _attr(v) for k, v in (attrs or {}).items()})
+    return flat
+
+
+def write_netcdf(ds, path) -> Path:
+    """ds to path as netCDF3 (xarray's scipy engine), atomically; returns path."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")   # same folder: os.replace is atomic
+    ds.to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
+    os.replace(tmp, path)
+    return path
 
 
 _INT32 = 2**31 - 1
