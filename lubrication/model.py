@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
-__all__ = ["Patch", "SheetModel", "mobility"]
+__all__ = ["DimensionlessNumbers", "Patch", "SheetModel", "mobility"]
 
 
 def _require(cond: bool, name: str, allowed: str, value) -> None:
@@ -52,8 +52,8 @@ class Patch:
 
 
 @dataclass(frozen=True)
-class SheetModel:
-    """Dimensionless numbers and geometry of one lubrication scene (x in units of L)."""
+class DimensionlessNumbers:
+    """The numbers of eqn (25) that every lubrication model shares (defaults: Table 4's tau_Ra row)."""
 
     Ra: float = 1.0
     B: float = 2.1e-7
@@ -62,6 +62,12 @@ class SheetModel:
     h0_over_H: float = 0.1
     cini_over_C0: float = 1.0
     KM_over_C0: float = 100.0 / 55.6
+
+
+@dataclass(frozen=True)
+class SheetModel(DimensionlessNumbers):
+    """Dimensionless numbers and geometry of one lubrication scene (x in units of L)."""
+
     sheet_start: float = 0.21875
     sheet_end: float = 0.78125
     patches: tuple[Patch, ...] = field(default_factory=lambda: (Patch(0.3, 0.7),))

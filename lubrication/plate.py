@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from .model import SheetModel, _finite_nonneg, _require, replace_checked
+from .model import DimensionlessNumbers, SheetModel, _finite_nonneg, _require, replace_checked
 
 __all__ = ["Rect", "PlateModel"]
 
@@ -53,16 +53,9 @@ class Rect:
 
 
 @dataclass(frozen=True)
-class PlateModel:
+class PlateModel(DimensionlessNumbers):
     """Dimensionless numbers and geometry of one 2D lubrication scene (the chamber [0, 1] x [0, width])."""
 
-    Ra: float = 1.0
-    B: float = 2.1e-7
-    D: float = 0.19
-    Q: float = 0.19
-    h0_over_H: float = 0.1
-    cini_over_C0: float = 1.0
-    KM_over_C0: float = 100.0 / 55.6
     width: float = 1.0
     sheet: Rect = field(default_factory=lambda: Rect(0.21875, 0.78125, 0.21875, 0.78125))
     patches: tuple[Rect, ...] = field(default_factory=lambda: (Rect(0.3, 0.7, 0.3, 0.7),))
