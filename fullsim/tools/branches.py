@@ -24,7 +24,8 @@ whole end state, or seed: its seed, below).  DIR/branches.png: centre height aga
 value, the up and the down branch in two colours (filled: steady).  DIR/points/<id>/end.npz: the node
 positions (``python -m fullsim.sheet.shape`` reads it), end.png the sheet, end_state.npz the whole end state
 (the next point's start; large, so not kept in git) and seed.npz a compact one (fullsim.checkpoint.seed:
-no populations, the fluid rebuilt at equilibrium; about 1 MB, kept in git).
+no populations, the fluid rebuilt at equilibrium; 0.26 MB for fig2b, kept in git for the last finished
+point only, the one the next point starts from).
 
 Resumable and killable: a point's state is checkpointed every ``--checkpoint-every`` wall minutes
 (DIR/points/<id>/partial.npz, atomic), finished points are never rerun, and the same command again
@@ -323,6 +324,8 @@ def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=Tru
         if row["status"] != "done":
             log(f"{point_id(k, direction, v)} failed: {row['message']}; the branch ends there")
             break
+        if k > 0:   # only the last finished point's seed is needed to go on
+            (outdir / "points" / point_id(k - 1, *pts[k - 1]) / SEED_FILE).unlink(missing_ok=True)
         start = _state_of(_load_npz(d / STATE_FILE))
     rows = _rows(outdir, pts)
     if rows:

@@ -117,6 +117,7 @@ def test_clone_without_large_files_goes_on_from_the_seeds(tmp_path):
     assert moved > 0.05          # the second point moves the sheet ...
     assert gap < 0.02 * moved    # ... and the warm start follows it to within 2 % of that motion
     assert not (second / "partial_seed.npz").exists()
+    assert (second / "seed.npz").is_file() and not (first / "seed.npz").exists()   # the last point's seed only
 
 
 def test_cli_refuses_bad_values(capsys):
