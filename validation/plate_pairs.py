@@ -197,11 +197,12 @@ def plot_plate_pair(info, maps, path):
 
     m = maps[-1]
     fig, ax = plt.subplots(2, 2, figsize=(7.5, 6.4))
-    for a, (q, title) in zip(ax.ravel(), ((m["h_plate"], "plate h~ - 1"), (m["dh_3d"], "3D chemically driven h~"),
-                                          (m["c_plate"], "plate c~"), (m["c_3d"], "3D c~ (depth average)"))):
+    panels = ((m["h_plate"], "plate h~ - 1", True), (m["dh_3d"], "3D chemically driven h~", True),
+              (m["c_plate"], "plate c~", False), (m["c_3d"], "3D c~ (depth average)", False))
+    for a, (q, title, signed) in zip(ax.ravel(), panels):
         lim = float(np.abs(q).max()) or 1.0
-        im = a.imshow(q.T, origin="lower", cmap="RdBu_r" if "h" in title else "viridis",
-                      vmin=-lim if "h" in title else None, vmax=lim if "h" in title else None)
+        im = a.imshow(q.T, origin="lower", cmap="RdBu_r" if signed else "viridis",
+                      vmin=-lim if signed else None, vmax=lim if signed else None)
         fig.colorbar(im, ax=a, shrink=0.8)
         a.set_title(title, fontsize=9)
         a.set_xticks([])
@@ -223,6 +224,8 @@ def run_plate_comparison(out, pairs=("fig2b", "fig2c", "fig3b"), dt_factor=1.0, 
         info["png"] = f"plate_{p}.png"
         info["command"] = command
         plot_plate_pair(info, maps, out / info["png"])
+        np.savez_compressed(out / f"plate_{p}_maps.npz", t_tilde=np.array([r["t_tilde"] for r in info["times"]]),
+                            **{k: np.array([mp[k] for mp in maps]) for k in maps[0]})   # to redraw without rerunning
         report["pairs"][p] = info
         write_text_atomic(out / "plate_comparison.json", dumps(json.loads(dumps(report))))
         write_plate_report(report, out)
