@@ -212,7 +212,7 @@ class PlateDiscretisation:
                 Y[..., self.p_index].reshape(lead + (self.nx, self.ny)))
 
     # ------------------------------------------------------------------ residual
-    def _faces(self, ax, h, c, P, W):
+    def _faces(self, ax, h, c, P):
         m = self.model
         hL, hR = ax["SL"] @ h, ax["SR"] @ h
         gL, gR = self.G - hL, self.G - hR
@@ -239,7 +239,7 @@ class PlateDiscretisation:
         rh = np.array(yp[self.h_index], dtype=float)
         rp = np.zeros(self.n_sheet)
         for ax in self.axes:
-            f = self._faces(ax, h, c, P, None)
+            f = self._faces(ax, h, c, P)
             rh += ax["DIV"] @ f["qlo"]
             rp += ax["DIV"] @ f["qsum"]
         rp[self.gauge] = P[self.gauge]
@@ -281,7 +281,7 @@ class PlateDiscretisation:
         Jph, Jpp, Jpc = sp.csr_matrix((ns, ns)), sp.csr_matrix((ns, ns)), sp.csr_matrix((ns, nc))
         d = sp.diags
         for ax in self.axes:
-            f = self._faces(ax, h, c, P, None)
+            f = self._faces(ax, h, c, P)
             a, b = f["hL"], f["hR"]
             s2 = (a + b) ** 2
             dmlo_a, dmlo_b = 2 * a * b**2 * (a + 2 * b) / s2, 2 * b * a**2 * (b + 2 * a) / s2
