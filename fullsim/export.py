@@ -49,7 +49,7 @@ from chemomorph.io import savez_atomic
 
 from .units import SetupError, Units
 
-SNAPSHOT_PREFIX, FLUID_PREFIX = "snapshot_", "fluid_"
+SNAPSHOT_PREFIX, FLUID_PREFIX, SECTIONS_PREFIX = "snapshot_", "fluid_", "sections_"
 _FIELDS_RE = re.compile(r"^fields(_\d+)?\.npz$")
 
 
@@ -82,6 +82,50 @@ def write_fluid_snapshot(sim, path):
     return savez_atomic(out, compressed=True, **arrays)
 
 
+def sections_path(snapshot_path):
+    """The mid-plane file that belongs to a sheet snapshot: snapshot_X.npz -> sections_X.npz."""
+    p = Path(snapshot_path)
+    if not p.name.startswith(SNAPSHOT_PREFIX):
+        raise ValueError(f"{p.name}: a sheet snapshot is named {SNAPSHOT_PREFIX}*.npz")
+    return p.with_name(SECTIONS_PREFIX + p.name[len(SNAPSHOT_PREFIX):])
+
+
+def mid_plane(a, axis):
+    """a (..., nx, ny, nz) on the plane through the middle of the box along `axis` (0 = x, 1 = y of
+    the last three): the middle cell for an odd count, else the mean of the two cells either side
+    (cell centres at (i + 1/2) dx, so that mean is the linear interpolation at L / 2)."""
+    a = np.asarray(a)
+    ax = a.ndim - 3 + axis
+    n = a.shape[ax]
+    if n % 2:
+        return np.take(a, n // 2, axis=ax)
+    return 0.5 * (np.take(a, n // 2 - 1, axis=ax) + np.take(a, n // 2, axis=ax))
+
+
+def write_sections(sim, path):
+    """Write the flow and the species on the two vertical mid-planes now, in SI and float32, beside
+    the sheet snapshot `path`: DIR/sections_MMMMM.MMmin.npz, what the paper's 3D panels draw (the
+    arrows on the planes x = L/2 and y = L/2, the reactant in colour) at about 1/40 of the whole
+    fluid's bytes on the paper's box.  Keys: time_s, time_step, dx, shape (nx, ny, nz);
+    y_mid_velocity (3, nx, nz) on y = L_y/2 and x_mid_velocity (3, ny, nz) on x = L_x/2 (m/s);
+    species (names, in the order of sim.species) with y_mid_conc (n, nx, nz) and x_mid_conc
+    (n, ny, nz) in mol/m^3, absent without species."""
+    out = sections_path(path)
+    un = sim.units
+    u = un.velocity_si(sim.u)
+    arrays = {"time_s": un.time_si(sim.time_step), "time_step": sim.time_step, "dx": un.dx,
+              "shape": np.array(sim.rho.shape),
+              "y_mid_velocity": mid_plane(u, 1).astype(np.float32),
+              "x_mid_velocity": mid_plane(u, 0).astype(np.float32)}
+    if sim.conc is not None and sim.species:
+        names = sorted(sim.species, key=sim.species.get)
+        conc = sim.conc[[sim.species[n] for n in names]]
+        arrays["species"] = np.array(names)
+        arrays["y_mid_conc"] = mid_plane(conc, 1).astype(np.float32)
+        arrays["x_mid_conc"] = mid_plane(conc, 0).astype(np.float32)
+    return savez_atomic(out, compressed=True, **arrays)
+
+
 # ---------------------------------------------------------------- what a run holds
 @dataclass
 class RunInfo:
@@ -89,6 +133,7 @@ class RunInfo:
     nodes: tuple | None           # (n_i, n_j), None without a sheet
     species: list                 # lattice species, in the engine's order
     enzymes: np.ndarray | None    # enzyme name per node ('' for none)
+    shape: tuple | None = None    # the box in cells (nx, ny, nz), where the run says it
 
 
 @dataclass
@@ -115,9 +160,10 @@ def run_info(run_dir, scene=None, sets=()):
         meta = json.loads(meta_path.read_text())
         u = meta["units"]
         sheet = meta.get("sheet") or meta.get("config", {}).get("sheet")
+        shape = meta.get("config", {}).get("domain", {}).get("shape")
         return RunInfo(Units(float(u["dx"]), float(u["dt"]), float(u["rho0"])),
                        tuple(sheet["nodes"]) if sheet else None, list(meta.get("lattice", {}).get("species", {})),
-                       _enzymes(sheet) if sheet else None)
+                       _enzymes(sheet) if sheet else None, tuple(int(n) for n in shape) if shape else None)
     ck = run_dir / "checkpoint.npz"
     if ck.exists():
         from . import checkpoint
@@ -136,8 +182,9 @@ def _info_from_config(cfg):
         if sec.prepare:
             sec.prepare(cfg)        # declares the sheet's reactions, whose products are species
     sheet = cfg.get("sheet")
+    shape = cfg.get("domain", {}).get("shape")
     return RunInfo(build_units(cfg), tuple(sheet["nodes"]) if sheet else None, _needed_species(cfg)[0],
-                   _enzymes(sheet) if sheet else None)
+                   _enzymes(sheet) if sheet else None, tuple(int(n) for n in shape) if shape else None)
 
 
 def _enzymes(sheet):

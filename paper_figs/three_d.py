@@ -3,10 +3,13 @@
 * Figs 1-4: each panel is a 3D scene at its caption time, read from
   ``RESULTS/<scene>/snapshot_<MMMMM.MM>min.npz`` (what ``python -m fullsim run SCENE --out
   RESULTS/<scene>`` writes at the scene's ``[sheet] snapshots`` minutes; the caption time is
-  the last of them).  The sheet is drawn in its true proportions, coloured by K
-  (fullsim.sheet.diagnostics) over one scale for the whole figure (curvature_scale, stated on the
-  colour bar); Fig 1 (e, f) are the K maps over the node indices on that scale; Fig 4's strips
-  have a side view (x-z) beside each, with one stated z exaggeration (z_exaggeration).
+  the last of them).  Each panel is fullsim.sheet.draw's: the sheet in its chamber's box, in true
+  proportions, coloured by K (fullsim.sheet.diagnostics) over one scale for the whole figure
+  (curvature_scale, stated on the colour bar), and, where the run wrote the mid-planes beside the
+  snapshot (``[sheet] snapshot_fields = "sections"``), the flow as arrows on the back walls over
+  the reactant in colour, with the largest speed stated; Fig 1 (e, f) are the K maps over the
+  node indices on that scale; Fig 4's strips have a side view (x-z) beside each, with one stated
+  z exaggeration (z_exaggeration).
 * Figs 6, 8 (right column): the 3D profiles of the validation pairs, from
   ``RESULTS/validation/profiles_<pair>.npz``.  ``python -m validation compare`` writes only
   numbers (comparison.json / .md) and a PNG, not the profiles, so ``--rerun-3d validation``
@@ -26,8 +29,7 @@ import numpy as np
 from fullsim.checkpoint import unfinished
 
 __all__ = ["FIGS_3D", "PAIRS_3D", "snapshot_name", "find_snapshot", "missing_snapshots", "load_snapshot",
-           "figure_3d", "curvature_scale", "sheet_length", "z_exaggeration", "profiles_path", "load_profiles",
-           "save_profiles", "scene_command",
+           "figure_3d", "profiles_path", "load_profiles", "save_profiles", "scene_command",
            "run_all", "rerun_3d", "make_hint"]
 
 # figure -> (panel, scene, caption time in min): the captions of Figs 1-4
@@ -108,96 +110,6 @@ def load_snapshot(path: Path, cfg: dict) -> dict:
             "time_s": float(snap["time_s"]), "path": Path(path)}
 
 
-def _node_K(snap, scale):
-    """K / scale per node (fullsim.sheet.plots.node_curvature: edge rows show the next row in)."""
-    from fullsim.sheet.plots import node_curvature
-
-    return node_curvature(snap["gaussian_curvature"], snap["nodes"]) / scale
-
-
-def sheet_length(snap) -> float:
-    """The sheet's longer side along its own surface (lattice units): node rows times the median
-    spacing of neighbouring nodes (the sheet barely stretches, so this holds when it is folded)."""
-    n_i, n_j = snap["nodes"]
-    P = snap["positions"].reshape(n_i, n_j, 3)
-    b = np.median(np.concatenate([np.linalg.norm(np.diff(P, axis=a), axis=-1).ravel() for a in (0, 1)]))
-    return float(b) * (max(n_i, n_j) - 1)
-
-
-def curvature_scale(snaps) -> float:
-    """One K scale for a figure's panels (lattice units): the largest interior |K| among them, but
-    no less than (2 / L)^2, the K of a sphere of radius L / 2 for the longest sheet side L (a sheet
-    bent into a cap of its own size), so that a nearly flat sheet stays pale beside a folded one
-    and in a figure of flat sheets alone."""
-    from fullsim.sheet.plots import node_curvature
-
-    k = max(float(np.abs(node_curvature(s["gaussian_curvature"], s["nodes"])).max()) for s in snaps)
-    return max(k, (2.0 / max(sheet_length(s) for s in snaps)) ** 2)
-
-
-NICE_FACTORS = (1, 2, 5, 10, 20, 50, 100, 200, 500)
-
-
-def z_exaggeration(snaps, fraction=0.3) -> int:
-    """The largest of NICE_FACTORS with which the highest node of any panel is drawn no taller than
-    `fraction` of the longest sheet's x span: one factor for all of a figure's side views."""
-    span = max(float(np.ptp(s["positions"][:, 0])) for s in snaps)
-    top = max(float(s["positions"][:, 2].max()) for s in snaps)
-    fits = [f for f in NICE_FACTORS if f * top <= fraction * span]
-    return fits[-1] if fits else 1
-
-
-def _draw_side(ax, snap, dx_mm, exaggeration, title):
-    """The sheet seen from the side (x-z): every node row along x, the floor at z = 0; the z axis
-    drawn `exaggeration` times its true scale."""
-    n_i, n_j = snap["nodes"]
-    p = snap["positions"] * dx_mm
-    X, Z = p[:, 0].reshape(n_i, n_j), p[:, 2].reshape(n_i, n_j)
-    for j in range(n_j):
-        ax.plot(X[:, j], Z[:, j], color="0.25", lw=0.6, alpha=0.6)
-    mid = n_j // 2
-    ax.plot(X[:, mid], Z[:, mid], color="C3", lw=1.2, label=f"middle row (j = {mid})")
-    ax.axhline(0.0, color="k", lw=1.0)
-    ax.set_aspect(exaggeration)
-    ax.set_ylim(0.0, max(Z.max() * 1.15, 1e-9))
-    ax.set_xlabel("x (mm)", fontsize=7)
-    ax.set_ylabel(f"z (mm), x{exaggeration}", fontsize=7)
-    ax.tick_params(labelsize=6)
-    ax.legend(fontsize=6, loc="upper right", frameon=False)
-    ax.set_title(f"{title}: side view, z drawn {exaggeration} x", fontsize=8)
-
-
-def _draw_sheet(ax, snap, dx_mm, title, scale, zoom=1.0):
-    """The sheet's surface in true proportions, coloured by K / `scale` (`scale` in lattice units)."""
-    from matplotlib import cm, colors
-
-    from fullsim.sheet.plots import face_curvature
-
-    n_i, n_j = snap["nodes"]
-    p = snap["positions"] * dx_mm
-    X, Y, Z = (p[:, q].reshape(n_i, n_j) for q in range(3))
-    Kf, _ = face_curvature(snap["gaussian_curvature"], snap["nodes"], scale=scale)
-    own = float(np.abs(_node_K(snap, 1.0)).max())
-    norm = colors.Normalize(-1.0, 1.0)
-    ax.plot_surface(X, Y, Z, facecolors=cm.coolwarm(norm(np.clip(Kf, -1, 1))), rstride=1, cstride=1,
-                    linewidth=0.2, edgecolor="k", shade=False)
-    # equal scales on the three axes (the sheet's true proportions), floor at the wall z = 0
-    top = max(Z.max(), 0.25 * max(np.ptp(X), np.ptp(Y)))
-    ax.set_xlim(X.min(), X.max())
-    ax.set_ylim(Y.min(), Y.max())
-    ax.set_zlim(0.0, top)
-    ax.set_box_aspect((np.ptp(X), np.ptp(Y), top), zoom=zoom)
-    ax.set_xlabel("x (mm)", fontsize=7)
-    ax.set_ylabel("y (mm)", fontsize=7)
-    ax.set_zlabel("z (mm)", fontsize=7)
-    ax.tick_params(labelsize=6)
-    if np.ptp(Y) < 0.3 * np.ptp(X):       # a strip (Fig 4): only its two edges on the short axis
-        ax.set_yticks([Y.min(), Y.max()], [f"{Y.min():.1f}", f"{Y.max():.1f}"])
-    ax.set_title(f"{title}\nt = {snap['time_s'] / 60:.1f} min, max|K| = {own / dx_mm**2:.3g} mm$^{{-2}}$",
-                 fontsize=8)
-    return cm.ScalarMappable(norm=norm, cmap=cm.coolwarm)
-
-
 def _params_line(scene, cfg, snap):
     s, d = cfg["sheet"], cfg["domain"]
     rates = ", ".join(f"{k} {v:.2g}" for k, v in s.get("rates", {}).items())
@@ -223,6 +135,8 @@ def figure_3d(fig_name: str, results: Path):
     missing_snapshots)."""
     from matplotlib.figure import Figure
 
+    from fullsim.sheet import draw
+
     panels = FIGS_3D[fig_name]
     loaded = []
     for letter, scene, minutes in panels:
@@ -230,41 +144,50 @@ def figure_3d(fig_name: str, results: Path):
         if path is None:
             raise FileNotFoundError(f"{Path(results) / scene / snapshot_name(minutes)}")
         cfg = _scene_config(results, scene)
-        loaded.append((letter, scene, minutes, cfg, load_snapshot(path, cfg)))
+        loaded.append((letter, scene, minutes, cfg, load_snapshot(path, cfg), draw.load_sections(path)))
     n = len(loaded)
-    snaps = [snap for *_, snap in loaded]
-    dx_mm = [float(cfg["domain"]["dx"]) * 1e3 for *_, cfg, _ in loaded]
-    kscale = curvature_scale(snaps)
+    snaps = [snap for *_, snap, _ in loaded]
+    dx_mm = [float(cfg["domain"]["dx"]) * 1e3 for *_, cfg, _, _ in loaded]
+    kscale = draw.curvature_scale(snaps)
     strip = fig_name == "fig4"            # the long strip: one row per panel, its side view beside it
     nrow, ncol = (n, 2) if strip else ((2, n) if fig_name == "fig1" else (1, n))
     fig = Figure(figsize=(13.0, 2.6 * n + 0.8) if strip else (4.6 * ncol, 4.2 * nrow + 0.6), layout="constrained")
     lines = []
     mappable = None
     axes3d = []
-    exaggeration = z_exaggeration(snaps) if strip else None
-    for k, (letter, scene, minutes, cfg, snap) in enumerate(loaded):
-        title = f"({letter}) {scene}, {minutes:g} min: {_words(scene, cfg, snap)}"
+    exaggeration = draw.z_exaggeration(snaps) if strip else None
+    for k, (letter, scene, minutes, cfg, snap, sections) in enumerate(loaded):
         ax = fig.add_subplot(nrow, ncol, ncol * k + 1 if strip else k + 1, projection="3d")
         axes3d.append(ax)
-        mappable = _draw_sheet(ax, snap, dx_mm[k], title, kscale, zoom=1.4 if strip else 1.0)
+        box = tuple(int(v) for v in cfg["domain"]["shape"])
+        mappable, flow = draw.draw_panel(ax, snap, dx_mm[k], kscale, box, sections=sections,
+                                         zoom=1.4 if strip else 1.0)
+        flow_words = (f"flow max {flow['speed_um_s']:.2g} um/s" if flow is not None
+                      else "flow not recorded (no sections file)")
+        ax.set_title(f"({letter}) {scene}, {minutes:g} min: {_words(scene, cfg, snap)}\n"
+                     f"t = {snap['time_s'] / 60:.1f} min, {flow_words}", fontsize=8)
+        if flow is not None and flow["mappable"] is not None:
+            fig.colorbar(flow["mappable"], ax=ax, shrink=0.45, location="left", pad=0.0,
+                         label=f"{flow['species']} (mol/m$^3$) on the mid-planes")
         if strip:
-            _draw_side(fig.add_subplot(nrow, ncol, ncol * k + 2), snap, dx_mm[k], exaggeration, f"({letter}) {scene}")
+            draw.draw_side(fig.add_subplot(nrow, ncol, ncol * k + 2), snap, dx_mm[k], exaggeration,
+                           f"({letter}) {scene}")
         lines.append(_params_line(scene, cfg, snap))
     # one K scale for the figure, in mm^-2 of its first panel's dx (the scenes of a figure share dx)
     scale_text = (f"K / {kscale / dx_mm[0] ** 2:.3g} mm$^{{-2}}$ (the largest |K| of the figure's panels, "
                   f"at least that of a cap of radius L/2, L the sheet's side)")
     if fig_name == "fig1":
-        for k, (letter, _, _, _, snap) in enumerate(loaded):
+        for k, (letter, *_, snap, _) in enumerate(loaded):
             ax = fig.add_subplot(nrow, ncol, n + k + 1)
-            im = ax.imshow(_node_K(snap, kscale).T, origin="lower", cmap="coolwarm", vmin=-1, vmax=1)
+            im = ax.imshow(draw.node_K(snap, kscale).T, origin="lower", cmap="coolwarm", vmin=-1, vmax=1)
             ax.set_xlabel("i")
             ax.set_ylabel("j")
             ax.set_title(f"({'ef'[k]}) K of ({letter}) on the node grid (i, j), the figure's scale", fontsize=8)
             fig.colorbar(im, ax=ax, shrink=0.8)
     fig.colorbar(mappable, ax=axes3d, shrink=0.5, label=scale_text,
                  location="bottom" if strip else "right", aspect=40 if strip else 20)
-    fig.suptitle(f"Fig {fig_name[3:]}: 3D lattice-Boltzmann + elastic sheet (fullsim), caption-time shapes\n"
-                 + "\n".join(lines), fontsize=6.5)
+    fig.suptitle(f"Fig {fig_name[3:]}: 3D lattice-Boltzmann + elastic sheet (fullsim), caption-time shapes "
+                 "in their chambers\n" + "\n".join(lines), fontsize=6.5)
     return fig
 
 

@@ -9,8 +9,10 @@ and the output controls
 * ``snapshots``         simulated minutes at which node positions and all per-node
                         diagnostics are written (snapshot_MMMMM.MMmin.npz, plus a PNG), at
                         the time step nearest to each;
-* ``snapshot_fields``   also write the fluid (density, velocity, species; SI) at each
-                        snapshot, fluid_MMMMM.MMmin.npz (fullsim.export reads both);
+* ``snapshot_fields``   also write the fluid at each snapshot: true, all of it (density,
+                        velocity, species; SI), fluid_MMMMM.MMmin.npz (fullsim.export reads
+                        both); "sections", only the flow and the species on the vertical
+                        mid-planes (float32), sections_MMMMM.MMmin.npz, what the figures draw;
 * ``checkpoint_every``  wall-clock minutes between checkpoints (DIR/checkpoint.npz,
                         written atomically; also written at the end of every run);
 * ``incompressible_advection``  add the C div(u) correction of fullsim.sheet.incompressible
@@ -64,7 +66,10 @@ def prepare(cfg):
     if not (isinstance(snaps, list) and all(is_number(v) and np.isfinite(v) and v >= 0 for v in snaps)):
         refuse("sheet", "snapshots", snaps, "a list of simulated minutes >= 0")
     check_bool("sheet", "incompressible_advection", t["incompressible_advection"])
-    check_bool("sheet", "snapshot_fields", t["snapshot_fields"])
+    v = t["snapshot_fields"]
+    if not (isinstance(v, bool) or v == "sections"):   # not `in FIELD_MODES`: 1 == True
+        refuse("sheet", "snapshot_fields", v, 'false, true (the whole fluid) or "sections" '
+               "(the vertical mid-planes)")
     _check_fit(spec, cfg)
 
 
@@ -89,7 +94,7 @@ class SheetRecorder(Tracker):
     def __init__(self, sim, coupler, table, ctx):
         self.cp, self.ctx, self.units = coupler, ctx, sim.units
         self.interval = max(1, int(round(float(table["sample_every"]) / sim.units.dt)))
-        self.with_fluid = bool(table["snapshot_fields"])
+        self.fields = table["snapshot_fields"]
         self.ckpt_wall = 60.0 * float(table["checkpoint_every"])
         self.last_ckpt = self.t_start = time.perf_counter()
 
@@ -113,8 +118,11 @@ class SheetRecorder(Tracker):
         savez_atomic(path, compressed=True, time_s=t, time_step=sim.time_step, nodes=np.array(self.cp.spec.nodes),
                      label=np.array(self.shape()["label"]), **snap)
         plots.sheet_png(snap, self.cp.spec.nodes, t, path.with_suffix(".png"))
-        if self.with_fluid:
-            from ..export import write_fluid_snapshot  # VTK-free, but only runs that ask need it
+        if self.fields == "sections":
+            from ..export import write_sections  # VTK-free, but only runs that ask need it
+            write_sections(sim, path)
+        elif self.fields:
+            from ..export import write_fluid_snapshot
             write_fluid_snapshot(sim, path)
 
     def finish(self, sim, step):

@@ -3,8 +3,10 @@
     python -m fullsim.tools.gallery out/fig1c out/fig1d out/fig2b ... --out DIR
 
 For each run directory (written by ``python -m fullsim run``) it reads meta.json and the last
-snapshot, and writes DIR/gallery.png (3D sheets on one common scale, each titled with the scene,
-simulated time and the wall time the run took, over every --resume), DIR/profiles.png (heights
+snapshot, and writes DIR/gallery.png (each sheet in its chamber's box, coloured by K on one scale
+for all the panels, with the flow and the reactant where the run wrote its mid-planes: the
+panels of fullsim.sheet.draw, titled with the scene, simulated time and the wall time the run
+took, over every --resume), DIR/profiles.png (heights
 along the middle row, the middle column and the diagonal: the side view that tells a dome from a
 bowl from a roll) and DIR/shapes.md (a Markdown table of the numbers below).
 
@@ -19,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..sheet import plots, shape
+from ..sheet import shape
 
 
 def snapshot_path(d, at_minutes=None):
@@ -39,7 +41,8 @@ def load_run(run_dir, at_minutes=None):
     with np.load(snap_path) as z:
         snap = {k: z[k] for k in z.files}
     n_i, n_j = meta["config"]["sheet"]["nodes"]
-    return {"dir": d, "scene": meta.get("scene"), "meta": meta, "snap": snap, "nodes": (int(n_i), int(n_j))}
+    return {"dir": d, "scene": meta.get("scene"), "meta": meta, "snap": snap, "snap_path": snap_path,
+            "nodes": (int(n_i), int(n_j))}
 
 
 def shape_numbers(run):
@@ -86,31 +89,38 @@ def markdown_table(rows):
     return "\n".join([head, sep] + body) + "\n"
 
 
+def _draw_snap(run):
+    s = run["snap"]
+    return {"positions": s["positions"], "gaussian_curvature": s["gaussian_curvature"], "nodes": run["nodes"],
+            "time_s": float(s["time_s"])}
+
+
 def gallery_png(runs, rows, path, dpi=90):
+    """The runs side by side, each in its chamber's box (fullsim.sheet.draw.draw_panel), on one K
+    scale, with the flow and the reactant where the run wrote the mid-planes."""
     import matplotlib as mpl
     mpl.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib import cm, colors
+
+    from ..sheet import draw
 
     n = len(runs)
-    zmax = max(float(r["snap"]["positions"][:, 2].max()) for r in runs)
-    fig = plt.figure(figsize=(3.4 * n, 3.6))
-    norm = colors.Normalize(-1.0, 1.0)
-    for q, (run, row) in enumerate(zip(runs, rows)):
-        n_i, n_j = run["nodes"]
-        p = run["snap"]["positions"]
-        X, Y, Z = (p[:, k].reshape(n_i, n_j) for k in range(3))
-        Kf, _ = plots.face_curvature(run["snap"]["gaussian_curvature"], run["nodes"])
+    snaps = [_draw_snap(r) for r in runs]
+    kscale = draw.curvature_scale(snaps)
+    fig = plt.figure(figsize=(3.6 * n, 3.8))
+    axes, m = [], None
+    for q, (run, row, snap) in enumerate(zip(runs, rows, snaps)):
+        cfg = run["meta"]["config"]
+        dx_mm = float(cfg["domain"]["dx"]) * 1e3
         ax = fig.add_subplot(1, n, q + 1, projection="3d")
-        ax.plot_surface(X, Y, Z, facecolors=cm.coolwarm(norm(np.clip(Kf, -1, 1))), rstride=1, cstride=1,
-                        linewidth=0.2, edgecolor="k", shade=False)
-        span = max(np.ptp(X), np.ptp(Y))
-        ax.set_xlim(X.mean() - span / 2, X.mean() + span / 2)
-        ax.set_ylim(Y.mean() - span / 2, Y.mean() + span / 2)
-        ax.set_zlim(0.0, max(span / 2, zmax))
-        ax.set_title(f"{row['scene']}: {row['time_min']:.0f} min\nwall {row['wall_min']:.0f} min", fontsize=9)
-        ax.tick_params(labelsize=6)
-    fig.tight_layout()
+        axes.append(ax)
+        m, flow = draw.draw_panel(ax, snap, dx_mm, kscale, tuple(int(v) for v in cfg["domain"]["shape"]),
+                                  sections=draw.load_sections(run["snap_path"]))
+        speed = f", flow max {flow['speed_um_s']:.2g} um/s" if flow is not None else ""
+        ax.set_title(f"{row['scene']}: {row['time_min']:.0f} min, {row['label']}\nwall {row['wall_min']:.0f} min"
+                     f"{speed}", fontsize=8)
+    fig.colorbar(m, ax=axes, shrink=0.5, location="bottom", aspect=40,
+                 label=f"K / {kscale:.3g} dx$^{{-2}}$, one scale for the panels")
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
 

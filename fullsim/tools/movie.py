@@ -1,14 +1,17 @@
-"""A movie of a sheet run: the sheet in 3D coloured by Gaussian curvature, one frame per snapshot.
+"""A movie of a sheet run: the panels of fullsim.sheet.draw, one frame per snapshot.
 
 python -m fullsim.tools.movie RUN --out FILE.mp4 [--fps N]     (H.264)
 python -m fullsim.tools.movie RUN --out FILE.gif [--fps N]     (GIF)
 
 Frames: every sheet snapshot of RUN (snapshot_*.npz, the final one included), sorted by
-simulated time, each titled with that time.  The axes and the colour scale are the same in
-every frame: the box holds the sheet at all times (x, y centred on the sheet's mean over
-the run, z from the floor), and the colour is K / max|K| with max|K| over the whole run
-(edge nodes show their inner neighbour, as fullsim.sheet.plots.sheet_png).  Lengths in mm
-when RUN says its dx (meta.json or the checkpoint's configuration), else in dx.
+simulated time, each titled with that time.  The axes and the colour scales are the same in
+every frame.  When RUN says its configuration (meta.json or the checkpoint's), each frame is
+the sheet in its chamber's box with, where the run wrote the mid-planes (``[sheet]
+snapshot_fields = "sections"``), the flow as arrows on the back walls over the reactant, on
+one concentration range for the run; lengths in mm.  Otherwise the axes hold the sheet at all
+times (x, y centred on its mean over the run, z from the floor), in dx.  The sheet's colour is
+K over fullsim.sheet.draw.curvature_scale of all the frames (edge nodes show their inner
+neighbour).
 
 H.264 through imageio-ffmpeg's own ffmpeg binary (no system ffmpeg), yuv420p, 640 x 480;
 GIF through imageio's Pillow plugin.
@@ -19,7 +22,6 @@ from pathlib import Path
 import numpy as np
 
 from ..export import SNAPSHOT_PREFIX
-from ..sheet.plots import face_curvature, node_curvature
 
 SIZE_IN, DPI = (8.0, 6.0), 80          # 640 x 480 pixels: a multiple of H.264's 16-pixel blocks
 
@@ -37,70 +39,84 @@ def load_snapshots(run_dir):
 
 
 def _run_geometry(run_dir, n_nodes):
-    """(nodes, dx or None): from the run's configuration, else a square sheet in lattice units."""
+    """(nodes, dx or None, box cells or None): from the run's configuration, else a square sheet in
+    lattice units."""
     from ..export import run_info
     from ..units import SetupError
     try:
         info = run_info(run_dir)
         if info.nodes is not None:
-            return info.nodes, info.units.dx
+            return info.nodes, info.units.dx, info.shape
     except SetupError:
         pass
     n = int(round(np.sqrt(n_nodes)))
     if n * n != n_nodes:
         raise SystemExit(f"error: {run_dir} says nothing of its sheet (no meta.json) and {n_nodes} nodes "
                          "are not a square sheet")
-    return (n, n), None
+    return (n, n), None, None
 
 
-def _interior_kmax(K, nodes):
-    """max|K| with the edge nodes showing their inner neighbour (as face_curvature); 0 for a flat sheet."""
-    return float(np.abs(node_curvature(K, nodes)).max())
-
-
-def frame_limits(snaps, nodes):
-    """Axis limits (lattice units) holding the sheet in every snapshot, and max|K| over the run."""
+def frame_limits(snaps):
+    """Axis limits (lattice units) holding the sheet in every snapshot."""
     P = np.stack([s["positions"] for s in snaps])          # (frames, nodes, 3)
     cx, cy = P[..., 0].mean(), P[..., 1].mean()
     half = 0.5 * max(max(np.ptp(p[:, 0]) for p in P), max(np.ptp(p[:, 1]) for p in P))
     half = max(half, np.abs(P[..., 0] - cx).max(), np.abs(P[..., 1] - cy).max())
     zmax = max(half, P[..., 2].max())
-    kmax = max(_interior_kmax(s["gaussian_curvature"], nodes) for s in snaps)
-    return {"x": (cx - half, cx + half), "y": (cy - half, cy + half), "z": (0.0, zmax)}, kmax
+    return {"x": (cx - half, cx + half), "y": (cy - half, cy + half), "z": (0.0, zmax)}
 
 
-def render_frames(snaps, nodes, dx=None):
-    """RGB frames (uint8, 480 x 640 x 3), one per snapshot, with fixed axes and colour scale."""
+def _conc_range(sections):
+    """One colour range (mol/m^3) of the reactant over every frame's mid-planes, or None."""
+    from ..sheet.draw import reactant
+    lo, hi = np.inf, -np.inf
+    for sec in sections:
+        k = reactant(sec["species"]) if sec is not None and "species" in sec else None
+        if k is not None:
+            lo = min(lo, float(sec["y_mid_conc"][k].min()), float(sec["x_mid_conc"][k].min()))
+            hi = max(hi, float(sec["y_mid_conc"][k].max()), float(sec["x_mid_conc"][k].max()))
+    return (lo, hi) if lo <= hi else None
+
+
+def render_frames(snaps, nodes, dx=None, box=None, sections=None):
+    """RGB frames (uint8, 480 x 640 x 3), one per snapshot, with fixed axes and colour scales.
+    box: the chamber (cells) to draw the sheet in, with dx; sections: per snapshot, its mid-planes
+    (fullsim.sheet.draw.load_sections) or None."""
     import matplotlib as mpl
     mpl.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib import cm, colors
 
-    lim, kmax = frame_limits(snaps, nodes)
-    kmax = kmax if kmax > 0 else 1.0          # a sheet flat in every frame: all white
-    scale, unit = (dx * 1e3, "mm") if dx else (1.0, "dx")
-    kscale, kunit = ((dx * 1e3) ** -2, "mm$^{-2}$") if dx else (1.0, "dx$^{-2}$")
-    n_i, n_j = nodes
-    norm = colors.Normalize(-1.0, 1.0)
+    from ..sheet import draw
+
+    snaps = [dict(s, nodes=nodes) for s in snaps]
+    kscale = draw.curvature_scale(snaps)
+    sections = sections if sections is not None else [None] * len(snaps)
+    vlim = _conc_range(sections)
+    dx_mm, unit = (dx * 1e3, "mm") if dx else (1.0, "dx")
+    kunit = "mm$^{-2}$" if dx else "dx$^{-2}$"
+    in_box = box is not None and dx is not None
+    lim = None if in_box else {k: tuple(v * dx_mm for v in r) for k, r in frame_limits(snaps).items()}
     fig = plt.figure(figsize=SIZE_IN, dpi=DPI)
     ax = fig.add_subplot(projection="3d")
-    fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cm.coolwarm), ax=ax, shrink=0.6, pad=0.1,
-                 label=f"K / max|K|   (max|K| = {kmax * kscale:.3g} {kunit} over the run)")
+    fig.colorbar(cm.ScalarMappable(norm=colors.Normalize(-1.0, 1.0), cmap=cm.coolwarm), ax=ax, shrink=0.5,
+                 pad=0.1, label=f"K / {kscale / dx_mm ** 2:.3g} {kunit} (one scale for the run)")
+    conc_bar = None
     frames = []
-    for s in snaps:
+    for s, sec in zip(snaps, sections):
         ax.clear()
-        p = s["positions"] * scale
-        X, Y, Z = (p[:, q].reshape(n_i, n_j) for q in range(3))
-        Kf, _ = face_curvature(s["gaussian_curvature"], nodes, scale=kmax)
-        ax.plot_surface(X, Y, Z, facecolors=cm.coolwarm(norm(np.clip(Kf, -1, 1))), rstride=1,
-                        cstride=1, linewidth=0.2, edgecolor="k", shade=False)
-        ax.set_xlim(*(v * scale for v in lim["x"]))
-        ax.set_ylim(*(v * scale for v in lim["y"]))
-        ax.set_zlim(*(v * scale for v in lim["z"]))
-        ax.set_xlabel(f"x ({unit})")
-        ax.set_ylabel(f"y ({unit})")
-        ax.set_zlabel(f"z ({unit})")
-        ax.set_title(f"t = {s['time_s'] / 60.0:.2f} min", fontsize=12)
+        if in_box:
+            _, flow = draw.draw_panel(ax, s, dx_mm, kscale, box, sections=sec, vlim=vlim)
+        else:
+            flow = None
+            draw.draw_sheet(ax, s, dx_mm, kscale, limits=lim)
+            for a, k in ((ax.set_xlabel, "x"), (ax.set_ylabel, "y"), (ax.set_zlabel, "z")):
+                a(f"{k} ({unit})")
+        if flow is not None and flow["mappable"] is not None and conc_bar is None:
+            conc_bar = fig.colorbar(flow["mappable"], ax=ax, shrink=0.5, pad=0.02, location="left",
+                                    label=f"{flow['species']} (mol/m$^3$) on the mid-planes")
+        speed = f", flow max {flow['speed_um_s']:.2g} um/s" if flow is not None else ""
+        ax.set_title(f"t = {s['time_s'] / 60.0:.2f} min{speed}", fontsize=12)
         fig.canvas.draw()
         frames.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
     plt.close(fig)
@@ -127,11 +143,14 @@ def write_movie(frames, out, fps):
 
 def make_movie(run_dir, out, fps=4.0):
     """Render and write the movie of RUN; returns the number of frames."""
+    from ..sheet.draw import load_sections
+
     snaps = load_snapshots(run_dir)
     if not snaps:
         raise SystemExit(f"error: {run_dir}: no {SNAPSHOT_PREFIX}*.npz")
-    nodes, dx = _run_geometry(run_dir, len(snaps[0]["positions"]))
-    write_movie(render_frames(snaps, nodes, dx), out, fps)
+    nodes, dx, box = _run_geometry(run_dir, len(snaps[0]["positions"]))
+    sections = [load_sections(Path(run_dir) / s["file"]) for s in snaps]
+    write_movie(render_frames(snaps, nodes, dx, box, sections), out, fps)
     return len(snaps)
 
 

@@ -100,6 +100,8 @@ def test_bad_values_refused(sets, words, capsys, tmp_path):
     (["sheet.sample_every=nan"], ["sample_every = nan", "> 0"]),
     (["sheet.checkpoint_every=0"], ["checkpoint_every = 0", "> 0"]),
     (["sheet.snapshots=[-1]"], ["snapshots", ">= 0"]),
+    (["sheet.snapshot_fields=1"], ["snapshot_fields = 1", '"sections"']),
+    (['sheet.snapshot_fields="planes"'], ["snapshot_fields = 'planes'", '"sections"']),
     (["sheet.incompressible_advection=yes"], ["incompressible_advection", "true or false"]),
     (["domain.shape=[20, 42, 17]"], ["outside the box"]),     # found from the config, before the run
     (["sheet.node_radius=1e-9"], ["node_radius", "slip step"]),

@@ -81,6 +81,35 @@ def test_write_fluid_snapshot_is_si(small_run, tmp_path):
         export.write_fluid_snapshot(sim, tmp_path / "other.npz")
 
 
+@pytest.mark.parametrize("n", [7, 8])
+def test_mid_plane_is_the_value_at_half_the_side(n):
+    # a field linear in x, y at the cell centres (i + 1/2): its value at L / 2 is n / 2 exactly
+    i = np.arange(n) + 0.5
+    a = np.broadcast_to(3.0 * i[:, None, None] + 5.0 * i[None, :, None] + np.zeros((1, 1, 4)), (n, n, 4))
+    v = np.stack([a, 2 * a])
+    assert export.mid_plane(v, 0).shape == (2, n, 4)
+    assert np.allclose(export.mid_plane(v, 0)[0], 3.0 * n / 2 + 5.0 * i[:, None])
+    assert np.allclose(export.mid_plane(v, 1)[1], 2 * (3.0 * i[:, None] + 5.0 * n / 2))
+
+
+def test_write_sections_holds_the_mid_planes(small_run, tmp_path):
+    _, sim, _ = small_run
+    p = export.write_sections(sim, tmp_path / "snapshot_00001.50min.npz")
+    assert p == tmp_path / "sections_00001.50min.npz"
+    z = np.load(p)
+    un = sim.units
+    u = sim.u * un.dx / un.dt
+    assert z["y_mid_velocity"].dtype == np.float32 and z["y_mid_velocity"].shape == (3, 16, 10)
+    assert np.allclose(z["y_mid_velocity"], 0.5 * (u[:, :, 7, :] + u[:, :, 8, :]), rtol=1e-6, atol=0)
+    assert np.allclose(z["x_mid_velocity"], 0.5 * (u[:, 7, :, :] + u[:, 8, :, :]), rtol=1e-6, atol=0)
+    names = list(z["species"])
+    k = names.index("T")
+    C = sim.conc[sim.species["T"]]
+    assert np.allclose(z["x_mid_conc"][k], 0.5 * (C[7] + C[8]), rtol=1e-6, atol=0)
+    assert tuple(z["shape"]) == (16, 16, 10) and z["time_step"] == sim.time_step
+    assert p.stat().st_size < 0.2 * (4 * 16 * 16 * 10 * 8)     # far less than the whole fluid
+
+
 def test_export_reads_back_with_vtk(small_run, tmp_path):
     d, sim, meta = small_run
     assert sorted(p.name for p in d.glob("fluid_*.npz")) == ["fluid_00000.01min.npz", "fluid_00000.02min.npz",

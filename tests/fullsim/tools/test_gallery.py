@@ -29,7 +29,8 @@ def _write_run(d, pos, scene, wall_s=120.0):
     d.mkdir()
     np.savez(d / "snapshot_final.npz", time_s=600.0, time_step=1000, positions=pos,
              gaussian_curvature=dg.gaussian_curvature(pos, N, N), mean_curvature=dg.mean_curvature(pos, N, N))
-    meta = {"scene": scene, "config": {"sheet": {"nodes": [N, N]}, "domain": {"dt": 0.0167}},
+    domain = {"dt": 0.0167, "dx": 1e-4, "shape": [42, 42, 17]}
+    meta = {"scene": scene, "config": {"sheet": {"nodes": [N, N]}, "domain": domain},
             "timing": {"run_s": 100.0, "wall_total_s": wall_s}}
     (d / "meta.json").write_text(json.dumps(meta))
     return d

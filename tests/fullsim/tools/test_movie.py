@@ -39,12 +39,34 @@ def test_snapshots_sorted_by_time_and_axes_fixed(tmp_path):
     d, steps = _write_run(tmp_path / "run")
     snaps = movie.load_snapshots(d)
     assert [s["time_step"] for s in snaps] == steps              # 12 frames, the final one not twice
-    lim, kmax = movie.frame_limits(snaps, (N, N))
+    lim = movie.frame_limits(snaps)
     P = np.stack([s["positions"] for s in snaps])
     for q, ax in enumerate("xyz"):
         assert lim[ax][0] <= P[..., q].min() and P[..., q].max() <= lim[ax][1]
     assert lim["z"][0] == 0.0
-    assert kmax == pytest.approx(max(np.abs(s["gaussian_curvature"].reshape(N, N)[1:-1, 1:-1]).max() for s in snaps))
+
+
+def test_the_reactant_has_one_colour_range_over_the_frames():
+    secs = [None, {"species": np.array(["PNP", "H2O2"]), "y_mid_conc": np.array([[[0.0]], [[93.0]]]),
+                   "x_mid_conc": np.array([[[9.0]], [[91.5]]])},
+            {"species": np.array(["H2O2"]), "y_mid_conc": np.array([[[94.0]]]), "x_mid_conc": np.array([[[92.0]]])}]
+    assert movie._conc_range(secs) == (91.5, 94.0)
+    assert movie._conc_range([None, None]) is None
+
+
+def test_frames_in_the_box_draw_the_recorded_flow(tmp_path):
+    d, steps = _write_run(tmp_path / "run", n=2)
+    snaps = movie.load_snapshots(d)
+    nx, ny, nz = 24, 24, 10
+    rng = np.random.default_rng(0)
+    secs = [{"shape": np.array([nx, ny, nz]), "y_mid_velocity": 1e-6 * rng.standard_normal((3, nx, nz)),
+             "x_mid_velocity": 1e-6 * rng.standard_normal((3, ny, nz)), "species": np.array(["H2O2"]),
+             "y_mid_conc": rng.uniform(90, 94, (1, nx, nz)), "x_mid_conc": rng.uniform(90, 94, (1, ny, nz))}
+            for _ in snaps]
+    plain = movie.render_frames(snaps, (N, N), 1e-4, (nx, ny, nz))
+    flow = movie.render_frames(snaps, (N, N), 1e-4, (nx, ny, nz), secs)
+    assert len(flow) == 2 and flow[0].shape == (480, 640, 3)
+    assert all(np.abs(a.astype(int) - b).sum() > 0 for a, b in zip(plain, flow))
 
 
 @pytest.mark.parametrize("suffix", [".mp4", ".gif"])
