@@ -15,12 +15,13 @@ def main(argv=None):
     c = sub.add_parser("compare", help="run both models, write comparison.json / .md and PNGs")
     c.add_argument("--out", default="out/validation", help="output folder (default out/validation)")
     c.add_argument("--quick", action="store_true",
-                   help="only the first time of each pair (t~ = 0.004) and no time-step study")
+                   help="only the first time of each pair (t~ = 0.004), the 3D side at its scene's dt (10 x the "
+                        "paper's) instead of the paper's, and no time-step study")
     c.add_argument("--pairs", nargs="+", default=["fig6", "fig8"], help="fig6 and/or fig8")
-    c.add_argument("--dt-factors", type=float, nargs="*", default=[5.0, 1.0],
+    c.add_argument("--dt-factors", type=float, nargs="*", default=[10.0, 0.5],
                    help="3D time-step study on each pair: rerun at these multiples of the paper's dt "
-                        "(1.67e-3 s; the scenes use 10) and compare with the scene's dt; none = skip "
-                        "(default 5 1)")
+                        "(1.67e-3 s, the reference; the scenes use 10) and compare with the reference; "
+                        "none = skip (default 10 0.5)")
     c.add_argument("--no-passive", action="store_true",
                    help="skip the passive 3D control run (sheet enzyme rates 0)")
     c.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")

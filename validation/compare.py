@@ -213,22 +213,26 @@ def _rel(a, b):
     return None if nb == 0 else float(np.sqrt(np.sum((a - b) ** 2)) / nb)
 
 
-def run_comparison(out, quick=False, pairs=("fig6", "fig8"), dt_factors=(5.0, 1.0), passive=True, threads=1,
+def run_comparison(out, quick=False, pairs=("fig6", "fig8"), dt_factors=(10.0, 0.5), passive=True, threads=1,
                    command=None):
     """The whole comparison; writes comparison.json, comparison.md and one PNG per pair into out.
 
-    dt_factors: the 3D time-step study on every pair, at these multiples of the paper's dt
-    (the scenes run at 10x), skipped with --quick."""
+    The 3D side runs at the paper's dt (PAPER_DT), the reference; quick: only the first time of each
+    pair, at the 3D scene's own dt (10 x the paper's, about 10 x cheaper), which the report states.
+    dt_factors: the 3D time-step study on every pair against the reference, at these multiples of
+    the paper's dt (default: the scenes' 10 and the refinement 0.5), skipped with quick."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    report = {"command": command, "quick": bool(quick), "pairs": {}, "dt_study": {}}
+    ref_sets = [] if quick else [f"domain.dt={PAPER_DT!r}"]
+    report = {"command": command, "quick": bool(quick), "pairs": {}, "dt_study": {},
+              "reference_dt": "the 3D scene's own dt (--quick)" if quick else f"the paper's, {PAPER_DT} s"}
     for name in pairs:
         if name not in PAIRS:
             raise ValueError(f"pairs: {name!r} unknown; known {sorted(PAIRS)}")
         pair = PAIRS[name]
         ts = pair.t_tilde[:1] if quick else pair.t_tilde
-        info, curves, ref = compare_pair(pair, ts, threads=threads, passive=passive)
+        info, curves, ref = compare_pair(pair, ts, sets=ref_sets, threads=threads, passive=passive)
         report["pairs"][name] = info
         png = out / f"compare_{name}.png"
         plot_pair(info, curves, png)
@@ -257,6 +261,9 @@ def write_report(report, out):
              "mid-line (shape: each profile minus its mean on the common x range).  L2 = rms of the "
              "difference of the two profiles each divided by its own max |.| (0: same shape); r: correlation.",
              ""]
+    if report.get("reference_dt"):
+        quick = " Not the reference: a quick look." if report.get("quick") else ""
+        lines += [f"The 3D side runs at {report['reference_dt']}.{quick}", ""]
     for name, info in report["pairs"].items():
         lines += [f"## {name}: lubrication {info['lubrication_scene']} vs 3D {info['scene_3d']}", "",
                   f"Paper: {info['paper_says']}.  tau = {info['tau_s']:.4g} s ({info['time_scale']}), "

@@ -51,3 +51,24 @@ def test_quick_comparison_runs(tmp_path):
     data = json.loads((tmp_path / "comparison.json").read_text())
     assert set(data["pairs"]) == {"fig6", "fig8"}
     assert (tmp_path / "compare_fig8.png").stat().st_size < 300_000
+
+
+def test_the_reference_runs_at_the_papers_dt_and_quick_says_it_does_not(tmp_path, monkeypatch):
+    from validation import compare
+
+    seen = {"pair": [], "study": []}
+
+    def fake_pair(pair, ts, sets=(), threads=1, passive=True):
+        seen["pair"].append(list(sets))
+        return {}, [], None
+
+    monkeypatch.setattr(compare, "compare_pair", fake_pair)
+    monkeypatch.setattr(compare, "plot_pair", lambda *a: None)
+    monkeypatch.setattr(compare, "dt_study", lambda pair, ts, f, ref, threads=1: seen["study"].append(f) or {})
+    monkeypatch.setattr(compare, "write_report", lambda report, out: None)
+    full = compare.run_comparison(tmp_path, pairs=("fig6",))
+    assert seen["pair"] == [["domain.dt=0.00167"]] and seen["study"] == [10.0, 0.5]
+    assert "paper's" in full["reference_dt"]
+    quick = compare.run_comparison(tmp_path, quick=True, pairs=("fig6",))
+    assert seen["pair"][-1] == [] and seen["study"] == [10.0, 0.5]
+    assert "--quick" in quick["reference_dt"]
