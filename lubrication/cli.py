@@ -133,6 +133,12 @@ def main(argv=None) -> int:
     p = sub.add_parser("params", help="print Table 4 (dimensionless numbers per time scale)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="physical parameter in SI units, e.g. h0=0.1e-3")
+    p.add_argument("--from-3d", metavar="SCENE", default=None,
+                   help="start from a fullsim scene's own inputs (box, sheet, rates, species; "
+                        "lubrication.params.from_3d_scene) instead of the Methods' list; --set then overrides")
+    p.add_argument("--set-3d", action="append", default=[], metavar="KEY=VALUE",
+                   help="with --from-3d: a fullsim --set of that scene, e.g. sheet.wall_r0_dx=3.0")
+    p.add_argument("--enzyme", default=None, help="with --from-3d: the sheet enzyme that drives the model")
     b = sub.add_parser("bench", help="work-precision study (error against run time)")
     b.add_argument("--quick", action="store_true")
     b.add_argument("--out", type=Path, default=Path("out/bench"))
@@ -154,9 +160,17 @@ def main(argv=None) -> int:
         if args.cmd == "params":
             from chemomorph.config import parse_assignment
 
-            from .params import PhysicalParameters, table4
+            from .model import replace_checked
+            from .params import PhysicalParameters, from_3d_scene, table4
             kw = dict(parse_assignment(a) for a in args.set)
-            print(table4(PhysicalParameters(**kw)))
+            if args.from_3d is None:
+                print(table4(PhysicalParameters(**kw)))
+                return 0
+            phys, where = from_3d_scene(args.from_3d, args.set_3d, args.enzyme)
+            phys = replace_checked(phys, kw) if kw else phys
+            for k, src in where.items():
+                print(f"{k:>6} = {getattr(phys, k):.4g}   ({'--set' if k in kw else src})")
+            print(table4(phys))
             return 0
         if args.cmd == "bench":
             from .studies.bench import main as bench_main

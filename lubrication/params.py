@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
 
-__all__ = ["PhysicalParameters", "TIME_SCALES"]
+__all__ = ["PhysicalParameters", "TIME_SCALES", "from_3d_scene", "table4"]
 
 TIME_SCALES = ("B", "Ra", "D", "Q")
 
@@ -91,3 +91,63 @@ def table4(p: PhysicalParameters | None = None) -> str:
         lines.append(f"{'tau_' + w:>12} {n['tau']:10.2e} {n['B']:10.2e} {n['Ra']:10.2e} "
                      f"{n['D']:10.2e} {n['Q']:10.2e}")
     return "\n".join(lines)
+
+
+def from_3d_scene(scene, sets=(), enzyme: str | None = None) -> tuple[PhysicalParameters, dict]:
+    """The lubrication model's physical inputs from a fullsim scene's own: one conversion for both
+    models (docs/model-notes.md).  Returns (PhysicalParameters, where), `where` naming the scene
+    value each field came from.
+
+    * L, H: the box's x length and height (shape x dx);
+    * h0: the sheet's initial height above the floor (initial_height_r0 x the node-wall r0), the
+      film the lubrication sheet starts on;
+    * F = kappa_b / b0 (b0 = spacing_dx x dx), the plate's bending stiffness of the node network;
+    * r = 2 r_m / H: the sheet's areal rate r_m on both faces spread over the chamber height (the
+      lubrication source is per volume); K_M the enzyme's (Table 2);
+    * D, beta, c_ini: the enzyme's substrate in the scene (its D and beta where the scene sets
+      them, else Table 1's), c_ini its C_init; C0 = r L^2 / D as in the Methods;
+    * mu = nu rho0, rho = rho0, g: the fluid's.
+
+    enzyme: which of the sheet's enzymes drives the model (default: the one with the largest rate
+    whose substrate is a species of the scene)."""
+    from fullsim.chemistry import chemical
+    from fullsim.chemistry import enzyme as enzyme_of
+    from fullsim.scene import load_scene
+    from fullsim.sheet.spec import parse_sheet, wall_r0
+
+    cfg = load_scene(scene, list(sets))
+    d, f, sh = cfg["domain"], cfg["fluid"], cfg.get("sheet")
+    if not sh:
+        raise ValueError(f"scene {scene!r} has no [sheet]: nothing to convert")
+    dx = float(d["dx"])
+    nx, _, nz = (int(n) for n in d["shape"])
+    species = {chemical(k).name: (k, v) for k, v in cfg.get("species", {}).items()}
+    rates = {k: float(v) for k, v in sh.get("rates", {}).items() if float(v) > 0}
+    usable = {e: r for e, r in rates.items() if chemical(enzyme_of(e).substrate).name in species}
+    if enzyme is None:
+        if not usable:
+            raise ValueError(f"scene {scene!r}: no sheet enzyme with a rate > 0 has its substrate among the "
+                             f"species {sorted(species)}")
+        enzyme = max(usable, key=usable.get)
+    elif enzyme not in usable:
+        raise ValueError(f"enzyme = {enzyme!r} is not allowed: it must be one of {sorted(usable)} (a sheet enzyme "
+                         f"with a rate > 0 whose substrate is a species of {scene!r})")
+    enz = enzyme_of(enzyme)
+    sub = chemical(enz.substrate)
+    key, sp = species[sub.name]
+    spec = parse_sheet({k: v for k, v in sh.items() if k not in ("sample_every", "snapshots", "checkpoint_every",
+                                                                  "snapshot_fields", "incompressible_advection")})
+    H = nz * dx
+    vals = dict(L=nx * dx, H=H, h0=spec.initial_height_r0 * wall_r0(spec) * dx,
+                F=spec.kappa_b / (spec.spacing_dx * dx), g=float(f["gravity"]),
+                mu=float(f["nu"]) * float(f["rho0"]), rho=float(f["rho0"]),
+                beta=float(sp["beta"]) if sp.get("beta") is not None else sub.beta_si,
+                D=float(sp["D"]) if sp.get("D") is not None else sub.diffusivity,
+                r=2.0 * rates[enzyme] / H, K_M=enz.K_M_si, c_ini=float(sp["C_init"]))
+    table1 = f"Table 1 ({sub.name})"
+    where = dict(L="domain.shape[0] x dx", H="domain.shape[2] x dx", h0="sheet.initial_height_r0 x wall r0 x dx",
+                 F="sheet.kappa_b / (sheet.spacing_dx x dx)", g="fluid.gravity", mu="fluid.nu x fluid.rho0",
+                 rho="fluid.rho0", beta=f"species.{key}.beta" if sp.get("beta") is not None else table1,
+                 D=f"species.{key}.D" if sp.get("D") is not None else table1,
+                 r=f"2 sheet.rates.{enzyme} / H", K_M=f"Table 2 ({enzyme})", c_ini=f"species.{key}.C_init")
+    return PhysicalParameters(**vals), where

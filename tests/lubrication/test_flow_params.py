@@ -64,3 +64,51 @@ def test_physical_parameters_reject_bad_values():
         PhysicalParameters(h0=2e-3)
     with pytest.raises(ValueError, match="mu"):
         PhysicalParameters(mu=-1)
+
+
+# the Methods' list in a 3D scene's own terms: F = kappa_b / b0 with b0 = 1.5 dx, h0 = 1.2 x r0 dx,
+# r = 2 r_m / H, beta(H2O2) = 1e-5 m^3/mol (the box is already L = 4 mm, H = 1.5 mm, D = 1.43e-9)
+METHODS_IN_3D = ["sheet.kappa_b=2.25e-19", "sheet.r0_dx=1.25", "sheet.rates.CAT=3.75e-6", "species.H2O2.beta=1e-5"]
+
+
+def test_the_3d_scene_with_the_methods_inputs_gives_table4():
+    from lubrication.params import from_3d_scene
+
+    p, where = from_3d_scene("fig2b", METHODS_IN_3D)
+    m = PhysicalParameters(K_M=p.K_M, c_ini=p.c_ini)       # K_M and c_ini do not enter Table 4
+    for f in ("L", "H", "h0", "F", "r", "beta", "D", "mu", "rho", "g"):
+        assert getattr(p, f) == pytest.approx(getattr(m, f), rel=1e-12), f
+    for ts in ("B", "Ra", "D", "Q"):
+        for k, v in m.numbers(ts).items():
+            assert p.numbers(ts)[k] == pytest.approx(v, rel=1e-12), (ts, k)
+    assert p.numbers("Ra")["tau"] == pytest.approx(2.1e3, rel=0.05)      # Table 4's tau_Ra
+    assert where["r"] == "2 sheet.rates.CAT / H" and where["K_M"] == "Table 2 (CAT)"
+
+
+def test_the_3d_scene_as_it_is_and_its_contact_height():
+    from lubrication.params import from_3d_scene
+
+    p, _ = from_3d_scene("fig2b")
+    assert p.r == pytest.approx(2 * 3.6e-6 / 1.5e-3)
+    assert p.h0 == pytest.approx(1.2 * 1.3e-4)
+    bending = p.F
+    assert bending == pytest.approx(0.22e-18 / 1.5e-4)
+    assert p.c_ini == 47.0
+    assert p.beta == pytest.approx(1.056e-5)
+    q, _ = from_3d_scene("fig2b", ["sheet.wall_r0_dx=3.0"])
+    assert q.h0 == pytest.approx(1.2 * 3.0e-4)
+    # B ~ h0^3 and Ra ~ h0^2 on a fixed time scale
+    assert q.numbers("D")["B"] / p.numbers("D")["B"] == pytest.approx((3.0 / 1.3) ** 3)
+    assert q.numbers("D")["Ra"] / p.numbers("D")["Ra"] == pytest.approx((3.0 / 1.3) ** 2)
+
+
+def test_from_3d_refuses_an_enzyme_without_its_substrate():
+    from lubrication.params import from_3d_scene
+
+    with pytest.raises(ValueError, match="enzyme = 'AP'.*CAT"):
+        from_3d_scene("fig2b", enzyme="AP")       # fig2b has H2O2 only: the AP rim has no PNPP
+    p, _ = from_3d_scene("fig2c", enzyme="AP")
+    km, diffusivity = p.K_M, p.D
+    assert km == pytest.approx(1.25)
+    assert diffusivity == pytest.approx(0.209e-9)
+    assert p.r == pytest.approx(2 * 4.7e-8 / 1.5e-3)
