@@ -130,6 +130,11 @@ def main(argv=None) -> int:
                          "run in RESULTS/<scene> is resumed")
     ap.add_argument("--with-3d", type=float, default=None, metavar="MINUTES",
                     help="also run the 3D scenes of Figs 1-4 for MINUTES of simulated time each into DIR/3d")
+    ap.add_argument("--movies", action="store_true",
+                    help="also write a movie per caption scene from its committed snapshots: "
+                         "RESULTS/<scene>/movie.mp4 and GIF_DIR/<scene>.gif")
+    ap.add_argument("--gif-dir", type=Path, default=Path("docs/figures/movies"),
+                    help="with --movies: where the GIFs go (default docs/figures/movies)")
     args = ap.parse_args(argv)
     if args.with_3d is not None and not args.with_3d > 0:
         print(f"error: --with-3d = {args.with_3d} is not allowed: it must be > 0 minutes",
@@ -150,6 +155,10 @@ def main(argv=None) -> int:
     if notes:
         print("3D column left out (results missing, see above): " + ", ".join(n.split(" ")[0] for n in notes))
     print(f"wrote {args.out}")
+    if args.movies:
+        from .three_d import make_movies
+        for scene, what in make_movies(args.results, args.gif_dir):
+            print(f"movie {scene}: {what}")
     if args.with_3d is not None:
         rc = max(rc, make_3d(args.out, args.with_3d))
     return rc

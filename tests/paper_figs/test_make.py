@@ -317,3 +317,36 @@ def test_run_all_keeps_jobs_running_and_returns_the_worst_code(monkeypatch):
         most.clear()
         assert three_d.run_all([["x"]] * 5, jobs=jobs) == 0
         assert max(most) == jobs and len(most) == 5      # never more than `jobs` at once, all five run
+
+
+def test_a_movie_per_scene_with_the_flow_where_recorded(tmp_path):
+    from fullsim.sheet.diagnostics import gaussian_curvature
+
+    results, gifs = tmp_path / "results", tmp_path / "gifs"
+    d = results / "fig2b"
+    d.mkdir(parents=True)
+    n, nx, nz = 8, 24, 10
+    i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    for k, minutes in enumerate((30.0, 60.0, 90.0)):
+        x, y = 6.0 + 1.5 * i, 6.0 + 1.5 * j
+        z = 3.0 + k * np.exp(-((x - x.mean()) ** 2 + (y - y.mean()) ** 2) / 20.0)
+        pos = np.stack([x.ravel(), y.ravel(), z.ravel()], 1)
+        name = three_d.snapshot_name(minutes)
+        np.savez(d / name, positions=pos, time_s=60.0 * minutes, time_step=1000 * (k + 1),
+                 gaussian_curvature=gaussian_curvature(pos, n, n))
+        if k > 0:        # the first snapshot without its mid-planes
+            rng = np.random.default_rng(k)
+            np.savez(d / name.replace("snapshot_", "sections_"), shape=np.array([nx, nx, nz]),
+                     y_mid_velocity=1e-6 * rng.standard_normal((3, nx, nz)),
+                     x_mid_velocity=1e-6 * rng.standard_normal((3, nx, nz)), species=np.array(["H2O2"]),
+                     y_mid_conc=rng.uniform(90, 94, (1, nx, nz)), x_mid_conc=rng.uniform(90, 94, (1, nx, nz)))
+    meta = {"units": {"dx": 1e-4, "dt": 0.0167, "rho0": 1000.0},
+            "config": {"sheet": {"nodes": [n, n]}, "domain": {"shape": [nx, nx, nz], "dx": 1e-4}},
+            "sheet": {"nodes": [n, n], "patches": []}, "lattice": {"species": {}}}
+    (d / "meta.json").write_text(json.dumps(meta))
+    done = dict(three_d.make_movies(results, gifs, scenes=["fig2b", "fig2c"]))
+    assert "3 frames (2 with the flow)" in done["fig2b"] and "no snapshots" in done["fig2c"]
+    import imageio.v3 as iio
+    g = iio.imread(gifs / "fig2b.gif", index=None)
+    assert g.shape == (3, 240, 320, 3)
+    assert (d / "movie.mp4").stat().st_size > 1000
