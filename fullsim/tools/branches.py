@@ -33,7 +33,9 @@ continues where it stopped (a different scene, parameter, value list or criterio
 With partial.npz the point resumes exactly.  Beside it partial_seed.npz (a seed plus the steadiness
 history) lets a clone without the large files go on from the same place, warm but not exact
 (``start`` = seed), as does seed.npz for the next point.
-``--until`` stops after that many wall minutes with the point in progress checkpointed.  A failed point
+``--until`` stops after that many wall minutes with the point in progress checkpointed.  ``--precision``
+(default single; a ``--set fluid.precision`` wins) is recorded in branches.json; a branch written
+before the option, without it, is double unless its --set says otherwise.  A failed point
 (a node outside the box, a non-finite field) ends the branch: the points after it have no start.
 """
 from __future__ import annotations
@@ -266,11 +268,22 @@ def plot(outdir, rows, key, title=""):
     (outdir / "branches.png.tmp.png").replace(outdir / "branches.png")
 
 
+def precision_of(sets, default="double"):
+    """The fluid.precision a list of --set values gives (the last one wins), else `default`."""
+    found = [a.split("=", 1)[1].strip().strip("'\"") for a in sets if a.split("=", 1)[0].strip() == "fluid.precision"]
+    return found[-1] if found else default
+
+
 def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=True, until_minutes=None,
-             ckpt_wall_s=300.0, log=print, down_only=False):
-    """Run (or continue) the branches; returns the rows of the finished points."""
+             ckpt_wall_s=300.0, log=print, down_only=False, precision="single"):
+    """Run (or continue) the branches; returns the rows of the finished points.
+
+    precision: the fluid's (fluid.precision; a --set of it in `sets` wins).  Single is the default:
+    on fig2b's dome it follows double to 0.01 dx (docs/results/2026-12-20-single-precision.md), far
+    inside the time step's error, at 2.4 x the speed."""
     from ..sweep import validate_point
 
+    sets = [f"fluid.precision={precision!r}", *sets]
     crit = crit or Criterion()
     values = [float(v) for v in values]
     if len(values) < 1 or not all(math.isfinite(v) for v in values):
@@ -283,15 +296,20 @@ def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=Tru
         validate_point(scene, list(sets) + [f"{key}={v!r}"])
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    spec = {"scene": scene, "param": key, "values": values, "sets": list(sets), "down": down, **crit.as_dict()}
+    user_sets = list(sets[1:])
+    spec = {"scene": scene, "param": key, "values": values, "sets": user_sets, "down": down, **crit.as_dict(),
+            "precision": precision_of(sets)}
     if down_only:
         spec["down_only"] = True
     f = outdir / "branches.json"
     if f.is_file():
         old = json.loads(f.read_text())
+        old.setdefault("precision", precision_of(old.get("sets", [])))   # branches from before the option: double
         if old != json.loads(dumps(spec)):
             diff = sorted(k for k in set(old) | set(spec) if old.get(k) != json.loads(dumps(spec)).get(k))
-            raise ValueError(f"{outdir} holds branches of another command (differs in {diff}); use another --out")
+            hint = (f" (it runs in {old['precision']}: add --precision {old['precision']})"
+                    if diff == ["precision"] else "; use another --out")
+            raise ValueError(f"{outdir} holds branches of another command (differs in {diff}){hint}")
     else:
         write_text_atomic(f, dumps(spec))
     until_at = time.perf_counter() + 60.0 * until_minutes if until_minutes is not None else None
@@ -351,6 +369,9 @@ def main(argv=None):
     ap.add_argument("--down-only", action="store_true",
                     help="the values, highest first, as the down branch, the first from t = 0")
     ap.add_argument("--until", type=float, default=None, metavar="MINUTES", help="wall-clock limit of this call")
+    ap.add_argument("--precision", choices=("single", "double"), default="single",
+                    help="the fluid's precision (default single: 0.01 dx from double on fig2b's dome at 2.4 x the "
+                         "speed; a --set fluid.precision wins); branches run before this option are double")
     ap.add_argument("--checkpoint-every", type=float, default=5.0, metavar="MINUTES",
                     help="wall minutes between checkpoints of the point in progress (5)")
     a = ap.parse_args(argv)
@@ -363,7 +384,8 @@ def main(argv=None):
     try:
         crit = Criterion(a.window, a.tol, a.cap, a.check)
         rows = branches(a.scene, a.param, values, a.set, a.out, crit, not a.no_down, a.until,
-                        60.0 * a.checkpoint_every, log=lambda s: print(s, flush=True), down_only=a.down_only)
+                        60.0 * a.checkpoint_every, log=lambda s: print(s, flush=True), down_only=a.down_only,
+                        precision=a.precision)
     except (SetupError, ValueError) as e:
         print("error: " + " ".join(str(e).split()), file=sys.stderr)
         return 2

@@ -124,3 +124,20 @@ def test_cli_refuses_bad_values(capsys):
     assert branches.main(["lift", "--param", "lift.weights", "--values", "0,-1", "--out", "/tmp/x-never"]) == 2
     err = capsys.readouterr().err
     assert "weights" in err
+
+
+def test_precision_is_recorded_and_a_double_branch_is_not_continued_in_single(tmp_path):
+    assert branches.precision_of(["a=1", "fluid.precision='single'", 'fluid.precision = "double"']) == "double"
+    assert branches.precision_of(["a=1"]) == "double"
+    out = tmp_path / "old"
+    out.mkdir()
+    crit = branches.Criterion(**CRIT)
+    # a branch written before the option: no precision key, no fluid.precision among its sets
+    old = {"scene": "lift", "param": "lift.weights", "values": [0.0], "sets": SMALL, "down": True,
+           **crit.as_dict()}
+    (out / "branches.json").write_text(json.dumps(old))
+    with pytest.raises(ValueError, match=r"differs in \['precision'\].*--precision double"):
+        branches.branches("lift", "lift.weights", [0.0], SMALL, out, crit, log=lambda s: None)
+    with pytest.raises(ValueError, match="another command"):   # what single would have written
+        branches.branches("lift", "lift.weights", [0.0], SMALL + ["fluid.precision='single'"], out, crit,
+                          precision="double", log=lambda s: None)
