@@ -160,12 +160,13 @@ def figure_3d(fig_name: str, results: Path):
         ax = fig.add_subplot(nrow, ncol, ncol * k + 1 if strip else k + 1, projection="3d")
         axes3d.append(ax)
         box = tuple(int(v) for v in cfg["domain"]["shape"])
-        mappable, flow = draw.draw_panel(ax, snap, dx_mm[k], kscale, box, sections=sections,
-                                         zoom=1.4 if strip else 1.0)
+        mappable, flow, stretch = draw.draw_panel(ax, snap, dx_mm[k], kscale, box, sections=sections,
+                                                  zoom=1.4 if strip else 1.0)
         flow_words = (f"flow max {flow['speed_um_s']:.2g} um/s" if flow is not None
                       else "flow not recorded (no sections file)")
+        stretched = f", y and z drawn {stretch:g} x" if stretch != 1.0 else ""
         ax.set_title(f"({letter}) {scene}, {minutes:g} min: {_words(scene, cfg, snap)}\n"
-                     f"t = {snap['time_s'] / 60:.1f} min, {flow_words}", fontsize=8)
+                     f"t = {snap['time_s'] / 60:.1f} min, {flow_words}{stretched}", fontsize=8)
         if flow is not None and flow["mappable"] is not None:
             fig.colorbar(flow["mappable"], ax=ax, shrink=0.45, location="left", pad=0.0,
                          label=f"{flow['species']} (mol/m$^3$) on the mid-planes")
@@ -174,8 +175,7 @@ def figure_3d(fig_name: str, results: Path):
                            f"({letter}) {scene}")
         lines.append(_params_line(scene, cfg, snap))
     # one K scale for the figure, in mm^-2 of its first panel's dx (the scenes of a figure share dx)
-    scale_text = (f"K / {kscale / dx_mm[0] ** 2:.3g} mm$^{{-2}}$ (the largest |K| of the figure's panels, "
-                  f"at least that of a cap of radius L/2, L the sheet's side)")
+    scale_text = f"K / {kscale / dx_mm[0] ** 2:.3g} mm$^{{-2}}$, one scale for the figure"
     if fig_name == "fig1":
         for k, (letter, *_, snap, _) in enumerate(loaded):
             ax = fig.add_subplot(nrow, ncol, n + k + 1)
@@ -187,7 +187,8 @@ def figure_3d(fig_name: str, results: Path):
     fig.colorbar(mappable, ax=axes3d, shrink=0.5, label=scale_text,
                  location="bottom" if strip else "right", aspect=40 if strip else 20)
     fig.suptitle(f"Fig {fig_name[3:]}: 3D lattice-Boltzmann + elastic sheet (fullsim), caption-time shapes "
-                 "in their chambers\n" + "\n".join(lines), fontsize=6.5)
+                 "in their chambers; K's scale: the largest |K| of the panels, at least that of a cap of radius "
+                 "L/2 (L the sheet's side)\n" + "\n".join(lines), fontsize=6.5)
     return fig
 
 

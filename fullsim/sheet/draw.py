@@ -18,7 +18,7 @@ import numpy as np
 from .plots import face_curvature, node_curvature
 
 __all__ = ["NICE_FACTORS", "node_K", "sheet_length", "curvature_scale", "z_exaggeration", "draw_sheet",
-           "draw_side", "draw_box", "load_sections", "reactant", "draw_sections", "draw_panel"]
+           "draw_side", "draw_box", "load_sections", "reactant", "draw_sections", "draw_panel", "box_stretch"]
 
 NICE_FACTORS = (1, 2, 5, 10, 20, 50, 100, 200, 500)
 ARROW_CELLS = 3.0        # the largest arrow of a panel is this many cells long
@@ -91,12 +91,13 @@ def draw_box(ax, box_mm):
             ax.plot([a, a], [0.0, Ly], [b, b], color="0.6", lw=0.5)
 
 
-def draw_sheet(ax, snap, dx_mm, scale, title=None, box_mm=None, zoom=1.0, limits=None):
+def draw_sheet(ax, snap, dx_mm, scale, title=None, box_mm=None, zoom=1.0, limits=None, stretch=1.0):
     """The sheet's surface in true proportions, coloured by K / `scale` (`scale` in lattice units).
 
     box_mm (Lx, Ly, Lz): the axes are the chamber's box and its edges are drawn; else the axes hold
-    the sheet (`limits`, {"x", "y", "z"} in mm, fixes them, as a movie's frames need).  Returns the
-    colour map's ScalarMappable (K / scale in [-1, 1])."""
+    the sheet (`limits`, {"x", "y", "z"} in mm, fixes them, as a movie's frames need).  stretch: y
+    and z drawn that many times their true scale against x (a long strip's box; the caller states
+    it).  Returns the colour map's ScalarMappable (K / scale in [-1, 1])."""
     from matplotlib import cm, colors
 
     n_i, n_j = snap["nodes"]
@@ -117,7 +118,7 @@ def draw_sheet(ax, snap, dx_mm, scale, title=None, box_mm=None, zoom=1.0, limits
     ax.set_xlim(*lim["x"])
     ax.set_ylim(*lim["y"])
     ax.set_zlim(*lim["z"])
-    ax.set_box_aspect(tuple(float(np.ptp(lim[k])) for k in "xyz"), zoom=zoom)
+    ax.set_box_aspect(tuple(float(np.ptp(lim[k])) * (1.0 if k == "x" else stretch) for k in "xyz"), zoom=zoom)
     ax.set_xlabel("x (mm)", fontsize=7)
     ax.set_ylabel("y (mm)", fontsize=7)
     ax.set_zlabel("z (mm)", fontsize=7)
@@ -209,11 +210,20 @@ def draw_sections(ax, sec, dx_mm, cmap="viridis", vlim=None):
     return out
 
 
+def box_stretch(box_cells, most=3.0) -> float:
+    """How many times a box's y and z are drawn against its x: 1 for a box no longer than twice its
+    width, else up to `most` (Fig 4's 100 x 15 x 15 strip chamber: 3), so a strip is not a line."""
+    nx, ny = box_cells[0], box_cells[1]
+    return 1.0 if nx <= 2 * ny else float(min(most, nx / (2.0 * ny)))
+
+
 def draw_panel(ax, snap, dx_mm, kscale, box_cells, title=None, sections=None, zoom=1.0, vlim=None):
     """One 3D panel: the sheet in the chamber's box (box_cells: nx, ny, nz), coloured by K / kscale,
-    and the flow and reactant of `sections` (load_sections) where given.  Returns
-    (K mappable, draw_sections' dict or None)."""
+    and the flow and reactant of `sections` (load_sections) where given; a long box's y and z are
+    drawn box_stretch times their scale.  Returns (K mappable, draw_sections' dict or None, the
+    stretch)."""
     box_mm = tuple(n * dx_mm for n in box_cells)
     flow = draw_sections(ax, sections, dx_mm, vlim=vlim) if sections is not None else None
-    m = draw_sheet(ax, snap, dx_mm, kscale, title=title, box_mm=box_mm, zoom=zoom)
-    return m, flow
+    stretch = box_stretch(box_cells)
+    m = draw_sheet(ax, snap, dx_mm, kscale, title=title, box_mm=box_mm, zoom=zoom, stretch=stretch)
+    return m, flow, stretch

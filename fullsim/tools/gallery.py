@@ -114,9 +114,10 @@ def gallery_png(runs, rows, path, dpi=90):
         dx_mm = float(cfg["domain"]["dx"]) * 1e3
         ax = fig.add_subplot(1, n, q + 1, projection="3d")
         axes.append(ax)
-        m, flow = draw.draw_panel(ax, snap, dx_mm, kscale, tuple(int(v) for v in cfg["domain"]["shape"]),
-                                  sections=draw.load_sections(run["snap_path"]))
+        m, flow, stretch = draw.draw_panel(ax, snap, dx_mm, kscale, tuple(int(v) for v in cfg["domain"]["shape"]),
+                                           sections=draw.load_sections(run["snap_path"]))
         speed = f", flow max {flow['speed_um_s']:.2g} um/s" if flow is not None else ""
+        speed += f", y and z {stretch:g} x" if stretch != 1.0 else ""
         ax.set_title(f"{row['scene']}: {row['time_min']:.0f} min, {row['label']}\nwall {row['wall_min']:.0f} min"
                      f"{speed}", fontsize=8)
     fig.colorbar(m, ax=axes, shrink=0.5, location="bottom", aspect=40,

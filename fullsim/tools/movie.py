@@ -106,9 +106,9 @@ def render_frames(snaps, nodes, dx=None, box=None, sections=None):
     for s, sec in zip(snaps, sections):
         ax.clear()
         if in_box:
-            _, flow = draw.draw_panel(ax, s, dx_mm, kscale, box, sections=sec, vlim=vlim)
+            _, flow, stretch = draw.draw_panel(ax, s, dx_mm, kscale, box, sections=sec, vlim=vlim)
         else:
-            flow = None
+            flow, stretch = None, 1.0
             draw.draw_sheet(ax, s, dx_mm, kscale, limits=lim)
             for a, k in ((ax.set_xlabel, "x"), (ax.set_ylabel, "y"), (ax.set_zlabel, "z")):
                 a(f"{k} ({unit})")
@@ -116,6 +116,7 @@ def render_frames(snaps, nodes, dx=None, box=None, sections=None):
             conc_bar = fig.colorbar(flow["mappable"], ax=ax, shrink=0.5, pad=0.02, location="left",
                                     label=f"{flow['species']} (mol/m$^3$) on the mid-planes")
         speed = f", flow max {flow['speed_um_s']:.2g} um/s" if flow is not None else ""
+        speed += f", y and z {stretch:g} x" if stretch != 1.0 else ""
         ax.set_title(f"t = {s['time_s'] / 60.0:.2f} min{speed}", fontsize=12)
         fig.canvas.draw()
         frames.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())

@@ -117,7 +117,19 @@ def test_a_panel_draws_the_sheet_in_its_chamber():
 
     s = _snap(2.0)
     ax = Figure().add_subplot(projection="3d")
-    m, flow = draw.draw_panel(ax, s, dx_mm=0.1, kscale=draw.curvature_scale([s]), box_cells=(40, 40, 15))
-    assert flow is None
+    m, flow, stretch = draw.draw_panel(ax, s, dx_mm=0.1, kscale=draw.curvature_scale([s]), box_cells=(40, 40, 15))
+    assert flow is None and stretch == 1.0
     assert ax.get_xlim() == pytest.approx((0, 4.0)) and ax.get_zlim() == pytest.approx((0, 1.5))
     assert np.allclose(ax.get_box_aspect() / ax.get_box_aspect()[0], [1, 1, 15 / 40])
+
+
+def test_a_strips_box_is_stretched_in_y_and_z_and_says_by_how_much():
+    from matplotlib.figure import Figure
+
+    assert draw.box_stretch((40, 40, 15)) == 1.0 and draw.box_stretch((100, 15, 15)) == 3.0
+    assert draw.box_stretch((45, 15, 15)) == 1.5
+    s = _snap(1.0, nodes=(30, 5), spacing=3.0)
+    ax = Figure().add_subplot(projection="3d")
+    _, _, k = draw.draw_panel(ax, s, dx_mm=0.1, kscale=draw.curvature_scale([s]), box_cells=(100, 15, 15))
+    a = ax.get_box_aspect()
+    assert k == 3.0 and np.allclose(a / a[0], [1.0, 3 * 0.15, 3 * 0.15])
