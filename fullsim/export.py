@@ -54,12 +54,16 @@ _FIELDS_RE = re.compile(r"^fields(_\d+)?\.npz$")
 
 
 # ---------------------------------------------------------------- writing during a run
-def fluid_path(snapshot_path):
-    """The fluid file that belongs to a sheet snapshot: snapshot_X.npz -> fluid_X.npz, same folder."""
+def _beside(snapshot_path, prefix):
     p = Path(snapshot_path)
     if not p.name.startswith(SNAPSHOT_PREFIX):
         raise ValueError(f"{p.name}: a sheet snapshot is named {SNAPSHOT_PREFIX}*.npz")
-    return p.with_name(FLUID_PREFIX + p.name[len(SNAPSHOT_PREFIX):])
+    return p.with_name(prefix + p.name[len(SNAPSHOT_PREFIX):])
+
+
+def fluid_path(snapshot_path):
+    """The fluid file that belongs to a sheet snapshot: snapshot_X.npz -> fluid_X.npz, same folder."""
+    return _beside(snapshot_path, FLUID_PREFIX)
 
 
 def write_fluid_snapshot(sim, path):
@@ -84,10 +88,7 @@ def write_fluid_snapshot(sim, path):
 
 def sections_path(snapshot_path):
     """The mid-plane file that belongs to a sheet snapshot: snapshot_X.npz -> sections_X.npz."""
-    p = Path(snapshot_path)
-    if not p.name.startswith(SNAPSHOT_PREFIX):
-        raise ValueError(f"{p.name}: a sheet snapshot is named {SNAPSHOT_PREFIX}*.npz")
-    return p.with_name(SECTIONS_PREFIX + p.name[len(SNAPSHOT_PREFIX):])
+    return _beside(snapshot_path, SECTIONS_PREFIX)
 
 
 def mid_plane(a, axis):
