@@ -128,6 +128,9 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=2,
                     help="with --rerun-3d: scene runs at a time, one thread each (default 2); an unfinished "
                          "run in RESULTS/<scene> is resumed")
+    ap.add_argument("--until", type=float, default=None, metavar="MINUTES",
+                    help="with --rerun-3d: each scene run stops after this many wall minutes with a checkpoint; "
+                         "the same command goes on with it")
     ap.add_argument("--with-3d", type=float, default=None, metavar="MINUTES",
                     help="also run the 3D scenes of Figs 1-4 for MINUTES of simulated time each into DIR/3d")
     ap.add_argument("--movies", action="store_true",
@@ -136,6 +139,9 @@ def main(argv=None) -> int:
     ap.add_argument("--gif-dir", type=Path, default=Path("docs/figures/movies"),
                     help="with --movies: where the GIFs go (default docs/figures/movies)")
     args = ap.parse_args(argv)
+    if args.until is not None and not args.until > 0:
+        print(f"error: --until = {args.until} is not allowed: it must be > 0 wall minutes", file=sys.stderr)
+        return 2
     if args.with_3d is not None and not args.with_3d > 0:
         print(f"error: --with-3d = {args.with_3d} is not allowed: it must be > 0 minutes",
               file=sys.stderr)
@@ -144,7 +150,7 @@ def main(argv=None) -> int:
     if args.rerun_3d is not None:
         from .three_d import rerun_3d
         try:
-            rc = rerun_3d(args.results, args.rerun_3d, jobs=args.jobs)
+            rc = rerun_3d(args.results, args.rerun_3d, jobs=args.jobs, until=args.until)
         except ValueError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2

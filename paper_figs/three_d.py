@@ -238,13 +238,16 @@ def load_profiles(path: Path) -> tuple[dict, str]:
 
 # ---- rerunning the 3D side (hours for Figs 1-4; not part of the default command)
 
-def scene_command(results: Path, scene: str) -> list[str]:
+def scene_command(results: Path, scene: str, until: float | None = None) -> list[str]:
     """The run of `scene` to its caption time into RESULTS/<scene>; an unfinished run there is
-    resumed (bit-exact), a finished one rerun from the start."""
+    resumed (bit-exact), a finished one rerun from the start.  until: wall minutes after which the
+    run stops with a checkpoint (fullsim run --until), to be resumed by the same command."""
     d = Path(results) / scene
     cmd = [sys.executable, "-m", "fullsim", "run", scene, "--out", str(d), "--no-progress"]
     if unfinished(d):
         cmd += ["--resume", str(d)]
+    if until is not None:
+        cmd += ["--until", f"{until:g}"]
     return cmd
 
 
@@ -270,17 +273,18 @@ def run_all(commands, jobs: int = 2) -> int:
     return worst
 
 
-def rerun_3d(results: Path, names, jobs: int = 2) -> int:
+def rerun_3d(results: Path, names, jobs: int = 2, until: float | None = None) -> int:
     """Run each named 3D scene to its caption time into RESULTS/<scene> (scene_command: its own
-    process, `jobs` at a time, an unfinished run resumed) and each named validation pair
-    ('fig6', 'fig8', or 'validation' for both) into RESULTS/validation/profiles_<pair>.npz."""
+    process, `jobs` at a time, an unfinished run resumed, each stopped after `until` wall minutes)
+    and each named validation pair ('fig6', 'fig8', or 'validation' for both) into
+    RESULTS/validation/profiles_<pair>.npz."""
     results = Path(results)
     scenes = sorted({s for panels in FIGS_3D.values() for _, s, _ in panels})
     names = list(names) or scenes + ["validation"]
     bad = [n for n in names if n not in scenes and n not in PAIRS_3D and n != "validation"]
     if bad:
         raise ValueError(f"--rerun-3d {bad}: unknown; known {scenes + list(PAIRS_3D) + ['validation']}")
-    worst = run_all([scene_command(results, n) for n in names if n in scenes], jobs)
+    worst = run_all([scene_command(results, n, until) for n in names if n in scenes], jobs)
     pairs = [p for p in PAIRS_3D if p in names or "validation" in names]
     if pairs:
         from validation.compare import compare_pair

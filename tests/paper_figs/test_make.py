@@ -288,6 +288,9 @@ def test_rerun_3d_resumes_an_unfinished_run_and_reruns_a_finished_one(tmp_path):
         assert cmd[cmd.index("--resume") + 1] == str(d)
     assert "--resume" not in three_d.scene_command(tmp_path, "fig2b")
     assert "--resume" not in three_d.scene_command(tmp_path, "fig3b")      # nothing there yet
+    cmd = three_d.scene_command(tmp_path, "fig2c", until=45.0)
+    assert cmd[cmd.index("--until") + 1] == "45" and "--resume" in cmd
+    assert "--until" not in three_d.scene_command(tmp_path, "fig2c")
 
 
 def test_run_all_keeps_jobs_running_and_returns_the_worst_code(monkeypatch):
