@@ -275,24 +275,41 @@ def rest_height(sheet_table):
     return float(w) if w is not None else float(sheet_table.get("r0_dx", R0_DEFAULT))
 
 
+def _run_sheet_table(d):
+    """(the [sheet] table of the run in folder d, the file it came from): its meta.json, else (a run
+    still going) the configuration its checkpoint.npz saves; (None, None) when neither says."""
+    try:
+        if (d / "meta.json").exists():
+            return json.loads((d / "meta.json").read_text())["config"]["sheet"], "meta.json"
+        if (d / "checkpoint.npz").exists():
+            from ..checkpoint import CONFIG_KEY
+            with np.load(d / "checkpoint.npz") as z:
+                if CONFIG_KEY in z.files:
+                    return json.loads(str(z[CONFIG_KEY]))["sheet"], "checkpoint.npz"
+    except (ValueError, KeyError, TypeError, OSError):
+        pass
+    return None, None
+
+
 def load(path, nodes=None):
     """(positions, nodes, r0, b0, where the node counts came from) of a snapshot .npz: node counts
-    from --nodes, else the file, else the run's meta.json beside it, else inferred from bond lengths."""
+    from --nodes, else the file, else its run's configuration beside it (meta.json, or the
+    checkpoint of a run still going), else inferred from bond lengths; r0 and b0 from that
+    configuration, else the defaults."""
     path = Path(path)
     with np.load(path) as z:
         pos = np.asarray(z["positions"], float)
         file_nodes = tuple(int(v) for v in z["nodes"]) if "nodes" in z.files else None
     r0, b0 = R0_DEFAULT, B0_DEFAULT
     meta_nodes = None
-    meta = path.parent / "meta.json"
-    if meta.exists():
+    sheet, where = _run_sheet_table(path.parent)
+    if sheet is not None:
         try:
-            sheet = json.loads(meta.read_text())["config"]["sheet"]
             meta_nodes = tuple(int(v) for v in sheet["nodes"]) if "nodes" in sheet else None
             r0, b0 = rest_height(sheet), float(sheet.get("spacing_dx", b0))
         except (ValueError, KeyError, TypeError):
             pass
-    for src, n in (("--nodes", nodes), ("file", file_nodes), ("meta.json", meta_nodes)):
+    for src, n in (("--nodes", nodes), ("file", file_nodes), (where, meta_nodes)):
         if n is not None:
             return pos, tuple(n), r0, b0, src
     return pos, infer_nodes(pos, b0), r0, b0, "bond lengths"

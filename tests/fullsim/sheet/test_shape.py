@@ -220,6 +220,14 @@ def test_cli_prints_one_json_line_and_nodes_overrides(tmp_path, capsys):
     shape.main([str(f)])
     r = json.loads(capsys.readouterr().out)
     assert (r["label"], r["nodes_from"], r["r0"]) == ("bowl", "meta.json", 1.3)
+    # a run still going: its checkpoint's configuration (the rest height 3 dx lifts nothing)
+    (tmp_path / "meta.json").unlink()
+    np.savez(f, positions=square("bowl") + np.array([0.0, 0.0, 1.7]))
+    np.savez(tmp_path / "checkpoint.npz", scene_config_json=np.array(json.dumps(
+        {"sheet": {"nodes": [N, N], "wall_r0_dx": 3.0}})))
+    shape.main([str(f)])
+    r = json.loads(capsys.readouterr().out)
+    assert (r["label"], r["nodes_from"], r["r0"]) == ("bowl", "checkpoint.npz", 3.0)
     with pytest.raises(SystemExit):
         shape.main([str(f), "--nodes", "10", "10"])
     with pytest.raises(SystemExit):
