@@ -8,8 +8,10 @@ import pytest
 from fullsim.tools import branches
 
 # the lift scene on the small box of tests/fullsim/sheet/test_contact.py, the contact resolved (3 dx)
-SMALL = ["domain.shape=[24, 24, 16]", "sheet.nodes=[8, 8]", "scene.threads=1", "sheet.snapshots=[]",
-         "domain.dt=3.34e-2", "sheet.initial_height_r0=1.0", "sheet.wall_r0_dx=3.0"]
+BASE = ["domain.shape=[24, 24, 16]", "sheet.nodes=[8, 8]", "scene.threads=1", "sheet.snapshots=[]",
+        "domain.dt=3.34e-2", "sheet.initial_height_r0=1.0", "sheet.wall_r0_dx=3.0"]
+# double, as test_contact's numbers are, and as the rest of the suite compiles the driver
+SMALL = BASE + ["fluid.precision='double'"]
 CRIT = dict(window=5.0, tol=0.05, cap=10.0, check=5.0)
 
 
@@ -133,11 +135,11 @@ def test_precision_is_recorded_and_a_double_branch_is_not_continued_in_single(tm
     out.mkdir()
     crit = branches.Criterion(**CRIT)
     # a branch written before the option: no precision key, no fluid.precision among its sets
-    old = {"scene": "lift", "param": "lift.weights", "values": [0.0], "sets": SMALL, "down": True,
+    old = {"scene": "lift", "param": "lift.weights", "values": [0.0], "sets": BASE, "down": True,
            **crit.as_dict()}
     (out / "branches.json").write_text(json.dumps(old))
     with pytest.raises(ValueError, match=r"differs in \['precision'\].*--precision double"):
-        branches.branches("lift", "lift.weights", [0.0], SMALL, out, crit, log=lambda s: None)
+        branches.branches("lift", "lift.weights", [0.0], BASE, out, crit, log=lambda s: None)
     with pytest.raises(ValueError, match="another command"):   # what single would have written
-        branches.branches("lift", "lift.weights", [0.0], SMALL + ["fluid.precision='single'"], out, crit,
+        branches.branches("lift", "lift.weights", [0.0], BASE + ["fluid.precision='single'"], out, crit,
                           precision="double", log=lambda s: None)
