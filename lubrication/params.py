@@ -113,6 +113,7 @@ def from_3d_scene(scene, sets=(), enzyme: str | None = None) -> tuple[PhysicalPa
     from fullsim.chemistry import chemical
     from fullsim.chemistry import enzyme as enzyme_of
     from fullsim.scene import load_scene
+    from fullsim.sheet.section import OUTPUT_KEYS
     from fullsim.sheet.spec import parse_sheet, wall_r0
 
     cfg = load_scene(scene, list(sets))
@@ -135,8 +136,7 @@ def from_3d_scene(scene, sets=(), enzyme: str | None = None) -> tuple[PhysicalPa
     enz = enzyme_of(enzyme)
     sub = chemical(enz.substrate)
     key, sp = species[sub.name]
-    spec = parse_sheet({k: v for k, v in sh.items() if k not in ("sample_every", "snapshots", "checkpoint_every",
-                                                                  "snapshot_fields", "incompressible_advection")})
+    spec = parse_sheet({k: v for k, v in sh.items() if k not in OUTPUT_KEYS})
     H = nz * dx
     vals = dict(L=nx * dx, H=H, h0=spec.initial_height_r0 * wall_r0(spec) * dx,
                 F=spec.kappa_b / (spec.spacing_dx * dx), g=float(f["gravity"]),

@@ -299,7 +299,6 @@ def make_movies(results: Path, gif_dir: Path, scenes=None, fps: float = 2.0) -> 
     fullsim.sheet.draw, with the flow and the reactant where the run wrote the mid-planes):
     RESULTS/<scene>/movie.mp4 (640 x 480) and GIF_DIR/<scene>.gif at half that size for the
     README.  Returns (scene, what was written or why not) per scene."""
-    from fullsim.sheet.draw import load_sections
     from fullsim.tools import movie
 
     scenes = scenes or [scene for panels in FIGS_3D.values() for _, scene, _ in panels]
@@ -307,17 +306,13 @@ def make_movies(results: Path, gif_dir: Path, scenes=None, fps: float = 2.0) -> 
     done = []
     for scene in scenes:
         d = Path(results) / scene
-        snaps = movie.load_snapshots(d) if d.is_dir() else []
-        if not snaps:
+        frames, flow = movie.run_frames(d)
+        if not frames:
             done.append((scene, f"no snapshots in {d}"))
             continue
-        nodes, dx, box = movie._run_geometry(d, len(snaps[0]["positions"]))
-        sections = [load_sections(d / s["file"]) for s in snaps]
-        frames = movie.render_frames(snaps, nodes, dx, box, sections)
         movie.write_movie(frames, d / "movie.mp4", fps)
         gif_dir.mkdir(parents=True, exist_ok=True)
         movie.write_movie([f[::2, ::2] for f in frames], gif_dir / f"{scene}.gif", fps)
-        flow = sum(s is not None for s in sections)
         done.append((scene, f"{len(frames)} frames ({flow} with the flow): {d / 'movie.mp4'}, "
                             f"{gif_dir / (scene + '.gif')}"))
     return done

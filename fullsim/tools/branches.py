@@ -279,11 +279,12 @@ def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=Tru
     """Run (or continue) the branches; returns the rows of the finished points.
 
     precision: the fluid's (fluid.precision; a --set of it in `sets` wins).  Single is the default:
-    on fig2b's dome it follows double to 0.01 dx (docs/results/2026-12-20-single-precision.md), far
-    inside the time step's error, at 2.4 x the speed."""
+    on fig2b's dome it follows double to 8.3e-7 dx over 260 minutes
+    (docs/results/2026-12-20-single-precision.md), far inside the time step's error, at 2.4 x the speed."""
     from ..sweep import validate_point
 
-    sets = [f"fluid.precision={precision!r}", *sets]
+    user_sets = list(sets)
+    sets = [f"fluid.precision={precision!r}", *user_sets]
     crit = crit or Criterion()
     values = [float(v) for v in values]
     if len(values) < 1 or not all(math.isfinite(v) for v in values):
@@ -296,7 +297,6 @@ def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=Tru
         validate_point(scene, list(sets) + [f"{key}={v!r}"])
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    user_sets = list(sets[1:])
     spec = {"scene": scene, "param": key, "values": values, "sets": user_sets, "down": down, **crit.as_dict(),
             "precision": precision_of(sets)}
     if down_only:
@@ -370,7 +370,7 @@ def main(argv=None):
                     help="the values, highest first, as the down branch, the first from t = 0")
     ap.add_argument("--until", type=float, default=None, metavar="MINUTES", help="wall-clock limit of this call")
     ap.add_argument("--precision", choices=("single", "double"), default="single",
-                    help="the fluid's precision (default single: 0.01 dx from double on fig2b's dome at 2.4 x the "
+                    help="the fluid's precision (default single: 8.3e-7 dx from double on fig2b's dome at 2.4 x the "
                          "speed; a --set fluid.precision wins); branches run before this option are double")
     ap.add_argument("--checkpoint-every", type=float, default=5.0, metavar="MINUTES",
                     help="wall minutes between checkpoints of the point in progress (5)")

@@ -142,17 +142,26 @@ def write_movie(frames, out, fps):
     return out
 
 
-def make_movie(run_dir, out, fps=4.0):
-    """Render and write the movie of RUN; returns the number of frames."""
+def run_frames(run_dir):
+    """(frames, how many of them show the flow) of RUN's snapshots, in the run's own geometry and
+    with its mid-planes where it wrote them; ([], 0) without snapshots."""
     from ..sheet.draw import load_sections
 
-    snaps = load_snapshots(run_dir)
+    snaps = load_snapshots(run_dir) if Path(run_dir).is_dir() else []
     if not snaps:
-        raise SystemExit(f"error: {run_dir}: no {SNAPSHOT_PREFIX}*.npz")
+        return [], 0
     nodes, dx, box = _run_geometry(run_dir, len(snaps[0]["positions"]))
     sections = [load_sections(Path(run_dir) / s["file"]) for s in snaps]
-    write_movie(render_frames(snaps, nodes, dx, box, sections), out, fps)
-    return len(snaps)
+    return render_frames(snaps, nodes, dx, box, sections), sum(s is not None for s in sections)
+
+
+def make_movie(run_dir, out, fps=4.0):
+    """Render and write the movie of RUN; returns the number of frames."""
+    frames, _ = run_frames(run_dir)
+    if not frames:
+        raise SystemExit(f"error: {run_dir}: no {SNAPSHOT_PREFIX}*.npz")
+    write_movie(frames, out, fps)
+    return len(frames)
 
 
 def main(argv=None):
