@@ -314,9 +314,10 @@ def fused_step_f32(fs, fd, rho, u, F, nx, ny, nz, wp, wm):
                 u[2, c] = ut[2, k]
 
 
-@njit(cache=True)  # serial: a few percent of the cells; threads would cost more than they save
+@njit(parallel=True, cache=True)
 def fill_ghosts(fs, dst_q, dst_p, src_q, src_p):
     """Halo of the pull scheme: bounce-back links (src = opposite population of the
-    fluid cell itself) and periodic links (src = same population, wrapped cell)."""
-    for k in range(dst_q.size):
+    fluid cell itself) and periodic links (src = same population, wrapped cell).  Every ghost is
+    written by one link and read by none (lbm.boundary_links), so the links run in parallel."""
+    for k in prange(dst_q.size):
         fs[dst_q[k], dst_p[k]] = fs[src_q[k], src_p[k]]

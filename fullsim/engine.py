@@ -373,7 +373,7 @@ class Simulation:
                 bool(ext.any()),
                 C, Cn, src, j["D"], j["scheme"], j["kinds"], j["cw"], incompressible, *self.periodic,
                 j["buoyancy"], j["beta"], j["C_ref"], float(self.gravity_lu), j["P"], j["mean"],
-                *j["walls"], *sheet_args, field, has_field, every, *self._every_buffers(sheet_args[0].shape[0]))
+                *j["walls"], *sheet_args, field, has_field, every, *self._every_buffers())
             if parity:
                 self._f, self._f_new = self._f_new, self._f
             if cparity and ns:
@@ -387,15 +387,13 @@ class Simulation:
             if self.check_every and self.time_step % self.check_every == 0:
                 self.check()
 
-    def _every_buffers(self, nodes):
+    def _every_buffers(self):
         """The driver's work arrays for species_every > 1 (tiny placeholders at 1)."""
-        from .sheet import kernel
-
         if self.species_every == 1 or self.conc is None:
-            return np.zeros((3, 1, 1, 1), self.dtype), kernel.support_buffer(0, self.dtype)
+            return np.zeros((3, 1, 1, 1), self.dtype), np.zeros((3, 1, 1, 1), self.dtype)
         b = getattr(self, "_every_buf", None)
-        if b is None or b[1].shape[0] != nodes:
-            b = self._every_buf = (np.zeros_like(self.u), kernel.support_buffer(nodes, self.dtype))
+        if b is None:
+            b = self._every_buf = (np.zeros_like(self.u), np.zeros_like(self.body_force))
         return b
 
     def check(self):

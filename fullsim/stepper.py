@@ -84,8 +84,8 @@ def advance(nsteps, t0,
             # a fixed force field added after the buoyancy (the [lift] table); has_field False: none
             field, has_field,
             # the species every `every` steps (D above is then every x D_lu): uk, the velocity x every, and
-            # fsave, the force of the sheet's support cells before the spreading (both unused at every = 1)
-            every, uk, fsave):
+            # fbase, F's shape: the force of the last species pass, without the sheet's (both unused at every = 1)
+            every, uk, fbase):
     """Advance nsteps steps from time step t0.  Returns (steps done, status, f parity, C parity): status
     OK or NODE_NOT_FINITE / NODE_OUTSIDE (the step it stopped in is not done); f parity 1 when the last
     step left the populations in fd, C parity 1 when the concentrations are in Cn (the caller swaps).
@@ -96,8 +96,9 @@ def advance(nsteps, t0,
     every > 1 (domain.species_every): the wall and node reactions and the species pass run at the
     steps t with t % every == 0, by every x dt (every x the reactions' amounts, D = every x D_lu,
     the velocity every x u); the sheet moves every step.  F then holds the buoyancy (+ ext,
-    + field) of the last pass at the start of every step: the sheet's support cells are saved before
-    its force is spread and put back after the fluid step, so F returns exactly to that base."""
+    + field) of the last pass at the start of every step: fbase keeps that base, F is reset to it
+    before the sheet's force is spread (one contiguous copy a step, cheaper than saving and
+    restoring the sheet's support cells), and F holds it again on return."""
     ns, nx, ny, nz = C.shape
     N = nx * ny * nz
     nn = pos.shape[0]
@@ -107,6 +108,8 @@ def advance(nsteps, t0,
     parity = 0
     cparity = 0
     hold = every > 1 and ns > 0 and nn > 0   # the sheet's force is taken back out of F after each step
+    if hold:
+        copy_into(F, fbase)                  # F is the base on entry
     for i in range(nsteps):
         t = t0 + i
         species_now = ns > 0 and t % every == 0
@@ -133,9 +136,13 @@ def advance(nsteps, t0,
                         for q in range(3):
                             pos[p, q] += mobility * node_forces[p, q]
                 if not _all_finite(pos):
+                    if hold:
+                        copy_into(fbase, F)
                     return i, NODE_NOT_FINITE, parity, cparity
             started[0] = True
             if t % CHECK_INSIDE_EVERY == 0 and not _inside(pos, nx, ny, nz):
+                if hold:
+                    copy_into(fbase, F)
                 return i, NODE_OUTSIDE, parity, cparity
             kernel.node_weights(pos, nx, ny, nz, I0, W)
             network.sheet_forces(pos, bonds, rest, kappa_s, triplets, cbend, box, eps, omega, r0, r0w, weight,
@@ -173,16 +180,28 @@ def advance(nsteps, t0,
                 F[q] += field[q]
         if nn > 0:
             if hold:
-                kernel.save_support(F, I0, fsave)
+                if species_now:
+                    copy_into(F, fbase)
+                else:
+                    copy_into(fbase, F)
             kernel.spread_weighted(fnode, I0, W, F)               # the sheet's force
         # 6. fluid
         K.fill_ghosts(fs, links_dq, links_dp, links_sq, links_sp)
         fluid_kernel(fs, fd, rho1, u1, F1, nx, ny, nz, wp, wm)
         fs, fd = fd, fs
         parity = 1 - parity
-        if hold:
-            kernel.restore_support(F, I0, fsave)
+    if hold:
+        copy_into(fbase, F)
     return nsteps, OK, parity, cparity
+
+
+@njit(cache=True)
+def copy_into(a, b):
+    """b[...] = a (same shape), one contiguous pass."""
+    x = a.reshape(a.size)
+    y = b.reshape(b.size)
+    for i in range(x.size):
+        y[i] = x[i]
 
 
 @njit(cache=True)

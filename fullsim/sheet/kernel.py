@@ -114,11 +114,11 @@ def _weights(x, n, w):
     return i0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def node_weights(positions, nx, ny, nz, I0, W):
     """Kernel weights of every node, computed once and reused (interpolation, spreading, reactions):
     I0[p, d] = first cell index along axis d, W[p, d, :] = the SUPPORT renormalised 1D weights."""
-    for p in range(positions.shape[0]):
+    for p in numba.prange(positions.shape[0]):
         I0[p, 0] = _weights(positions[p, 0], nx, W[p, 0])
         I0[p, 1] = _weights(positions[p, 1], ny, W[p, 1])
         I0[p, 2] = _weights(positions[p, 2], nz, W[p, 2])
@@ -159,13 +159,13 @@ def interpolate_weighted(field, I0, W, out):
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def _interpolate3(field, I0, W, out):
     """interpolate_weighted of a 3-component field (the velocity): the three sums side by side, each
     with its terms in the same order (bit-identical), so that they are three independent chains of
     additions instead of one three times as long (the loop is bound by the addition's latency)."""
     _, nx, ny, nz = field.shape
-    for p in range(I0.shape[0]):
+    for p in numba.prange(I0.shape[0]):   # each node's sums alone: the threads change no bit
         i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
         z0, z1, z2, z3 = _clamp(k0, nz), _clamp(k0 + 1, nz), _clamp(k0 + 2, nz), _clamp(k0 + 3, nz)
         w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
@@ -224,57 +224,41 @@ def spread_weighted(values, I0, W, out):
     return out
 
 
-@numba.njit(cache=True)
-def _copy_support(out, I0, buf, to_buf):
-    """buf[n, k] <- out[k] (to_buf) or out[k] <- buf[n, k] on the support cells of node n, clamped as in
-    spread_weighted."""
-    ncomp, nx, ny, nz = out.shape
-    for p in range(I0.shape[0]):
-        i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
-        for q in range(ncomp):
-            for a in range(SUPPORT):
-                x = _clamp(i0 + a, nx)
-                for b in range(SUPPORT):
-                    y = _clamp(j0 + b, ny)
-                    for c in range(SUPPORT):
-                        z = _clamp(k0 + c, nz)
-                        if to_buf:
-                            buf[p, q, a, b, c] = out[q, x, y, z]
-                        else:
-                            out[q, x, y, z] = buf[p, q, a, b, c]
+SPREAD_SLABS = 8   # x-slabs of the parallel spreading: a few per thread (not read from numba, which
+                   # would keep the driver out of the cache)
 
 
-@numba.njit(cache=True)
-def save_support(out, I0, buf):
-    """buf holds out's values on the nodes' support cells: the values restore_support writes back, so
-    that out returns exactly to what it was before the spreading."""
-    _copy_support(out, I0, buf, True)
-
-
-@numba.njit(cache=True)
-def restore_support(out, I0, buf):
-    """Write save_support's values back (all were read before any spreading, so the order of the
-    overlapping supports does not matter)."""
-    _copy_support(out, I0, buf, False)
-
-
-def support_buffer(n, dtype=np.float64):
-    return np.zeros((n, 3, SUPPORT, SUPPORT, SUPPORT), dtype)
-
-
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def _spread3(values, I0, W, out):
     """spread_weighted of 3 components (the force), the components inside the cell loop: every cell
     still receives the nodes' contributions in node order (bit-identical), with the indices and
-    weights computed once for the three."""
+    weights computed once for the three.  In parallel by slabs of x: each thread walks all nodes in
+    order and adds only into its own slab's cells, so no two threads write one cell and each cell's
+    sum keeps its order."""
+    _, nx, ny, nz = out.shape
+    nslab = min(nx, SPREAD_SLABS)
+    for s in numba.prange(nslab):
+        xlo = s * nx // nslab
+        xhi = (s + 1) * nx // nslab
+        _spread3_slab(values, I0, W, out, xlo, xhi)
+    return out
+
+
+@numba.njit(cache=True)
+def _spread3_slab(values, I0, W, out, xlo, xhi):
+    """_spread3 into the cells xlo <= x < xhi only."""
     _, nx, ny, nz = out.shape
     for p in range(I0.shape[0]):
         i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
+        if _clamp(i0 + SUPPORT - 1, nx) < xlo or _clamp(i0, nx) >= xhi:   # the (clamped) support misses the slab
+            continue
         z0, z1, z2, z3 = _clamp(k0, nz), _clamp(k0 + 1, nz), _clamp(k0 + 2, nz), _clamp(k0 + 3, nz)
         w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
         v0, v1, v2 = values[p, 0], values[p, 1], values[p, 2]
         for a in range(SUPPORT):
             x = _clamp(i0 + a, nx)
+            if x < xlo or x >= xhi:
+                continue
             wa = W[p, 0, a]
             for b in range(SUPPORT):
                 y = _clamp(j0 + b, ny)
@@ -292,7 +276,6 @@ def _spread3(values, I0, W, out):
                 out[2, x, y, z1] += c1 * v2
                 out[2, x, y, z2] += c2 * v2
                 out[2, x, y, z3] += c3 * v2
-    return out
 
 
 def weights_arrays(n):

@@ -1,5 +1,6 @@
 """The jitted multi-step driver (fullsim.stepper) against the Python step it replaces, and its new
 kernels against their numpy references."""
+import numba
 import numpy as np
 import pytest
 
@@ -195,6 +196,51 @@ def test_weights_once_give_interpolate_and_spread():
     spread = kernel.spread(vals, pos, np.zeros_like(u))
     assert np.array_equal(kernel.spread_weighted(vals, I0, W, np.zeros_like(u)), spread)
     np.testing.assert_allclose(kernel.interpolate(u, pos), kernel.interpolate_reference(u, pos), atol=1e-14)
+
+
+def _spread_serial(vals, I0, W, out):
+    """The node-by-node spreading, in the loop order of spread_weighted (numpy, for bit-comparison)."""
+    nx, ny, nz = out.shape[1:]
+    for p in range(I0.shape[0]):
+        for q in range(3):
+            for a in range(4):
+                x = min(max(I0[p, 0] + a, 0), nx - 1)
+                for b in range(4):
+                    y = min(max(I0[p, 1] + b, 0), ny - 1)
+                    wab = W[p, 0, a] * W[p, 1, b]
+                    for c in range(4):
+                        z = min(max(I0[p, 2] + c, 0), nz - 1)
+                        out[q, x, y, z] += (wab * W[p, 2, c]) * vals[p, q]
+    return out
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_spreading_by_slabs_keeps_every_cells_sum_in_node_order(threads):
+    """The threads' x-slabs write disjoint cells and add in node order: bit-identical to the serial
+    loop, also for nodes next to the walls (clamped supports) and for any partition into slabs."""
+    rng = np.random.default_rng(7)
+    shape = (11, 6, 5)
+    n = 40
+    pos = rng.uniform(0.05, 1, size=(n, 3)) * (np.array(shape) - 0.1)
+    pos[:4, 0] = [0.1, 0.6, shape[0] - 0.2, shape[0] - 0.7]       # against the x walls
+    I0, W = kernel.weights_arrays(n)
+    kernel.node_weights(pos, *shape, I0, W)
+    vals = rng.normal(size=(n, 3))
+    ref = _spread_serial(vals, I0, W, np.zeros((3,) + shape))
+    slabs = np.zeros((3,) + shape)
+    for lo, hi in ((0, 1), (1, 4), (4, 5), (5, 11)):
+        kernel._spread3_slab(vals, I0, W, slabs, lo, hi)
+    assert np.array_equal(slabs, ref)
+    before = numba.get_num_threads()
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    try:
+        got = kernel.spread_weighted(vals, I0, W, np.zeros((3,) + shape))
+        u = rng.normal(size=(3,) + shape)
+        interp = kernel.interpolate_weighted(u, I0, W, np.empty((n, 3)))
+    finally:
+        numba.set_num_threads(before)
+    assert np.array_equal(got, ref)
+    assert np.array_equal(interp, kernel.interpolate(u, pos))
 
 
 def test_node_leaving_the_box_stops_with_the_coupler_message():
