@@ -12,8 +12,10 @@ Words (``LABELS``):
   result then also holds ``lifted_shape``, the label of the same sheet lowered onto the floor);
 * squares: ``dome`` (centre highest, rim on the floor, K > 0 at the centre); ``bowl`` (corners and
   mid-edges raised, centre on the floor, no edge past vertical); ``envelope`` (all four edges folded
-  up past vertical, back over the sheet); ``roll`` (two opposite mid-edges raised, the other two on
-  the floor, curved about one axis only, K ~ 0); ``wing`` (one diagonal pair of corners raised, the
+  up past vertical, back over the sheet); ``roll`` (curved about one axis only, K ~ 0: a trough,
+  two opposite mid-edges raised over a centre on the floor, or an arch, the two edges across the
+  curved axis on the floor under a raised middle, as when Fig 2d's flow "pushes the two long edges
+  together"); ``wing`` (one diagonal pair of corners raised, the
   other pair and the centre on the floor); ``saddle`` (as the wing but the centre raised, K < 0);
 * strips (aspect ratio > ``STRIP_ASPECT``): ``wave`` with ``peaks`` humps along the long axis, or
   ``dome`` for one central hump; ``ends_rolled`` when both ends fold past vertical;
@@ -227,10 +229,13 @@ def _square_label(o, rng, tol):
             and (mid == "low").all() and k > K_REL):
         return "dome"
     ki, kj = abs(o["kappa_L"]["i"]), abs(o["kappa_L"]["j"])
-    for up, down, curved, straight in ((mids[0], mids[1], ki, kj), (mids[1], mids[0], kj, ki)):
-        if ((up == "raised").all() and (down == "low").all() and c == "low" and abs(k) < K_ZERO_REL
-                and straight < ROLL_ANISO * curved):
-            return "roll"
+    for a, b, ka, kb in ((mids[0], mids[1], ki, kj), (mids[1], mids[0], kj, ki)):
+        if abs(k) >= K_ZERO_REL or not kb < ROLL_ANISO * ka:     # curved about one axis only
+            continue
+        if (a == "raised").all() and (b == "low").all() and c == "low":
+            return "roll"          # a trough: the edges across the curved axis up over the centre
+        if (a == "low").all() and (b == "raised").all() and c == "raised":
+            return "roll"          # an arch: those edges on the floor, pushed together under the middle
     for up, down in ((diag[0], diag[1]), (diag[1], diag[0])):
         if (up == "raised").all() and (down == "low").all():
             if c == "low":

@@ -12,8 +12,9 @@ of the same kernels the driver calls:
   adr        adr.species_pass: ADR of every species, the incompressible correction, the buoyancy
              (per step: the pass's time / domain.species_every)
   ibm        kernel weights, interpolation of u, elastic / steric / gravity forces, spreading
-  chemistry  node reactions (interpolate the substrate, Michaelis-Menten, spread the source)
-  walls      enzyme-coated wall fluxes
+  chemistry  node reactions (interpolate the substrate, Michaelis-Menten, spread the source), per step:
+             the time of one update / domain.species_every, as adr
+  walls      enzyme-coated wall fluxes (the same)
   other      the rest: the coupled step minus the parts
 
 --python-step also times the step from Python (`sim.jitted = False`, the _one_step loop).
@@ -195,7 +196,7 @@ def _parts(sim, sheet, steps, repeats):
         if sim.wall_reactions:
             w = (sim.conc, sim.source, *j["walls"])
             _walls_loop(1, *w)
-            parts["walls"] = _median_time(lambda: _walls_loop(n, *w), repeats) / n
+            parts["walls"] = _median_time(lambda: _walls_loop(n, *w), repeats) / n / sim.species_every
     if sheet is not None:
         sa = sheet.jit_args()
         (pos, _, _, _, bonds, rest, kappa_s, triplets, cbend, box, eps, omega, r0, r0w, weight, I0, W, fnode, es,
@@ -209,7 +210,8 @@ def _parts(sim, sheet, steps, repeats):
             c = (sim.conc, I0, W, r_nodes, r_ptr, r_species, r_nspec, r_coeffs, r_rmax, r_KM, area, to_conc,
                  sim.source)
             _chem_loop(1, *c)
-            parts["chemistry"] = _median_time(lambda: _chem_loop(n, *c), repeats) / n
+            # at the species updates only, as the adr part
+            parts["chemistry"] = _median_time(lambda: _chem_loop(n, *c), repeats) / n / sim.species_every
     return parts
 
 

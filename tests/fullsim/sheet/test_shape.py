@@ -53,6 +53,10 @@ def square(kind, A=6.0):
         phi = np.radians(120.0)
         R = (L / 2) / phi
         return _pack(R * np.sin(u / R), v, R0 + R * (1 - np.cos(u / R)))
+    elif kind in ("roll_arch", "roll_arch_tucked"):   # over a cylinder, the x edges on the floor (60 / 120 degrees)
+        phi = np.radians(60.0 if kind == "roll_arch" else 120.0)
+        R = (L / 2) / phi
+        return _pack(R * np.sin(u / R), v, R0 + R * (np.cos(u / R) - np.cos(phi)))
     elif kind == "wing":
         z = R0 + 4 * A * np.maximum(0.0, u * v) / L ** 2
     elif kind == "saddle":               # x^2 - y^2 turned 45 degrees, lifted so that two corners touch
@@ -80,7 +84,7 @@ def strip(peaks, rolled=False, A=4.0, ni=60, nj=8):
 
 
 SQUARES = {"flat": "flat", "lifted": "lifted", "dome": "dome", "bowl": "bowl", "roll": "roll",
-           "roll_arc": "roll", "wing": "wing", "saddle": "saddle", "envelope": "envelope"}
+           "roll_arc": "roll", "roll_arch": "roll", "roll_arch_tucked": "roll", "wing": "wing", "saddle": "saddle", "envelope": "envelope"}
 # (peaks, rolled ends) -> (label, peaks)
 STRIPS = {(1, False): "dome", (2, False): "wave", (4, False): "wave", (1, True): "dome", (2, True): "wave"}
 
