@@ -42,7 +42,10 @@ PAPER_DT = 1.67e-3   # s, the paper's lattice time step
 # (validation/README.md) were measured with, whatever the long-run scenes are tuned to, and the
 # C_init-referenced buoyancy they were measured with (at 8-25 s the reactant is still at C_init, so
 # the scenes' plane-mean reference would change them only at the compressibility-error level).
-VALIDATION_SETS = ("sheet.excess_density=0.008", "species.H2O2.C_init=55.6", "fluid.buoyancy_reference=fixed")
+# It keeps the numerics they were measured with too: dt = 10 x the paper's for the scene's own dt
+# (--quick), double precision, the species every step and the node-wall contact at the nodes' r0.
+VALIDATION_SETS = ("sheet.excess_density=0.008", "species.H2O2.C_init=55.6", "fluid.buoyancy_reference=fixed",
+                   "domain.dt=1.67e-2", "fluid.precision=double", "domain.species_every=1", "sheet.wall_r0_dx=1.3")
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ def test_unloaded_sheet_returns_flat_from_a_bump():
     r = buckling.equilibrium(cfg, 0.0, bump=3.0)
     _, lat, _, _ = buckling._sheet(cfg)
     e = 0.5 * (1.0 + np.sqrt(1.0 + 2.0 * lat.weight / (lat.epsilon * lat.omega)))
-    d_rest = lat.r0 - np.log(e) / lat.omega
+    d_rest = lat.r0_wall - np.log(e) / lat.omega     # the node-wall Morse r0 (sheet.wall_r0_dx)
     assert r["converged"] and r["label"] == "flat"
     assert np.abs(r["positions"][:, 2] - d_rest).max() < 1e-6
     assert max(abs(r["strain_min"]), abs(r["strain_mean"])) < 1e-6

@@ -41,7 +41,7 @@ def test_fig2_reactants_select_the_patches():
 
 @pytest.mark.parametrize("slip", [[], ["sheet.node_radius=1.3e-4"]])   # the slip keeps F^{n-1} as state
 def test_resume_through_the_run_loop_is_bit_identical(tmp_path, slip):
-    small = ["domain.shape=[16, 16, 10]", "sheet.nodes=[6, 6]",
+    small = ["domain.shape=[16, 16, 10]", "sheet.nodes=[6, 6]", "domain.dt=1.67e-2",
              'sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [1, 4]}]', "sheet.sample_every=0.1"] + slip
     cfg = load_scene("fig1c", small + ["scene.steps=60"])
     full, _ = run(cfg, tmp_path / "a", progress=False)
@@ -78,7 +78,7 @@ def test_bad_scenes_refused(sets, match):
 def test_snapshots_land_on_their_own_time_step(tmp_path):
     # dt = 1.67e-2 s; sample_every = 0.5 s = 30 steps; snapshots at 0, 0.01 min (36 steps) and 0.02 min
     # (72 steps), not multiples of the sample interval: each file holds the state of its own step
-    small = ["domain.shape=[16, 16, 10]", "sheet.nodes=[6, 6]", "sheet.sample_every=0.5",
+    small = ["domain.shape=[16, 16, 10]", "sheet.nodes=[6, 6]", "sheet.sample_every=0.5", "domain.dt=1.67e-2",
              'sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [1, 4]}]', "scene.steps=80",
              "sheet.snapshots=[0, 0.01, 0.02]", "sheet.snapshot_fields=true"]
     _, meta = run(load_scene("fig1c", small), tmp_path, progress=False)
