@@ -58,12 +58,15 @@ def _all_finite(pos):
 
 
 @njit(cache=True)
-def _inside(pos, nx, ny, nz):
-    """kernel.check_inside without the message: False if a node is outside (0, n) or not finite."""
+def _inside(pos, nx, ny, nz, periodic):
+    """kernel.check_inside without the message: False if a node is outside (0, n) along a non-periodic
+    axis or not finite."""
+    n = (nx, ny, nz)
     for p in range(pos.shape[0]):
-        x, y, z = pos[p, 0], pos[p, 1], pos[p, 2]
-        if not (0.0 < x < nx and 0.0 < y < ny and 0.0 < z < nz):
-            return False
+        for q in range(3):
+            v = pos[p, q]
+            if not np.isfinite(v) or (not periodic[q] and not 0.0 < v < n[q]):
+                return False
     return True
 
 
@@ -77,7 +80,7 @@ def advance(nsteps, t0,
             # wall reactions
             wr_face, wr_sub, wr_prod, wr_yield, wr_nprod, wr_rmax, wr_KM, wr_first,
             # sheet (n = 0 nodes: no sheet)
-            pos, started, mobility, node_forces, bonds, rest, kappa_s, triplets, cbend, box, eps, omega, r0,
+            pos, started, mobility, node_forces, bonds, rest, kappa_s, triplets, cbend, box, periodic, eps, omega, r0,
             r0w, weight, I0, W, fnode, es_node, eb_node, energies,
             r_nodes, r_ptr, r_species, r_nspec, r_coeffs, r_rmax, r_KM, area, to_conc, rates,
             offset, n_i, n_j, where, I0r, Wr, d_gV, d_beta, d_Cref, cnode,
@@ -140,12 +143,12 @@ def advance(nsteps, t0,
                         copy_into(fbase, F)
                     return i, NODE_NOT_FINITE, parity, cparity
             started[0] = True
-            if t % CHECK_INSIDE_EVERY == 0 and not _inside(pos, nx, ny, nz):
+            if t % CHECK_INSIDE_EVERY == 0 and not _inside(pos, nx, ny, nz, periodic):
                 if hold:
                     copy_into(fbase, F)
                 return i, NODE_OUTSIDE, parity, cparity
-            kernel.node_weights(pos, nx, ny, nz, I0, W)
-            network.sheet_forces(pos, bonds, rest, kappa_s, triplets, cbend, box, eps, omega, r0, r0w, weight,
+            kernel.node_weights(pos, nx, ny, nz, periodic, I0, W)
+            network.sheet_forces(pos, bonds, rest, kappa_s, triplets, cbend, box, periodic, eps, omega, r0, r0w, weight,
                                  fnode, es_node, eb_node, energies)
             if d_gV != 0.0:   # the solid sheet's buoyancy (SheetCoupler.apply)
                 kernel.interpolate_weighted(C, I0, W, cnode)
@@ -155,7 +158,7 @@ def advance(nsteps, t0,
             if r_ptr.shape[0] > 1 and species_now:
                 if offset != 0.0:
                     network.face_points_into(pos, n_i, n_j, offset, box, where)
-                    kernel.node_weights(where, nx, ny, nz, I0r, Wr)
+                    kernel.node_weights(where, nx, ny, nz, periodic, I0r, Wr)
                     Iu, Wu = I0r, Wr
                 else:
                     Iu, Wu = I0, W
@@ -241,9 +244,11 @@ def no_sheet():
     """The sheet arguments of advance for a run without a sheet (0 nodes, no reactions)."""
     i2 = lambda m: np.zeros((0, m), np.int64)  # noqa: E731
     return (np.zeros((0, 3)), np.zeros(1, np.bool_), 0.0, np.zeros((0, 3)), i2(2), np.zeros(0), 0.0, i2(3), 0.0,
-            np.ones(3), 0.0, 0.0, 0.0, 0.0, 0.0, i2(3), np.zeros((0, 3, kernel.SUPPORT)), np.zeros((0, 3)), np.zeros(0),
+            np.ones(3), np.zeros(3, np.bool_), 0.0, 0.0, 0.0, 0.0, 0.0, np.zeros((0, 3, kernel.SUPPORT), np.int64),
+            np.zeros((0, 3, kernel.SUPPORT)), np.zeros((0, 3)), np.zeros(0),
             np.zeros(0), np.zeros(3),
             np.zeros(0, np.int64), np.zeros(1, np.int64), i2(1), np.zeros(0, np.int64), np.zeros((0, 1)),
             np.zeros(0), np.zeros(0), 1.0, 1.0, np.zeros(0),
-            0.0, 0, 0, np.zeros((0, 3)), i2(3), np.zeros((0, 3, kernel.SUPPORT)), 0.0, np.zeros(0), np.zeros(0),
+            0.0, 0, 0, np.zeros((0, 3)), np.zeros((0, 3, kernel.SUPPORT), np.int64), np.zeros((0, 3, kernel.SUPPORT)),
+            0.0, np.zeros(0), np.zeros(0),
             np.zeros((0, 0)))

@@ -67,13 +67,16 @@ class SheetCoupler:
 
     def __init__(self, spec, sim):
         self.spec = spec
-        self.lat = to_lattice(spec, sim.units, sim.shape)
+        self.lat = to_lattice(spec, sim.units, sim.shape, tuple(sim.periodic))
         self.network = network.square_network(*spec.nodes, self.lat.b0, spec.shear_bonds)
         self.positions = network.flat_positions(self.network, self.lat.origin)
-        kernel.check_inside(self.positions, sim.shape)
+        # the kernel wraps on the domain's periodic axes, which have no walls
+        self.periodic = np.asarray(sim.periodic, np.bool_)
+        kernel.check_inside(self.positions, sim.shape, self.periodic)
         lat = self.lat
         self._forces = network.make_sheet_forces(self.network, lat.kappa_s, lat.kappa_b, lat.epsilon,
-                                                 lat.omega, lat.r0, sim.shape, lat.weight, r0_wall=lat.r0_wall)
+                                                 lat.omega, lat.r0, sim.shape, lat.weight, r0_wall=lat.r0_wall,
+                                                 periodic=self.periodic)
         self._displaced = displaced_buoyancy(spec, lat, sim)
         self.enzymes = enzyme_map(spec)
         species = list(sim.species) if sim.species else []
@@ -95,26 +98,26 @@ class SheetCoupler:
         t0 = time.perf_counter()
         pos = self.positions
         if self.started:
-            pos += kernel.interpolate(sim.u, pos)
+            pos += kernel.interpolate(sim.u, pos, self.periodic)
             if self.mobility:
                 pos += self.mobility * self._node_forces
             if not np.isfinite(pos).all():
                 raise FloatingPointError(f"sheet node position not finite at step {sim.time_step}")
         self.started = True
         if sim.time_step % 500 == 0:
-            kernel.check_inside(pos, self.shape)
+            kernel.check_inside(pos, self.shape, self.periodic)
         f, self.last_energies, _, _ = self._forces(pos)
         if self._displaced is not None:
             beta, C_ref, gV = self._displaced
-            network.add_displaced_buoyancy(f, kernel.interpolate(sim.conc, pos), beta, C_ref, gV)
+            network.add_displaced_buoyancy(f, kernel.interpolate(sim.conc, pos, self.periodic), beta, C_ref, gV)
         if self.mobility:
             self._node_forces[:] = f
-        kernel.spread(f, pos, sim.body_force)
+        kernel.spread(f, pos, sim.body_force, self.periodic)
         t1 = time.perf_counter()
         if self._react is not None and sim.species_due():   # by species_every x dt
             where = pos if self._offset == 0.0 else network.face_points(pos, *self.spec.nodes, self._offset,
                                                                          self.shape)
-            self.last_rates = self._react(sim.conc, where, sim.source, sim.species_every)
+            self.last_rates = self._react(sim.conc, where, sim.source, sim.species_every, self.periodic)
         self.timers["ibm"] += t1 - t0
         self.timers["chemistry"] += time.perf_counter() - t1
 
@@ -130,23 +133,24 @@ class SheetCoupler:
                 r_species[k, :len(r.species)] = r.species
                 r_coeffs[k, :len(r.species)] = r.coeffs
             self._jit = dict(
-                started=np.zeros(1, np.bool_), I0=np.zeros((n, 3), np.int64), W=np.zeros((n, 3, kernel.SUPPORT)),
+                started=np.zeros(1, np.bool_), I0=np.zeros((n, 3, kernel.SUPPORT), np.int64),
+                W=np.zeros((n, 3, kernel.SUPPORT)),
                 fnode=np.zeros((n, 3)), es=np.zeros(n), eb=np.zeros(n), energies=np.zeros(3),
                 r_nodes=np.concatenate([r.nodes for r in rs] + [np.zeros(0, np.int64)]).astype(np.int64),
                 r_ptr=np.cumsum([0] + [len(r.nodes) for r in rs]).astype(np.int64), r_species=r_species,
                 r_nspec=np.array([len(r.species) for r in rs], np.int64), r_coeffs=r_coeffs,
                 r_rmax=np.array([r.r_max for r in rs], float), r_KM=np.array([r.K_M for r in rs], float),
-                rates=np.zeros(len(rs)), where=np.zeros((n, 3)), I0r=np.zeros((n, 3), np.int64),
+                rates=np.zeros(len(rs)), where=np.zeros((n, 3)), I0r=np.zeros((n, 3, kernel.SUPPORT), np.int64),
                 Wr=np.zeros((n, 3, kernel.SUPPORT)), box=np.asarray(self.shape, float))
             beta, C_ref, gV = self._displaced if self._displaced is not None else (np.zeros(0), np.zeros(0), 0.0)
             self._jit.update(d_beta=beta, d_Cref=C_ref, d_gV=gV, cnode=np.zeros((n, len(beta))))
         j = self._jit
         j["started"][0] = self.started
-        kernel.node_weights(self.positions, *self.shape, j["I0"], j["W"])
-        bonds, rest, kappa_s, triplets, cbend, _, eps, omega, r0, r0w, weight = self._forces.args
+        kernel.node_weights(self.positions, *self.shape, self.periodic, j["I0"], j["W"])
+        bonds, rest, kappa_s, triplets, cbend, _, periodic, eps, omega, r0, r0w, weight = self._forces.args
         area, to_conc = (self._react.area, self._react.to_conc) if self._react is not None else (1.0, 1.0)
         return (self.positions, j["started"], float(self.mobility), self._node_forces, bonds, rest, kappa_s, triplets,
-                cbend, j["box"], eps, omega, r0, r0w, weight, j["I0"], j["W"], j["fnode"], j["es"], j["eb"],
+                cbend, j["box"], periodic, eps, omega, r0, r0w, weight, j["I0"], j["W"], j["fnode"], j["es"], j["eb"],
                 j["energies"], j["r_nodes"], j["r_ptr"], j["r_species"], j["r_nspec"], j["r_coeffs"], j["r_rmax"],
                 j["r_KM"], float(area), float(to_conc), j["rates"], float(self._offset), int(self.spec.nodes[0]),
                 int(self.spec.nodes[1]), j["where"], j["I0r"], j["Wr"], j["d_gV"], j["d_beta"], j["d_Cref"],
@@ -170,7 +174,7 @@ class SheetCoupler:
         from ..stepper import NODE_NOT_FINITE
         if status == NODE_NOT_FINITE:
             raise FloatingPointError(f"sheet node position not finite at step {step}")
-        kernel.check_inside(self.positions, self.shape)   # raises with the node and the coordinate
+        kernel.check_inside(self.positions, self.shape, self.periodic)   # raises with the node and the coordinate
         raise RuntimeError(f"stepper status {status} at step {step}")
 
     def record(self, step):

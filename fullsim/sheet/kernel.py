@@ -55,45 +55,56 @@ def weights_1d(x, n):
     return i0, w / w.sum()
 
 
-def interpolate_reference(field, positions):
+def support_1d(x, n, periodic=False):
+    """The 4 cell indices and weights of a node at x: on a periodic axis the indices wrap and every
+    weight is kept; else weights_1d (cells outside dropped, the rest renormalised)."""
+    i0, w = weights_1d(x, n) if not periodic else (int(math.floor(x - 0.5)) - 1, None)
+    idx = i0 + np.arange(SUPPORT)
+    if periodic:
+        return idx % n, phi(x - (idx + 0.5))
+    return idx, w
+
+
+def interpolate_reference(field, positions, periodic=(False, False, False)):
     """field[k, nx, ny, nz] at positions[n, 3] -> values[n, k] (numpy reference)."""
     ncomp, nx, ny, nz = field.shape
     out = np.zeros((len(positions), ncomp))
     for p, (x, y, z) in enumerate(positions):
-        i0, wx = weights_1d(x, nx)
-        j0, wy = weights_1d(y, ny)
-        k0, wz = weights_1d(z, nz)
+        ix, wx = support_1d(x, nx, periodic[0])
+        iy, wy = support_1d(y, ny, periodic[1])
+        iz, wz = support_1d(z, nz, periodic[2])
         for a in range(SUPPORT):
             for b in range(SUPPORT):
                 for c in range(SUPPORT):
                     w = wx[a] * wy[b] * wz[c]
                     if w != 0.0:
-                        out[p] += w * field[:, i0 + a, j0 + b, k0 + c]
+                        out[p] += w * field[:, ix[a], iy[b], iz[c]]
     return out
 
 
-def spread_reference(values, positions, out):
+def spread_reference(values, positions, out, periodic=(False, False, False)):
     """Add values[n, k] at positions[n, 3] into out[k, nx, ny, nz] (numpy reference)."""
     ncomp, nx, ny, nz = out.shape
     for p, (x, y, z) in enumerate(positions):
-        i0, wx = weights_1d(x, nx)
-        j0, wy = weights_1d(y, ny)
-        k0, wz = weights_1d(z, nz)
+        ix, wx = support_1d(x, nx, periodic[0])
+        iy, wy = support_1d(y, ny, periodic[1])
+        iz, wz = support_1d(z, nz, periodic[2])
         for a in range(SUPPORT):
             for b in range(SUPPORT):
                 for c in range(SUPPORT):
                     w = wx[a] * wy[b] * wz[c]
                     if w != 0.0:
-                        out[:, i0 + a, j0 + b, k0 + c] += w * values[p]
+                        out[:, ix[a], iy[b], iz[c]] += w * values[p]
     return out
 
 
 @numba.njit(cache=True)
-def _weights(x, n, w):
-    """The 4 weights of a node at x: with d = x - 0.5 - floor(x - 0.5) in [0, 1) the cells lie at
-    distances 1 + d, d, 1 - d, 2 - d, and phi of all four shares one root, sqrt(1 + 4 d - 4 d^2)
-    (one sqrt instead of four; the weights then sum to 1 up to round-off).  Cells outside (0, n)
-    are dropped and the rest renormalised."""
+def _weights(x, n, periodic, w, idx):
+    """The 4 weights w and cell indices idx of a node at x: with d = x - 0.5 - floor(x - 0.5) in [0, 1)
+    the cells lie at distances 1 + d, d, 1 - d, 2 - d, and phi of all four shares one root,
+    sqrt(1 + 4 d - 4 d^2) (one sqrt instead of four; the weights then sum to 1 up to round-off).
+    On a periodic axis the indices wrap.  Else cells outside (0, n) are dropped and the rest
+    renormalised; a dropped cell's index is clamped into the box (its weight 0 adds +0.0)."""
     f = math.floor(x - 0.5)
     i0 = int(f) - 1
     d = (x - 0.5) - f
@@ -102,54 +113,56 @@ def _weights(x, n, w):
     w[1] = (3.0 - 2.0 * d + q) / 8.0
     w[2] = (1.0 + 2.0 * d + q) / 8.0
     w[3] = (1.0 + 2.0 * d - q) / 8.0
+    if periodic:
+        for a in range(SUPPORT):
+            idx[a] = (i0 + a) % n
+        return
     if i0 >= 0 and i0 + SUPPORT <= n:
-        return i0
+        for a in range(SUPPORT):
+            idx[a] = i0 + a
+        return
     s = 0.0
     for a in range(SUPPORT):
-        if not (0 <= i0 + a < n):
+        j = i0 + a
+        if not (0 <= j < n):
             w[a] = 0.0
+        idx[a] = min(max(j, 0), n - 1)
         s += w[a]
     for a in range(SUPPORT):
         w[a] /= s
-    return i0
 
 
 @numba.njit(cache=True, parallel=True)
-def node_weights(positions, nx, ny, nz, I0, W):
+def node_weights(positions, nx, ny, nz, periodic, cells, W):
     """Kernel weights of every node, computed once and reused (interpolation, spreading, reactions):
-    I0[p, d] = first cell index along axis d, W[p, d, :] = the SUPPORT renormalised 1D weights."""
+    cells[p, d, :] = the SUPPORT cell indices along axis d (wrapped on a periodic axis, clamped into the
+    box at a wall), W[p, d, :] = their 1D weights.  periodic: (3,) booleans, the domain's axes."""
     for p in numba.prange(positions.shape[0]):
-        I0[p, 0] = _weights(positions[p, 0], nx, W[p, 0])
-        I0[p, 1] = _weights(positions[p, 1], ny, W[p, 1])
-        I0[p, 2] = _weights(positions[p, 2], nz, W[p, 2])
-
-
-@numba.njit(cache=True, inline="always")
-def _clamp(i, n):
-    return min(max(i, 0), n - 1)
+        _weights(positions[p, 0], nx, periodic[0], W[p, 0], cells[p, 0])
+        _weights(positions[p, 1], ny, periodic[1], W[p, 1], cells[p, 1])
+        _weights(positions[p, 2], nz, periodic[2], W[p, 2], cells[p, 2])
 
 
 @numba.njit(cache=True)
-def interpolate_weighted(field, I0, W, out):
-    """out[n, k] = field[k, nx, ny, nz] at the nodes whose weights are I0, W (see node_weights).
+def interpolate_weighted(field, cells, W, out):
+    """out[n, k] = field[k, nx, ny, nz] at the nodes whose cells and weights are cells, W (see node_weights).
     Branch-free: a support cell outside the box has weight 0 and its index is clamped into the box,
     so its term adds +0.0, which leaves every sum bit for bit as if the term were skipped (a sum that
     starts at +0.0 never becomes -0.0).  The terms of each out[p, q] come in the cell order of
     interpolate_reference."""
     ncomp, nx, ny, nz = field.shape
     if ncomp == 3:
-        return _interpolate3(field, I0, W, out)
-    for p in range(I0.shape[0]):
-        i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
-        z0, z1, z2, z3 = _clamp(k0, nz), _clamp(k0 + 1, nz), _clamp(k0 + 2, nz), _clamp(k0 + 3, nz)
+        return _interpolate3(field, cells, W, out)
+    for p in range(cells.shape[0]):
+        z0, z1, z2, z3 = cells[p, 2, 0], cells[p, 2, 1], cells[p, 2, 2], cells[p, 2, 3]
         w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
         for q in range(ncomp):
             acc = 0.0
             for a in range(SUPPORT):
-                x = _clamp(i0 + a, nx)
+                x = cells[p, 0, a]
                 wa = W[p, 0, a]
                 for b in range(SUPPORT):
-                    y = _clamp(j0 + b, ny)
+                    y = cells[p, 1, b]
                     wab = wa * W[p, 1, b]
                     acc += (wab * w0) * field[q, x, y, z0]
                     acc += (wab * w1) * field[q, x, y, z1]
@@ -160,23 +173,22 @@ def interpolate_weighted(field, I0, W, out):
 
 
 @numba.njit(cache=True, parallel=True)
-def _interpolate3(field, I0, W, out):
+def _interpolate3(field, cells, W, out):
     """interpolate_weighted of a 3-component field (the velocity): the three sums side by side, each
     with its terms in the same order (bit-identical), so that they are three independent chains of
     additions instead of one three times as long (the loop is bound by the addition's latency)."""
     _, nx, ny, nz = field.shape
-    for p in numba.prange(I0.shape[0]):   # each node's sums alone: the threads change no bit
-        i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
-        z0, z1, z2, z3 = _clamp(k0, nz), _clamp(k0 + 1, nz), _clamp(k0 + 2, nz), _clamp(k0 + 3, nz)
+    for p in numba.prange(cells.shape[0]):   # each node's sums alone: the threads change no bit
+        z0, z1, z2, z3 = cells[p, 2, 0], cells[p, 2, 1], cells[p, 2, 2], cells[p, 2, 3]
         w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
         a0 = 0.0
         a1 = 0.0
         a2 = 0.0
         for a in range(SUPPORT):
-            x = _clamp(i0 + a, nx)
+            x = cells[p, 0, a]
             wa = W[p, 0, a]
             for b in range(SUPPORT):
-                y = _clamp(j0 + b, ny)
+                y = cells[p, 1, b]
                 wab = wa * W[p, 1, b]
                 c0, c1, c2, c3 = wab * w0, wab * w1, wab * w2, wab * w3
                 a0 += c0 * field[0, x, y, z0]
@@ -198,24 +210,23 @@ def _interpolate3(field, I0, W, out):
 
 
 @numba.njit(cache=True)
-def spread_weighted(values, I0, W, out):
-    """Add values[n, k] of the nodes whose weights are I0, W into out[k, nx, ny, nz] (node by node, so
+def spread_weighted(values, cells, W, out):
+    """Add values[n, k] of the nodes whose cells and weights are cells, W into out[k, nx, ny, nz] (node by node, so
     every cell receives the nodes' contributions in node order).  Branch-free as interpolate_weighted:
     a support cell outside the box has weight 0 and receives its +0.0 at the clamped index."""
     ncomp, nx, ny, nz = out.shape
     if ncomp == 3:
-        return _spread3(values, I0, W, out)
-    for p in range(I0.shape[0]):
-        i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
-        z0, z1, z2, z3 = _clamp(k0, nz), _clamp(k0 + 1, nz), _clamp(k0 + 2, nz), _clamp(k0 + 3, nz)
+        return _spread3(values, cells, W, out)
+    for p in range(cells.shape[0]):
+        z0, z1, z2, z3 = cells[p, 2, 0], cells[p, 2, 1], cells[p, 2, 2], cells[p, 2, 3]
         w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
         for q in range(ncomp):
             v = values[p, q]
             for a in range(SUPPORT):
-                x = _clamp(i0 + a, nx)
+                x = cells[p, 0, a]
                 wa = W[p, 0, a]
                 for b in range(SUPPORT):
-                    y = _clamp(j0 + b, ny)
+                    y = cells[p, 1, b]
                     wab = wa * W[p, 1, b]
                     out[q, x, y, z0] += (wab * w0) * v
                     out[q, x, y, z1] += (wab * w1) * v
@@ -229,7 +240,7 @@ SPREAD_SLABS = 8   # x-slabs of the parallel spreading: a few per thread (not re
 
 
 @numba.njit(cache=True, parallel=True)
-def _spread3(values, I0, W, out):
+def _spread3(values, cells, W, out):
     """spread_weighted of 3 components (the force), the components inside the cell loop: every cell
     still receives the nodes' contributions in node order (bit-identical), with the indices and
     weights computed once for the three.  In parallel by slabs of x: each thread walks all nodes in
@@ -240,28 +251,30 @@ def _spread3(values, I0, W, out):
     for s in numba.prange(nslab):
         xlo = s * nx // nslab
         xhi = (s + 1) * nx // nslab
-        _spread3_slab(values, I0, W, out, xlo, xhi)
+        _spread3_slab(values, cells, W, out, xlo, xhi)
     return out
 
 
 @numba.njit(cache=True)
-def _spread3_slab(values, I0, W, out, xlo, xhi):
+def _spread3_slab(values, cells, W, out, xlo, xhi):
     """_spread3 into the cells xlo <= x < xhi only."""
     _, nx, ny, nz = out.shape
-    for p in range(I0.shape[0]):
-        i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
-        if _clamp(i0 + SUPPORT - 1, nx) < xlo or _clamp(i0, nx) >= xhi:   # the (clamped) support misses the slab
+    for p in range(cells.shape[0]):
+        hit = False
+        for a in range(SUPPORT):
+            hit = hit or xlo <= cells[p, 0, a] < xhi
+        if not hit:                      # the support misses the slab
             continue
-        z0, z1, z2, z3 = _clamp(k0, nz), _clamp(k0 + 1, nz), _clamp(k0 + 2, nz), _clamp(k0 + 3, nz)
+        z0, z1, z2, z3 = cells[p, 2, 0], cells[p, 2, 1], cells[p, 2, 2], cells[p, 2, 3]
         w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
         v0, v1, v2 = values[p, 0], values[p, 1], values[p, 2]
         for a in range(SUPPORT):
-            x = _clamp(i0 + a, nx)
+            x = cells[p, 0, a]
             if x < xlo or x >= xhi:
                 continue
             wa = W[p, 0, a]
             for b in range(SUPPORT):
-                y = _clamp(j0 + b, ny)
+                y = cells[p, 1, b]
                 wab = wa * W[p, 1, b]
                 c0, c1, c2, c3 = wab * w0, wab * w1, wab * w2, wab * w3
                 out[0, x, y, z0] += c0 * v0
@@ -279,36 +292,37 @@ def _spread3_slab(values, I0, W, out, xlo, xhi):
 
 
 def weights_arrays(n):
-    return np.zeros((n, 3), np.int64), np.zeros((n, 3, SUPPORT))
+    """Empty (cells, W) for n nodes: the cell indices and weights node_weights fills."""
+    return np.zeros((n, 3, SUPPORT), np.int64), np.zeros((n, 3, SUPPORT))
 
 
-@numba.njit(cache=True)
-def interpolate(field, positions):
-    """field[k, nx, ny, nz] at positions[n, 3] -> values[n, k]."""
+NOT_PERIODIC = np.zeros(3, np.bool_)
+
+
+def interpolate(field, positions, periodic=NOT_PERIODIC):
+    """field[k, nx, ny, nz] at positions[n, 3] -> values[n, k]; periodic: the (3,) axes that wrap."""
     ncomp, nx, ny, nz = field.shape
-    n = positions.shape[0]
-    I0 = np.empty((n, 3), np.int64)
-    W = np.empty((n, 3, SUPPORT))
-    node_weights(positions, nx, ny, nz, I0, W)
-    return interpolate_weighted(field, I0, W, np.empty((n, ncomp)))
+    cells, W = weights_arrays(positions.shape[0])
+    node_weights(positions, nx, ny, nz, np.asarray(periodic, np.bool_), cells, W)
+    return interpolate_weighted(field, cells, W, np.empty((positions.shape[0], ncomp)))
 
 
-@numba.njit(cache=True)
-def spread(values, positions, out):
+def spread(values, positions, out, periodic=NOT_PERIODIC):
     """Add values[n, k] at positions[n, 3] into out[k, nx, ny, nz]; returns out."""
     ncomp, nx, ny, nz = out.shape
-    n = positions.shape[0]
-    I0 = np.empty((n, 3), np.int64)
-    W = np.empty((n, 3, SUPPORT))
-    node_weights(positions, nx, ny, nz, I0, W)
-    return spread_weighted(values, I0, W, out)
+    cells, W = weights_arrays(positions.shape[0])
+    node_weights(positions, nx, ny, nz, np.asarray(periodic, np.bool_), cells, W)
+    return spread_weighted(values, cells, W, out)
 
 
-def check_inside(positions, shape):
-    """Raise ValueError if a node lies outside the box (0, n) in any direction."""
+def check_inside(positions, shape, periodic=(False, False, False)):
+    """Raise ValueError if a node lies outside the box (0, n) along a non-periodic axis (on a periodic
+    one the kernel wraps, so a node may drift across), or is not finite."""
     positions = np.asarray(positions)
     for d, (name, n) in enumerate(zip("xyz", shape)):
-        bad = (positions[:, d] <= 0.0) | (positions[:, d] >= n) | ~np.isfinite(positions[:, d])
+        bad = ~np.isfinite(positions[:, d])
+        if not periodic[d]:
+            bad |= (positions[:, d] <= 0.0) | (positions[:, d] >= n)
         if bad.any():
             k = int(np.argmax(bad))
             raise ValueError(

@@ -130,14 +130,16 @@ def morse_energy(r, eps, omega, r0):
     return np.where(r < r0, eps * e * e, 0.0)
 
 
-def steric_energy_reference(pos, box, eps, omega, r0, r0_wall=None):
-    """Node-node (all pairs) plus node-wall (six walls) Morse energy; r0_wall: the walls' r0 (r0)."""
+def steric_energy_reference(pos, box, eps, omega, r0, r0_wall=None, periodic=(False, False, False)):
+    """Node-node (all pairs) plus node-wall (the walls of the non-periodic axes) Morse energy; r0_wall:
+    the walls' r0 (r0)."""
     r0_wall = r0 if r0_wall is None else r0_wall
     d = pos[:, None, :] - pos[None, :, :]
     r = np.sqrt((d ** 2).sum(-1))
     iu = np.triu_indices(len(pos), 1)
     e_nn = morse_energy(r[iu], eps, omega, r0).sum()
-    dist = np.concatenate([pos, np.asarray(box, float) - pos], axis=1)
+    walls = ~np.asarray(periodic, bool)
+    dist = np.concatenate([pos[:, walls], np.asarray(box, float)[walls] - pos[:, walls]], axis=1)
     return float(e_nn + morse_energy(dist, eps, omega, r0_wall).sum())
 
 
@@ -203,9 +205,12 @@ def _morse_dudr(r, eps, omega, r0):
 
 
 @numba.njit(cache=True, inline="always")
-def _walls(pos, a, box, eps, omega, r0, force, etot):
-    """Morse node-wall terms of node a (the six walls of the box) added to force and to etot."""
+def _walls(pos, a, box, periodic, eps, omega, r0, force, etot):
+    """Morse node-wall terms of node a (the two walls of each non-periodic axis) added to force and
+    to etot."""
     for q in range(3):
+        if periodic[q]:
+            continue
         for side in range(2):
             d = pos[a, q] if side == 0 else box[q] - pos[a, q]
             if d < r0:
@@ -217,7 +222,7 @@ def _walls(pos, a, box, eps, omega, r0, force, etot):
 
 
 @numba.njit(cache=True)
-def _steric(pos, box, eps, omega, r0, r0w, force):
+def _steric(pos, box, periodic, eps, omega, r0, r0w, force):
     """Morse node-node (all pairs, brute force, r0) and node-wall (r0w); returns the energy."""
     n = pos.shape[0]
     etot = 0.0
@@ -234,7 +239,7 @@ def _steric(pos, box, eps, omega, r0, r0w, force):
                 etot += eps * x * x
                 f = -_morse_dudr(r, eps, omega, r0) / r  # > 0: pushes a away from b
                 _add_pair_force(force, a, b, f * dx, f * dy, f * dz)
-        etot = _walls(pos, a, box, eps, omega, r0w, force, etot)
+        etot = _walls(pos, a, box, periodic, eps, omega, r0w, force, etot)
     return etot
 
 
@@ -270,7 +275,7 @@ def _steric_pairs(pos, r0):
 
 
 @numba.njit(cache=True)
-def _steric_sorted(pos, box, eps, omega, r0, r0w, force):
+def _steric_sorted(pos, box, periodic, eps, omega, r0, r0w, force):
     """_steric with the pairs from _steric_pairs: the same terms added in the same order (pairs by
     (a, b), the walls of node a after its pairs), so the result is bit-identical."""
     n = pos.shape[0]
@@ -290,13 +295,13 @@ def _steric_sorted(pos, box, eps, omega, r0, r0w, force):
             etot += eps * x * x
             f = -_morse_dudr(r, eps, omega, r0) / r  # > 0: pushes a away from b
             _add_pair_force(force, a, b, f * dx, f * dy, f * dz)
-        etot = _walls(pos, a, box, eps, omega, r0w, force, etot)
+        etot = _walls(pos, a, box, periodic, eps, omega, r0w, force, etot)
     return etot
 
 
 @numba.njit(cache=True)
-def sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, eps, omega, r0, r0w, weight, f, es_node, eb_node,
-                 energies):
+def sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, periodic, eps, omega, r0, r0w, weight, f, es_node,
+                 eb_node, energies):
     """Node forces into f (n, 3) (zeroed first), per-node stretch / bend energies, and
     energies[:] = (stretch, bend, steric).  c = kappa_b / (2 b0); r0 node-node, r0w node-wall Morse r0;
     weight along -z."""
@@ -305,21 +310,23 @@ def sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, eps, omega, r0, r0
     eb_node[:] = 0.0
     energies[0] = _stretch(pos, bonds, rest, kappa_s, f, es_node)
     energies[1] = _bend(pos, triplets, c, f, eb_node)
-    energies[2] = _steric_sorted(pos, box, eps, omega, r0, r0w, f)
+    energies[2] = _steric_sorted(pos, box, periodic, eps, omega, r0, r0w, f)
     for a in range(f.shape[0]):
         f[a, 2] -= weight
 
 
-def make_sheet_forces(network, kappa_s, kappa_b, eps, omega, r0, box, weight, r0_wall=None):
+def make_sheet_forces(network, kappa_s, kappa_b, eps, omega, r0, box, weight, r0_wall=None, periodic=None):
     """Build force(pos) -> (force[n,3], energies dict, per-node stretch, per-node bend).
 
     All arguments in lattice units; weight = V (rho_s - rho_0) g per node (>= 0),
-    acting along -z; r0_wall: the Morse r0 of the walls (default r0).  forces.args: the arguments of
-    sheet_forces after pos (for the engine's jitted driver).
+    acting along -z; r0_wall: the Morse r0 of the walls (default r0); periodic: the (3,) axes without
+    walls (default none).  forces.args: the arguments of sheet_forces after pos (for the engine's
+    jitted driver).
     """
     bonds, rest, triplets = network.bonds, network.rest, network.triplets
     c = kappa_b / (2.0 * network.b0)
     box = np.asarray(box, float)
+    periodic = np.zeros(3, np.bool_) if periodic is None else np.asarray(periodic, np.bool_)
     r0w = float(r0 if r0_wall is None else r0_wall)
 
     def forces(pos):
@@ -328,12 +335,12 @@ def make_sheet_forces(network, kappa_s, kappa_b, eps, omega, r0, box, weight, r0
         es_node = np.empty(n)
         eb_node = np.empty(n)
         e = np.empty(3)
-        sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, eps, omega, r0, r0w, weight, f, es_node, eb_node,
-                     e)
+        sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, periodic, eps, omega, r0, r0w, weight, f, es_node,
+                     eb_node, e)
         return f, {"stretch": e[0], "bend": e[1], "steric": e[2]}, es_node, eb_node
 
-    forces.args = (bonds, rest, float(kappa_s), triplets, float(c), box, float(eps), float(omega), float(r0), r0w,
-                   float(weight))
+    forces.args = (bonds, rest, float(kappa_s), triplets, float(c), box, periodic, float(eps), float(omega),
+                   float(r0), r0w, float(weight))
     return forces
 
 

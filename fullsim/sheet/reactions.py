@@ -68,20 +68,19 @@ def node_rates_reference(conc_at_nodes, area, r_max, K_M):
 
 
 @numba.njit(cache=True)
-def react_weighted(conc, I0, W, nodes, sub, species, coeffs, area, r_max, K_M, to_conc, source):
+def react_weighted(conc, cells, W, nodes, sub, species, coeffs, area, r_max, K_M, to_conc, source):
     """Sample substrate, Michaelis-Menten rate, spread -rate / +yield*rate; returns mol/s total.
-    I0, W: the kernel weights of every node (kernel.node_weights)."""
+    cells, W: the kernel's cells and weights of every node (kernel.node_weights)."""
     total = 0.0
     for m in range(nodes.shape[0]):
         p = nodes[m]
-        i0, j0, k0 = I0[p, 0], I0[p, 1], I0[p, 2]
         c = 0.0
         for a in range(kernel.SUPPORT):
             for b in range(kernel.SUPPORT):
                 for d in range(kernel.SUPPORT):
                     w = W[p, 0, a] * W[p, 1, b] * W[p, 2, d]
                     if w != 0.0:
-                        c += w * conc[sub, i0 + a, j0 + b, k0 + d]
+                        c += w * conc[sub, cells[p, 0, a], cells[p, 1, b], cells[p, 2, d]]
         c = max(c, 0.0)
         rate = area * r_max * c / (K_M + c)
         total += rate
@@ -92,17 +91,17 @@ def react_weighted(conc, I0, W, nodes, sub, species, coeffs, area, r_max, K_M, t
                     w = W[p, 0, a] * W[p, 1, b] * W[p, 2, d]
                     if w != 0.0:
                         for q in range(species.shape[0]):
-                            source[species[q], i0 + a, j0 + b, k0 + d] += coeffs[q] * w * amount
+                            source[species[q], cells[p, 0, a], cells[p, 1, b], cells[p, 2, d]] += coeffs[q] * w * amount
     return total
 
 
 @numba.njit(cache=True)
-def _react(conc, positions, nodes, sub, species, coeffs, area, r_max, K_M, to_conc, source):
+def _react(conc, positions, periodic, nodes, sub, species, coeffs, area, r_max, K_M, to_conc, source):
     n = positions.shape[0]
-    I0 = np.empty((n, 3), np.int64)
+    cells = np.empty((n, 3, kernel.SUPPORT), np.int64)
     W = np.empty((n, 3, kernel.SUPPORT))
-    kernel.node_weights(positions, conc.shape[1], conc.shape[2], conc.shape[3], I0, W)
-    return react_weighted(conc, I0, W, nodes, sub, species, coeffs, area, r_max, K_M, to_conc, source)
+    kernel.node_weights(positions, conc.shape[1], conc.shape[2], conc.shape[3], periodic, cells, W)
+    return react_weighted(conc, cells, W, nodes, sub, species, coeffs, area, r_max, K_M, to_conc, source)
 
 
 def make_sheet_chemistry(reactions, area, to_conc):
@@ -114,24 +113,26 @@ def make_sheet_chemistry(reactions, area, to_conc):
     if not area > 0:
         raise ValueError(f"coated area per node = {area}; must be > 0 m^2")
 
-    def react(conc, positions, source, every=1):
-        """every: the amounts of `every` steps at once (domain.species_every)."""
-        return {r.enzyme: _react(conc, positions, r.nodes, r.substrate, r.species, r.coeffs,
+    def react(conc, positions, source, every=1, periodic=kernel.NOT_PERIODIC):
+        """every: the amounts of `every` steps at once (domain.species_every); periodic: the (3,)
+        axes on which the kernel wraps."""
+        per = np.asarray(periodic, np.bool_)
+        return {r.enzyme: _react(conc, positions, per, r.nodes, r.substrate, r.species, r.coeffs,
                                  area, r.r_max, r.K_M, to_conc * every, source) for r in reactions}
 
     react.area, react.to_conc = float(area), float(to_conc)
     return react
 
 
-def react_reference(reactions, conc, positions, source, area, to_conc):
+def react_reference(reactions, conc, positions, source, area, to_conc, periodic=(False, False, False)):
     """Numpy reference of make_sheet_chemistry(...)(conc, positions, source)."""
     out = {}
     for r in reactions:
         p = positions[r.nodes]
-        c = kernel.interpolate_reference(conc[[r.substrate]], p)[:, 0]
+        c = kernel.interpolate_reference(conc[[r.substrate]], p, periodic)[:, 0]
         rate = node_rates_reference(c, area, r.r_max, r.K_M)
         vals = (rate * to_conc)[:, None] * r.coeffs[None, :]
-        tmp = kernel.spread_reference(vals, p, np.zeros((len(r.species),) + conc.shape[1:]))
+        tmp = kernel.spread_reference(vals, p, np.zeros((len(r.species),) + conc.shape[1:]), periodic)
         for q, s in enumerate(r.species):
             source[s] += tmp[q]
         out[r.enzyme] = float(rate.sum())

@@ -80,7 +80,7 @@ def _check_fit(spec, cfg):
     un = Units(dx=float(d["dx"]), dt=float(d["dt"]), rho0=float(f["rho0"]))
     tau = tau_from_viscosity(un.viscosity(float(f["nu"])))
     try:
-        lat = to_lattice(spec, un, tuple(int(n) for n in d["shape"]))
+        lat = to_lattice(spec, un, tuple(int(n) for n in d["shape"]), tuple(bool(p) for p in d["periodic"]))
         if tau > 0.5:   # otherwise the tau check of build_simulation refuses the scene
             node_mobility(lat, tau)
     except ValueError as e:

@@ -227,8 +227,10 @@ class SheetLattice:
         return asdict(self)
 
 
-def to_lattice(spec, units, shape):
-    """Convert to lattice units for a box of `shape` cells; refuses a sheet that does not fit."""
+def to_lattice(spec, units, shape, periodic=(False, False, False)):
+    """Convert to lattice units for a box of `shape` cells; refuses a sheet that does not fit.  Along a
+    periodic axis the sheet may cross the seam but not overlap itself: n nodes x spacing <= the period
+    (its two edges there face each other across the seam, not bonded)."""
     dx, dt, rho0 = units.dx, units.dt, units.rho0
     force = dt ** 2 / (rho0 * dx ** 4)       # N -> lattice force
     n_i, n_j = spec.nodes
@@ -240,7 +242,16 @@ def to_lattice(spec, units, shape):
     V = area * spec.thickness / (n_i * n_j)
     cx, cy = (spec.centre_xy if spec.centre_xy is not None else (0.5 * shape[0] * dx, 0.5 * shape[1] * dx))
     origin = (cx / dx - 0.5 * (n_i - 1) * b0, cy / dx - 0.5 * (n_j - 1) * b0, spec.initial_height_r0 * r0w)
-    for ax, o, ext, m in (("x", origin[0], (n_i - 1) * b0, shape[0]), ("y", origin[1], (n_j - 1) * b0, shape[1])):
+    if any(periodic) and spec.reaction_offset_dx != 0.0:
+        raise ValueError(f"[sheet] reaction_offset_dx = {spec.reaction_offset_dx} is not allowed with a periodic "
+                         f"axis: it must be 0 (the face points are clipped into the box)")
+    for q, (ax, o, ext, m) in enumerate((("x", origin[0], (n_i - 1) * b0, shape[0]),
+                                         ("y", origin[1], (n_j - 1) * b0, shape[1]))):
+        if periodic[q]:
+            if ext + b0 > m * (1 + 1e-12):
+                raise ValueError(f"[sheet] {spec.nodes[q]} nodes x spacing {b0:g} dx = {ext + b0:.4g} dx is "
+                                 f"wider than the periodic {ax} axis ({m} cells): allowed <= {m}")
+            continue
         if o <= 0 or o + ext >= m:
             raise ValueError(f"[sheet] the sheet spans {ax} = {o:.3g} .. {o + ext:.3g} dx, outside the box "
                              f"(0, {m}); make it smaller or move centre_xy")

@@ -55,6 +55,10 @@ CASES = {
     "lift": ("lift", SMALL + ["sheet.wall_r0_dx=3.0"]),
     # the chemistry every 4 (3) steps: the held force, the reactions by k dt, the scaled velocity
     "every4": ("fig2b", SMALL + CAT + ["domain.species_every=4"]),
+    # a sheet across a periodic y axis: the kernel wraps at the seam, no y walls
+    "periodic_y": ("fig2b", SMALL + ["domain.shape=[16, 6, 10]", "domain.periodic=[false, true, false]",
+                                     "sheet.nodes=[6, 4]", 'sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [0, 3]}]',
+                                     "sheet.wall_r0_dx=3.0", "sheet.centre_xy=[8.0e-4, 1.0e-4]"]),
     "every3_slip_single": ("fig1c", SMALL + CAT + ["domain.species_every=3", "sheet.node_radius=1.3e-4",
                                                    'fluid.precision="single"']),
 }
@@ -168,8 +172,9 @@ def test_steric_sweep_is_the_all_pairs_loop():
             pos[: n // 2] = pos[0] + 0.5 * rng.normal(size=(n // 2, 3))
         f1, f2 = np.zeros((n, 3)), np.zeros((n, 3))
         r0w = 1.3 if trial % 3 else 2.7   # the walls' r0 apart from the nodes'
-        e1 = network._steric(pos, box, 0.3, 2.0, 1.3, r0w, f1)
-        e2 = network._steric_sorted(pos, box, 0.3, 2.0, 1.3, r0w, f2)
+        per = np.array([False, trial % 4 == 1, False])   # a periodic axis has no walls
+        e1 = network._steric(pos, box, per, 0.3, 2.0, 1.3, r0w, f1)
+        e2 = network._steric_sorted(pos, box, per, 0.3, 2.0, 1.3, r0w, f2)
         assert e1 == e2 and np.array_equal(f1, f2)
 
 
@@ -189,7 +194,7 @@ def test_weights_once_give_interpolate_and_spread():
     shape = (9, 8, 7)
     pos = rng.uniform(0.6, 1, size=(15, 3)) * (np.array(shape) - 1.2)
     I0, W = kernel.weights_arrays(15)
-    kernel.node_weights(pos, *shape, I0, W)
+    kernel.node_weights(pos, *shape, kernel.NOT_PERIODIC, I0, W)
     u = rng.normal(size=(3,) + shape)
     assert np.array_equal(kernel.interpolate_weighted(u, I0, W, np.empty((15, 3))), kernel.interpolate(u, pos))
     vals = rng.normal(size=(15, 3))
@@ -200,17 +205,13 @@ def test_weights_once_give_interpolate_and_spread():
 
 def _spread_serial(vals, I0, W, out):
     """The node-by-node spreading, in the loop order of spread_weighted (numpy, for bit-comparison)."""
-    nx, ny, nz = out.shape[1:]
     for p in range(I0.shape[0]):
         for q in range(3):
             for a in range(4):
-                x = min(max(I0[p, 0] + a, 0), nx - 1)
                 for b in range(4):
-                    y = min(max(I0[p, 1] + b, 0), ny - 1)
                     wab = W[p, 0, a] * W[p, 1, b]
                     for c in range(4):
-                        z = min(max(I0[p, 2] + c, 0), nz - 1)
-                        out[q, x, y, z] += (wab * W[p, 2, c]) * vals[p, q]
+                        out[q, I0[p, 0, a], I0[p, 1, b], I0[p, 2, c]] += (wab * W[p, 2, c]) * vals[p, q]
     return out
 
 
@@ -224,7 +225,7 @@ def test_spreading_by_slabs_keeps_every_cells_sum_in_node_order(threads):
     pos = rng.uniform(0.05, 1, size=(n, 3)) * (np.array(shape) - 0.1)
     pos[:4, 0] = [0.1, 0.6, shape[0] - 0.2, shape[0] - 0.7]       # against the x walls
     I0, W = kernel.weights_arrays(n)
-    kernel.node_weights(pos, *shape, I0, W)
+    kernel.node_weights(pos, *shape, kernel.NOT_PERIODIC, I0, W)
     vals = rng.normal(size=(n, 3))
     ref = _spread_serial(vals, I0, W, np.zeros((3,) + shape))
     slabs = np.zeros((3,) + shape)

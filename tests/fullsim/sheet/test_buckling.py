@@ -4,7 +4,7 @@ import pytest
 from fullsim.scene import load_scene
 from fullsim.sheet import buckling
 
-NO_RODS = ["sheet.shear_bonds=false"]
+NO_RODS = ["sheet.shear_bonds=false", "sheet.excess_density=0.0016"]   # a sheet the loads below leave flat
 
 
 def test_unloaded_sheet_returns_flat_from_a_bump():

@@ -91,9 +91,38 @@ def test_node_weights_equal_the_reference_phi_in_the_box_and_at_its_walls():
 
     x = np.concatenate([np.linspace(0.05, 6.95, 301), [0.5, 1.0, 1.5, 2.0, 2.5, 3.5, 6.5]])
     pos = np.stack([x, np.full_like(x, 3.3), np.full_like(x, 2.7)], axis=1)
-    I0, W = kernel.weights_arrays(len(x))
-    kernel.node_weights(pos, 7, 7, 7, I0, W)
+    cells, W = kernel.weights_arrays(len(x))
+    kernel.node_weights(pos, 7, 7, 7, kernel.NOT_PERIODIC, cells, W)
     for p, xp in enumerate(x):
         i0, w = weights_1d(xp, 7)
-        assert I0[p, 0] == i0
+        assert np.array_equal(cells[p, 0], np.clip(i0 + np.arange(4), 0, 6))   # cells outside: clamped, weight 0
         np.testing.assert_allclose(W[p, 0], w, rtol=0, atol=4e-16)
+
+
+def test_a_periodic_axis_wraps_the_kernel():
+    """Along a periodic y the support wraps across the seam, with all four weights kept: a field
+    periodic in y is interpolated as if the axis were unbounded (the numpy reference), a constant
+    exactly, the spreading conserves the total and is the adjoint of the interpolation."""
+    rng = np.random.default_rng(3)
+    shape = (9, 6, 8)
+    per = np.array([False, True, False])
+    pos = np.stack([rng.uniform(2.5, 6.5, 12), rng.uniform(-0.7, 6.7, 12), rng.uniform(2.5, 5.5, 12)], axis=1)
+    pos[:3, 1] = [0.1, 5.95, -0.4]                         # on and across the seam
+    y = np.arange(shape[1]) + 0.5
+    field = np.broadcast_to(np.sin(2 * np.pi * y / shape[1])[None, None, :, None], (1,) + shape).copy()
+    got = kernel.interpolate(field, pos, per)
+    np.testing.assert_allclose(got, kernel.interpolate_reference(field, pos, per), rtol=0, atol=1e-14)
+    # the same samples on a box three periods long, without wrapping, the node in the middle period
+    wide = np.concatenate([field] * 3, axis=2)
+    far = pos.copy()
+    far[:, 1] = np.mod(far[:, 1], shape[1]) + shape[1]
+    np.testing.assert_allclose(got, kernel.interpolate(wide, far), rtol=0, atol=1e-14)
+    assert np.allclose(kernel.interpolate(np.ones((1,) + shape), pos, per), 1.0, rtol=0, atol=1e-14)
+    vals = rng.normal(size=(12, 3))
+    out = kernel.spread(vals, pos, np.zeros((3,) + shape), per)
+    np.testing.assert_allclose(out.sum(axis=(1, 2, 3)), vals.sum(0), rtol=1e-13)
+    np.testing.assert_allclose(out, kernel.spread_reference(vals, pos, np.zeros((3,) + shape), per), atol=1e-14)
+    u = rng.normal(size=(3,) + shape)
+    assert abs((out * u).sum() - (vals * kernel.interpolate(u, pos, per)).sum()) < 1e-12
+    # without the wrap the seam's cells are renormalised away: a different answer
+    assert not np.allclose(kernel.interpolate(field, pos[:3]), got[:3], atol=1e-3)

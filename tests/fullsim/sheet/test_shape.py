@@ -84,7 +84,8 @@ def strip(peaks, rolled=False, A=4.0, ni=60, nj=8):
 
 
 SQUARES = {"flat": "flat", "lifted": "lifted", "dome": "dome", "bowl": "bowl", "roll": "roll",
-           "roll_arc": "roll", "roll_arch": "roll", "roll_arch_tucked": "roll", "wing": "wing", "saddle": "saddle", "envelope": "envelope"}
+           "roll_arc": "roll", "roll_arch": "roll", "roll_arch_tucked": "roll",
+           "wing": "wing", "saddle": "saddle", "envelope": "envelope"}
 # (peaks, rolled ends) -> (label, peaks)
 STRIPS = {(1, False): "dome", (2, False): "wave", (4, False): "wave", (1, True): "dome", (2, True): "wave"}
 
