@@ -318,6 +318,6 @@ def fused_step_f32(fs, fd, rho, u, F, nx, ny, nz, wp, wm):
 def fill_ghosts(fs, dst_q, dst_p, src_q, src_p):
     """Halo of the pull scheme: bounce-back links (src = opposite population of the
     fluid cell itself) and periodic links (src = same population, wrapped cell).  Every ghost is
-    written by one link and read by none (lbm.boundary_links), so the links run in parallel."""
+    written by one link and read by none (lbm.build_links), so the links run in parallel."""
     for k in prange(dst_q.size):
         fs[dst_q[k], dst_p[k]] = fs[src_q[k], src_p[k]]

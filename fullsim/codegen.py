@@ -162,11 +162,12 @@ def generate():
     body = [_kernel(s) for s in DTYPES]
     tail = [
         "",
-        "@njit(cache=True)  # serial: a few percent of the cells; threads would cost more than they save",
+        "@njit(parallel=True, cache=True)",
         "def fill_ghosts(fs, dst_q, dst_p, src_q, src_p):",
         '    """Halo of the pull scheme: bounce-back links (src = opposite population of the',
-        '    fluid cell itself) and periodic links (src = same population, wrapped cell)."""',
-        "    for k in range(dst_q.size):",
+        "    fluid cell itself) and periodic links (src = same population, wrapped cell).  Every ghost is",
+        '    written by one link and read by none (lbm.build_links), so the links run in parallel."""',
+        "    for k in prange(dst_q.size):",
         "        fs[dst_q[k], dst_p[k]] = fs[src_q[k], src_p[k]]",
         "",
     ]

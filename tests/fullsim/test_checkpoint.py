@@ -26,7 +26,7 @@ def test_resume_with_another_scene_is_refused_naming_the_keys(fig1c_run, tmp_pat
     other = load_scene("fig2b", SMALL)    # same box, another reactant and sheet
     with pytest.raises(SetupError, match="another configuration") as e:
         run(other, tmp_path / "b", resume=fig1c_run, progress=False)
-    assert "species." in str(e.value)
+    assert "sheet.kappa_b" in str(e.value)
     assert not (tmp_path / "b").exists()   # refused before anything is written
 
 

@@ -12,7 +12,7 @@ from fullsim.scene import load_scene, run
 from fullsim.sheet import diagnostics, section
 from fullsim.units import SetupError
 
-SMALL = ["domain.shape=[16, 16, 10]", "sheet.nodes=[6, 5]", "sheet.sample_every=0.1",
+SMALL = ["domain.shape=[16, 16, 10]", "sheet.nodes=[6, 5]", "sheet.sample_every=0.1", "domain.dt=1.67e-2",
          'sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [1, 3]}]', "sheet.snapshots=[0.01, 0.02]",
          "species.T.D=1e-9", "species.T.beta=0.0", "species.T.C_init=3.0", "scene.steps=80",
          'output.fields=["u", "conc"]', "output.every=40"]

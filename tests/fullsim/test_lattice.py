@@ -1,6 +1,7 @@
 import numpy as np
+import pytest
 
-from fullsim import codegen
+from fullsim import codegen, lbm
 from fullsim.lattice import CS2, d3q19
 
 
@@ -24,3 +25,13 @@ def test_d3q19_generated_properties():
 
 def test_committed_kernel_is_what_the_generator_writes():
     assert codegen.TARGET.read_text() == codegen.generate()
+
+
+@pytest.mark.parametrize("periodic", [(False, False, False), (True, False, False), (False, True, True)])
+def test_ghost_links_write_each_ghost_once_and_read_no_ghost(periodic):
+    """fill_ghosts runs its links in parallel: that needs every destination (population, cell) written
+    by one link only and no link reading a destination."""
+    dq, dp, sq, sp = lbm.build_links((7, 5, 4), periodic)
+    dst = dq * 10 ** 9 + dp
+    assert np.unique(dst).size == dst.size
+    assert np.intersect1d(dst, sq * 10 ** 9 + sp).size == 0

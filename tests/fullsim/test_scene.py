@@ -24,7 +24,7 @@ def test_sheet_samples_survive_a_stride_that_the_interval_does_not_divide(tmp_pa
     # only every 12th step.  The series must be the same as with the default stride.
     small = ["domain.shape=[16, 16, 10]", "sheet.nodes=[6, 6]",
              'sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [1, 4]}]', "sheet.sample_every=0.1",
-             "scene.steps=60"]
+             "scene.steps=60", "domain.dt=1.67e-2"]
     run(load_scene("fig1c", small), tmp_path / "a", progress=False)
     monkeypatch.setattr(scene, "PROGRESS_STRIDE", 4)
     run(load_scene("fig1c", small), tmp_path / "b", progress=False)

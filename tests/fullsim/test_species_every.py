@@ -63,7 +63,7 @@ def test_species_every_beyond_the_ftcs_limit_is_refused_before_the_run():
 
 
 def test_a_state_without_the_held_force_is_refused_mid_cycle():
-    a, _ = setup_run(load_scene("fig2b", SMALL + CAT))
+    a, _ = setup_run(load_scene("fig2b", SMALL + CAT + ["domain.species_every=1"]))
     a.step(5)
     saved = a.state()
     b, _ = setup_run(load_scene("fig2b", SMALL + CAT + ["domain.species_every=4"]))

@@ -69,7 +69,8 @@ def test_sweep_rows_until_and_resume(tmp_path, monkeypatch, capsys):
         for c in ("centre_dx@0.01min", "corner_max_dx@0.01min", "label@0.01min", "label", "wall_seconds"):
             assert r[c] != "", c
         with np.load(out / "runs" / r["id"] / "snapshot_00000.01min.npz") as z:
-            assert r["label@0.01min"] == shape.classify(z["positions"], z["nodes"])["label"]
+            rest = fs.load_scene("fig2b")["sheet"]["wall_r0_dx"]    # the scene's rest height on the floor
+            assert r["label@0.01min"] == shape.classify(z["positions"], z["nodes"], rest)["label"]
     assert list(rows[0])[-2:] == ["run_dir", "message"]
     assert (out / "phase.png").exists()
 

@@ -68,7 +68,8 @@ def test_physical_parameters_reject_bad_values():
 
 # the Methods' list in a 3D scene's own terms: F = kappa_b / b0 with b0 = 1.5 dx, h0 = 1.2 x r0 dx,
 # r = 2 r_m / H, beta(H2O2) = 1e-5 m^3/mol (the box is already L = 4 mm, H = 1.5 mm, D = 1.43e-9)
-METHODS_IN_3D = ["sheet.kappa_b=2.25e-19", "sheet.r0_dx=1.25", "sheet.rates.CAT=3.75e-6", "species.H2O2.beta=1e-5"]
+METHODS_IN_3D = ["sheet.kappa_b=2.25e-19", "sheet.r0_dx=1.25", "sheet.wall_r0_dx=1.25", "sheet.rates.CAT=3.75e-6",
+                 "species.H2O2.beta=1e-5"]
 
 
 def test_the_3d_scene_with_the_methods_inputs_gives_table4():
@@ -90,13 +91,15 @@ def test_the_3d_scene_as_it_is_and_its_contact_height():
 
     p, _ = from_3d_scene("fig2b")
     assert p.r == pytest.approx(2 * 3.6e-6 / 1.5e-3)
-    assert p.h0 == pytest.approx(1.2 * 1.3e-4)
+    assert p.h0 == pytest.approx(1.2 * 3.0e-4)        # the scene's contact, sheet.wall_r0_dx = 3
     bending = p.F
     assert bending == pytest.approx(0.22e-18 / 1.5e-4)
-    assert p.c_ini == 47.0
+    assert p.c_ini == 94.0
     assert p.beta == pytest.approx(1.056e-5)
     q, _ = from_3d_scene("fig2b", ["sheet.wall_r0_dx=3.0"])
     assert q.h0 == pytest.approx(1.2 * 3.0e-4)
+    p, _ = from_3d_scene("fig2b", ["sheet.wall_r0_dx=1.3"])
+    assert p.h0 == pytest.approx(1.2 * 1.3e-4)
     # B ~ h0^3 and Ra ~ h0^2 on a fixed time scale
     assert q.numbers("D")["B"] / p.numbers("D")["B"] == pytest.approx((3.0 / 1.3) ** 3)
     assert q.numbers("D")["Ra"] / p.numbers("D")["Ra"] == pytest.approx((3.0 / 1.3) ** 2)
