@@ -58,11 +58,11 @@ def weights_1d(x, n):
 def support_1d(x, n, periodic=False):
     """The 4 cell indices and weights of a node at x: on a periodic axis the indices wrap and every
     weight is kept; else weights_1d (cells outside dropped, the rest renormalised)."""
-    i0, w = weights_1d(x, n) if not periodic else (int(math.floor(x - 0.5)) - 1, None)
-    idx = i0 + np.arange(SUPPORT)
-    if periodic:
-        return idx % n, phi(x - (idx + 0.5))
-    return idx, w
+    if not periodic:
+        i0, w = weights_1d(x, n)
+        return i0 + np.arange(SUPPORT), w
+    idx = int(math.floor(x - 0.5)) - 1 + np.arange(SUPPORT)
+    return idx % n, phi(x - (idx + 0.5))
 
 
 def interpolate_reference(field, positions, periodic=(False, False, False)):
