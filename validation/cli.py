@@ -1,6 +1,7 @@
 """python -m validation compare [--out DIR] [--quick] [--pairs fig6 fig8] [--dt-factors F ...]
                               [--no-passive] [--threads N]
-python -m validation plate [--out DIR] [--pairs fig2b fig2c fig3b] [--dt-factor F] [--threads N]"""
+python -m validation plate [--out DIR] [--pairs fig2b fig2c fig3b] [--dt-factor F] [--threads N]
+python -m validation aspect [--out DIR] [--lengths 40 80 160] [--dt-factor F] [--threads N]"""
 from __future__ import annotations
 
 import argparse
@@ -31,7 +32,29 @@ def main(argv=None):
     pl.add_argument("--dt-factor", type=float, default=1.0,
                     help="the 3D time step in units of the paper's 1.67e-3 s (default 1)")
     pl.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
+    a = sub.add_parser("aspect", help="the lubrication limit: the Fig 6 pair at fixed H against the chamber length L")
+    a.add_argument("--out", default="out/validation/aspect", help="output folder (default out/validation/aspect)")
+    a.add_argument("--lengths", type=int, nargs="+", default=[40, 80, 160],
+                   help="chamber lengths in cells at H = 15 (default 40 80 160: L/H = 2.67, 5.33, 10.7)")
+    a.add_argument("--dt-factor", type=float, default=1.0,
+                   help="the 3D time step in units of the paper's 1.67e-3 s (default 1)")
+    a.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
     args = ap.parse_args(argv)
+    command = "python -m validation " + " ".join(sys.argv[1:] if argv is None else argv)
+    if args.command == "aspect":
+        from .aspect import run_aspect_study
+        from .compare import PAPER_DT
+        if not args.dt_factor > 0:
+            ap.error(f"--dt-factor {args.dt_factor}: must be > 0")
+        if args.threads < 1:
+            ap.error(f"--threads = {args.threads}; must be >= 1")
+        try:
+            run_aspect_study(args.out, args.lengths, dt=args.dt_factor * PAPER_DT, threads=args.threads,
+                             command=command)
+        except ValueError as e:
+            ap.error(str(e))
+        print(Path(args.out, "aspect.md").read_text())
+        return 0
     if args.command == "plate":
         from .plate_pairs import PLATE_PAIRS, run_plate_comparison
         bad = [p for p in args.pairs if p not in PLATE_PAIRS]

@@ -15,7 +15,7 @@ import numpy as np
 
 from . import extract
 
-__all__ = ["LubricationProfiles", "Profiles3D", "run_lubrication", "run_3d"]
+__all__ = ["LubricationProfiles", "Profiles3D", "run_lubrication", "run_lubrication_config", "run_3d"]
 
 
 @dataclass
@@ -54,13 +54,29 @@ class Profiles3D:
 def run_lubrication(scene_name, t_tilde, overrides=()):
     """Solve a lubrication scene with its outputs at t_tilde (list of t~ > 0)."""
     from lubrication.scene import load_scene
-    from lubrication.solvers import solve
 
     ts = sorted(float(t) for t in t_tilde)
     if not ts or ts[0] <= 0:
         raise ValueError(f"t_tilde = {t_tilde!r}; need at least one time t~ > 0")
     tl = ",".join(repr(t) for t in ts)
-    scene = load_scene(scene_name, list(overrides) + [f"t_end={ts[-1]!r}", f"outputs=[{tl}]"])
+    return _solve_lubrication(scene_name, load_scene(scene_name, list(overrides) + [f"t_end={ts[-1]!r}",
+                                                                                  f"outputs=[{tl}]"]), ts)
+
+
+def run_lubrication_config(cfg):
+    """Solve a lubrication scene given as a config dict (lubrication.scene.scene_from_config), with
+    its outputs at cfg["outputs"]."""
+    from lubrication.scene import scene_from_config
+
+    ts = sorted(float(t) for t in cfg.get("outputs", ()))
+    if not ts or ts[0] <= 0:
+        raise ValueError(f"outputs = {cfg.get('outputs')!r}; need at least one time t~ > 0")
+    return _solve_lubrication(str(cfg.get("name", "scene")), scene_from_config(cfg), ts)
+
+
+def _solve_lubrication(scene_name, scene, ts):
+    from lubrication.solvers import solve
+
     model = scene.runs[0][1]
     t0 = time.perf_counter()
     sol = solve(model, scene.n_chamber, scene.times, scene.solver)

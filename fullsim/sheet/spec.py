@@ -230,14 +230,17 @@ class SheetLattice:
 def to_lattice(spec, units, shape, periodic=(False, False, False)):
     """Convert to lattice units for a box of `shape` cells; refuses a sheet that does not fit.  Along a
     periodic axis the sheet may cross the seam but not overlap itself: n nodes x spacing <= the period
-    (its two edges there face each other across the seam, not bonded)."""
+    (its two edges there face each other across the seam, not bonded).  A sheet that spans the period
+    exactly (n x spacing = the period) closes on itself: its extent along that axis, which sets its area
+    (the enzyme per node, the weight per node), is the period, n x spacing, and not (n - 1) x spacing."""
     dx, dt, rho0 = units.dx, units.dt, units.rho0
     force = dt ** 2 / (rho0 * dx ** 4)       # N -> lattice force
     n_i, n_j = spec.nodes
     b0 = spec.spacing_dx
     r0 = spec.r0_dx
     r0w = wall_r0(spec)
-    L = ((n_i - 1) * b0 * dx, (n_j - 1) * b0 * dx)
+    closed = [bool(periodic[q]) and abs(n * b0 - shape[q]) < 1e-9 for q, n in enumerate((n_i, n_j))]
+    L = tuple((n if c else n - 1) * b0 * dx for n, c in zip((n_i, n_j), closed))
     area = L[0] * L[1]
     V = area * spec.thickness / (n_i * n_j)
     cx, cy = (spec.centre_xy if spec.centre_xy is not None else (0.5 * shape[0] * dx, 0.5 * shape[1] * dx))

@@ -34,3 +34,19 @@ def test_a_sheet_wider_than_the_period_is_refused():
     cfg = load_scene("fig2b", STRIP + ["sheet.nodes=[6, 5]", 'sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [0, 4]}]'])
     with pytest.raises(SetupError, match=r"5 nodes x spacing 1.5 dx = 7.5 dx is wider than the periodic y axis"):
         run(cfg, None, progress=False)
+
+
+def test_a_sheet_spanning_the_period_is_closed_there():
+    """4 node rows x 1.5 dx = the 6-cell period: the sheet's width is the period, 6 dx, not the 4.5 dx
+    from its first row to its last, so the catalase on rows 0..3 covers the whole width.  The first
+    step's catalase rate (the reactant still at C_init everywhere) is then
+    2 faces x (4 of 6 columns of the 7.5 dx length) x 6 dx x dx^2 x r_m C / (K_M + C)."""
+    from fullsim.chemistry import enzyme
+
+    cfg = load_scene("fig2b", STRIP + ["scene.steps=1"])
+    sim, _ = run(cfg, None, progress=False)
+    C, r_m, K_M = 400.0, cfg["sheet"]["rates"]["CAT"], enzyme("CAT").K_M_si
+    dx = cfg["domain"]["dx"]
+    area = 2 * (4 / 6) * (5 * 1.5 * dx) * (6 * dx)
+    got = sim.couplers[0].last_rates["CAT"]
+    assert got == pytest.approx(area * r_m * C / (K_M + C), rel=1e-12)

@@ -1,0 +1,65 @@
+"""The H/L study's set-up: both models get the same chamber, sheet and catalase."""
+import numpy as np
+import pytest
+
+from validation import aspect
+
+
+@pytest.mark.parametrize("nx", aspect.LENGTHS)
+def test_the_strip_keeps_the_fig6_layout(nx):
+    g = aspect.strip_geometry(nx)
+    n, m = g["nodes"]
+    (s0, s1), (p0, p1), (i0, i1) = g["sheet_x"], g["patch_x"], g["patch_i"]
+    assert m * aspect.SPACING == aspect.NY                       # the strip spans its period
+    assert (s1 - s0) / nx == pytest.approx(aspect.SHEET_FRACTION, abs=1.0 / nx)
+    assert 0.5 * (s0 + s1) == pytest.approx(0.5 * nx) and 0.5 * (p0 + p1) == pytest.approx(0.5 * nx)
+    assert i0 == n - 1 - i1                                     # symmetric patch
+    assert (i1 - i0 + 1) / n == pytest.approx(aspect.PATCH_FRACTION, abs=1.0 / n)
+    assert s0 < p0 < p1 < s1
+
+
+def test_both_models_get_the_same_catalase_per_unit_width(tmp_path):
+    """The lubrication source 2 r_m / H over its patch of length l, times H, per unit width, is
+    2 r_m l; the 3D one is the patch nodes' coated area (fullsim.sheet.spec.to_lattice) x r_m over
+    the periodic width.  Equal, and the box, heights and rates are the 3D scene's."""
+    from fullsim.scene import load_scene
+    from fullsim.sheet.section import OUTPUT_KEYS
+    from fullsim.sheet.spec import parse_sheet, to_lattice
+    from fullsim.units import Units
+    from lubrication.scene import scene_from_config
+
+    nx = 80
+    path = tmp_path / "strip.toml"
+    path.write_text(aspect.strip_scene_text(nx))
+    cfg = load_scene(str(path))
+    lcfg = aspect.lubrication_config(path, nx)
+    phys = lcfg["physical"]
+    dx = cfg["domain"]["dx"]
+    assert (phys["L"], phys["H"]) == pytest.approx((nx * dx, aspect.H_CELLS * dx))
+    spec = parse_sheet({k: v for k, v in cfg["sheet"].items() if k not in OUTPUT_KEYS})
+    units = Units(dx=dx, dt=cfg["domain"]["dt"], rho0=cfg["fluid"]["rho0"])
+    lat = to_lattice(spec, units, tuple(cfg["domain"]["shape"]), tuple(cfg["domain"]["periodic"]))
+    i0, i1 = aspect.strip_geometry(nx)["patch_i"]
+    n_patch = (i1 - i0 + 1) * spec.nodes[1]
+    r_m = cfg["sheet"]["rates"]["CAT"]
+    per_width_3d = n_patch * lat.area_per_node * r_m / (aspect.NY * dx)
+    (p0, p1), = lcfg["model"]["patches"]
+    per_width_lub = phys["r"] * phys["H"] * (p1 - p0) * phys["L"]
+    assert per_width_lub == pytest.approx(per_width_3d, rel=1e-12)
+    scene = scene_from_config(lcfg)                              # a valid lubrication scene
+    model = scene.runs[0][1]
+    assert model.Ra == pytest.approx(1.0, rel=0.05)              # tau_Ra: Ra = 1 by construction
+    assert model.sheet_start < p0 < p1 < model.sheet_end
+
+
+def test_fit_slope_recovers_a_power_law():
+    hl = np.array([0.375, 0.1875, 0.09375])
+    f = aspect.fit_slope(hl, 1.0 - 0.4 * hl ** 2)
+    assert f["slope"] == pytest.approx(2.0, abs=1e-12) and f["points"] == 3
+    assert aspect.fit_slope(hl, [1.0, 1.0, 0.9])["slope"] is None
+
+
+@pytest.mark.parametrize("nx", [8, 40.5, "40"])
+def test_a_bad_length_is_refused(nx):
+    with pytest.raises(ValueError, match="nx = .*integer >= 16"):
+        aspect.strip_geometry(nx)

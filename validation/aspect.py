@@ -1,0 +1,252 @@
+"""The lubrication limit, measured: the Fig 6 pair at fixed chamber height H and growing length L.
+
+The lubrication model is the H/L -> 0 limit of the 3D one.  This study runs the Fig 6 layout (a
+free sheet over the middle 56 % of the chamber, catalase on the middle 75 % of its nodes, under
+H2O2) at H = 15 cells and L = 40, 80 and 160 cells (L/H = 2.67, 5.33, 10.7), and compares the two
+models at the same physical times.
+
+* **3D**: a strip periodic in y (12 cells, 8 node rows of 1.5 dx: the sheet spans the period, its
+  two long edges 1.5 dx apart across the seam), so the flow and the reactant are uniform in y
+  as the model allows and the mid-plane is the whole chamber.  Walls at x and z only.  The paper's
+  dt (1.67e-3 s), and the numerics of validation.compare.VALIDATION_SETS otherwise.  Each L is
+  run reacting and passive (rate 0): the chemically driven part is their difference.
+* **Lubrication**: the same physical inputs through lubrication.params.from_3d_scene (box,
+  rates, kappa_b, h0, C0 = r L^2 / D, c_ini), the sheet from its first to its last node, and a
+  centred patch of the 3D catalase's coated length (k of the n nodes carry k/n of the sheet's
+  (n - 1) x 1.5 dx: the 3D sheet shares its area equally among its nodes), n_chamber = 256 L / 40.
+* Both on the time scale tau_Ra, which does not depend on L (C0 grows as L^2), at
+  t~ = 0.004, 0.008, 0.012 (8.3, 16.6, 24.9 s).
+
+Reported per L and t~: the c~ amplitude ratio (3D / lubrication), the chemically driven sheet
+shape's amplitude ratio, L2 and r, and the maxima of both; and the slope of log |1 - ratio|
+against log H/L.  The scene files are written beside the results, so a single L can be rerun with
+``python -m fullsim run DIR/strip_L<nx>.toml``.
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from chemomorph.config import dumps
+from chemomorph.io import write_text_atomic
+
+from . import metrics
+from .compare import PAPER_DT
+from .runs import run_3d, run_lubrication_config
+
+__all__ = ["LENGTHS", "strip_geometry", "strip_scene_text", "lubrication_config", "aspect_pair",
+           "run_aspect_study", "fit_slope", "write_aspect_report"]
+
+H_CELLS = 15
+NY = 12                     # the periodic width: 8 node rows x 1.5 dx
+NODES_Y = 8
+SPACING = 1.5               # dx between nodes (the scenes' b0)
+SHEET_FRACTION = 0.5625     # sheet span / chamber length, as the 16-node sheet in the 40-cell box
+PATCH_FRACTION = 0.75       # catalase nodes / sheet nodes, as fig2b's 12 of 16
+LENGTHS = (40, 80, 160)     # chamber lengths in cells: L/H = 2.67, 5.33, 10.7
+T_TILDE = (0.004, 0.008, 0.012)
+RATE_CAT = 3.6e-6           # mol m^-2 s^-1, fig2b's caption rate
+KAPPA_B = 0.22e-18          # N m^2, fig2b's
+KAPPA_S = 20.0e-12          # N
+
+
+def strip_geometry(nx: int) -> dict:
+    """Node counts and patch of the strip in a chamber of nx cells: the sheet spans
+    SHEET_FRACTION of it (nodes 1.5 dx apart), the catalase the middle PATCH_FRACTION of its nodes
+    (symmetric, so an odd sheet gets an odd patch)."""
+    if not (isinstance(nx, (int, np.integer)) and nx >= 16):
+        raise ValueError(f"nx = {nx!r}: the chamber length must be an integer >= 16 cells")
+    n = int(round(SHEET_FRACTION * nx / SPACING)) + 1
+    k = n - 2 * int(round(0.5 * (1.0 - PATCH_FRACTION) * n))   # the nearest count of n's parity
+    i0 = (n - k) // 2
+    x0 = 0.5 * nx - 0.5 * (n - 1) * SPACING          # first node, cells from the wall x = 0
+    coated = k / n * (n - 1) * SPACING                 # each node carries 1/n of the sheet's length
+    return {"nx": int(nx), "nodes": (n, NODES_Y), "patch_i": (i0, i0 + k - 1),
+            "sheet_x": (x0, x0 + (n - 1) * SPACING),
+            "patch_x": (0.5 * nx - 0.5 * coated, 0.5 * nx + 0.5 * coated)}
+
+
+def strip_scene_text(nx: int, dt: float = PAPER_DT) -> str:
+    """The 3D scene of one chamber length, as a fullsim scene file."""
+    g = strip_geometry(nx)
+    n, m = g["nodes"]
+    i0, i1 = g["patch_i"]
+    return f"""# The Fig 6 layout as a strip periodic in y, for the H/L study (validation/aspect.py).
+[scene]
+description = "H/L study: Fig 6 layout, L = {nx} cells, H = {H_CELLS}, periodic in y"
+duration = 25.0
+
+[domain]
+shape = [{nx}, {NY}, {H_CELLS}]
+periodic = [false, true, false]
+dx = 1.0e-4
+dt = {dt!r}
+
+[fluid]
+collision = "trt"
+precision = "double"
+buoyancy_reference = "fixed"
+u_char = 2e-05
+
+[species.H2O2]
+C_init = 55.6
+
+[sheet]
+nodes = [{n}, {m}]
+excess_density = 0.008
+wall_r0_dx = 1.3
+kappa_s = {KAPPA_S!r}
+kappa_b = {KAPPA_B!r}
+rates = {{ CAT = {RATE_CAT!r} }}
+incompressible_advection = true
+
+[[sheet.patch]]
+enzyme = "CAT"
+i = [{i0}, {i1}]
+j = [0, {m - 1}]
+"""
+
+
+def lubrication_config(scene_path: Path, nx: int, t_tilde=T_TILDE) -> dict:
+    """The lubrication scene of the same physical inputs as the 3D strip (from_3d_scene), the sheet
+    and patch where the 3D nodes are."""
+    from lubrication.params import from_3d_scene
+
+    phys, _ = from_3d_scene(str(scene_path))
+    g = strip_geometry(nx)
+    ts = sorted(float(t) for t in t_tilde)
+    (s0, s1), (p0, p1) = g["sheet_x"], g["patch_x"]
+    physical = {k: getattr(phys, k) for k in ("K_M", "h0", "H", "L", "F", "g", "mu", "rho", "beta", "D", "r",
+                                              "c_ini")}
+    return {"name": f"strip_L{nx}", "n_chamber": int(256 * nx // 40), "t_end": ts[-1], "outputs": ts,
+            "time_scale": "Ra", "physical": physical,
+            "model": {"sheet_start": s0 / nx, "sheet_end": s1 / nx,
+                      "patches": [[max(p0, s0) / nx, min(p1, s1) / nx]]},
+            "solver": {"method": "cvode", "linsolver": "band", "rtol": 1e-6, "atol": 1e-9}}
+
+
+def aspect_pair(nx: int, out: Path, t_tilde=T_TILDE, dt: float = PAPER_DT, threads: int = 1) -> dict:
+    """Both models at one chamber length; the numbers of the comparison per t~."""
+    from lubrication.params import PhysicalParameters
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    scene = out / f"strip_L{nx}.toml"
+    write_text_atomic(scene, strip_scene_text(nx, dt))
+    lcfg = lubrication_config(scene, nx, t_tilde)
+    phys = PhysicalParameters(**lcfg["physical"])
+    tau, C0 = phys.time_scale("Ra"), phys.concentration_scale
+    ts = lcfg["outputs"]
+    lub = run_lubrication_config(lcfg)
+    times_s = [t * tau for t in ts]
+    tri = run_3d(str(scene), times_s, threads=threads)
+    pas = run_3d(str(scene), times_s, sets=["sheet.rates.CAT=0.0"], threads=threads)
+    rows = []
+    for k, t in enumerate(ts):
+        c3 = tri.c[k] / C0
+        cmp_c, _ = metrics.compare_profiles(lub.x_chamber, lub.c[k], tri.x_chamber, c3)
+        hx3 = tri.x_sheet[k]
+        order = np.argsort(hx3)
+        dh = (tri.h[k] - pas.h[k])[order]
+        chem, grid = metrics.compare_profiles(lub.x_sheet, lub.h[k] - 1.0, hx3[order], dh, remove_mean=True)
+        rows.append({"t_tilde": t, "time_s": tri.time_s[k], "step_3d": tri.steps[k],
+                     "c_amplitude": [cmp_c["amplitude_a"], cmp_c["amplitude_b"]],
+                     "c_ratio": cmp_c["amplitude_b"] / cmp_c["amplitude_a"],
+                     "c_l2": cmp_c["normalised_l2"], "c_r": cmp_c["correlation"],
+                     "chem_amplitude": [chem["shape_amplitude_a"], chem["shape_amplitude_b"]],
+                     "chem_ratio": chem["amplitude_ratio_b_over_a"], "chem_l2": chem["normalised_l2"],
+                     "chem_r": chem["correlation"],
+                     "chem_maxima": [chem["extrema_a"]["maxima"], chem["extrema_b"]["maxima"]]})
+    return {"nx": nx, "L_over_H": nx / H_CELLS, "H_over_L": H_CELLS / nx, "geometry": strip_geometry(nx),
+            "scene_3d": scene.as_posix(), "physical": lcfg["physical"], "tau_s": tau, "C0": C0,
+            "numbers": {k: v for k, v in phys.numbers("Ra").items() if k != "tau"},
+            "dt_3d_s": tri.dt, "wall_3d_s": tri.wall_s + pas.wall_s, "wall_lubrication_s": lub.wall_s,
+            "rows": rows}
+
+
+def fit_slope(h_over_l, ratios) -> dict:
+    """Least-squares slope of log |1 - ratio| against log H/L (None with fewer than two usable
+    points: a ratio of exactly 1 has no logarithm)."""
+    x = np.asarray(h_over_l, float)
+    e = np.abs(1.0 - np.asarray(ratios, float))
+    ok = e > 0
+    if ok.sum() < 2:
+        return {"slope": None, "points": int(ok.sum())}
+    p = np.polyfit(np.log(x[ok]), np.log(e[ok]), 1)
+    return {"slope": float(p[0]), "intercept": float(p[1]), "points": int(ok.sum())}
+
+
+def run_aspect_study(out, lengths=LENGTHS, t_tilde=T_TILDE, dt: float = PAPER_DT, threads: int = 1,
+                     command: str = "") -> dict:
+    """Every chamber length; aspect.json, aspect.md and aspect.png in `out`."""
+    lengths = [int(n) for n in lengths]
+    for n in lengths:
+        strip_geometry(n)                       # refuses a bad length before any run
+    if len(lengths) < 2:
+        raise ValueError(f"lengths = {lengths}: the study needs at least two chamber lengths")
+    out = Path(out)
+    t0 = time.perf_counter()
+    pairs = [aspect_pair(n, out, t_tilde, dt, threads) for n in lengths]
+    t_last = pairs[0]["rows"][-1]["t_tilde"]
+    hl = [p["H_over_L"] for p in pairs]
+    fits = {q: fit_slope(hl, [p["rows"][-1][q] for p in pairs]) for q in ("c_ratio", "chem_ratio")}
+    report = {"command": command, "t_tilde_fit": t_last, "dt_3d_s": dt, "pairs": pairs, "fits": fits,
+              "wall_s": time.perf_counter() - t0}
+    write_text_atomic(out / "aspect.json", dumps(report))
+    write_aspect_report(report, out)
+    plot_aspect(report, out / "aspect.png")
+    return report
+
+
+def _g(v, spec=".3g"):
+    return "-" if v is None else format(v, spec)
+
+
+def write_aspect_report(report, out):
+    lines = ["# The lubrication limit: the Fig 6 pair against H/L", "",
+             f"`{report['command']}` ({report['wall_s']:.0f} s); 3D dt = {report['dt_3d_s']:.3g} s, strip periodic "
+             "in y; a = lubrication, b = 3D; chem = the 3D sheet reacting - passive, mean removed, against the "
+             "lubrication h~ - 1, mean removed.", "",
+             "| L/H | nx | nodes | t~ | c~ amp a, b | c~ b/a | c~ r | chem amp a, b | chem b/a | L2 | r "
+             "| maxima a / b |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for p in report["pairs"]:
+        for r in p["rows"]:
+            ma, mb = (", ".join(f"{x:.3f}" for x in m) for m in r["chem_maxima"])
+            lines.append(f"| {p['L_over_H']:.3g} | {p['nx']} | {p['geometry']['nodes'][0]} | {r['t_tilde']:g} | "
+                         f"{r['c_amplitude'][0]:.3g}, {r['c_amplitude'][1]:.3g} | {r['c_ratio']:.3f} | "
+                         f"{_g(r['c_r'])} | "
+                         f"{r['chem_amplitude'][0]:.3g}, {r['chem_amplitude'][1]:.3g} | {_g(r['chem_ratio'])} | "
+                         f"{_g(r['chem_l2'])} | {_g(r['chem_r'])} | {ma} / {mb} |")
+    lines += ["", f"Slopes of log |1 - ratio| against log H/L at t~ = {report['t_tilde_fit']:g}: "
+              + ", ".join(f"{q} {_g(f['slope'])} ({f['points']} points)" for q, f in report["fits"].items()), "",
+              "| L/H | tau_Ra (s) | C0 (mol/m^3) | Ra | B | D~ | Q | 3D wall (s, both runs) | lubrication wall (s) |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    for p in report["pairs"]:
+        n = p["numbers"]
+        lines.append(f"| {p['L_over_H']:.3g} | {p['tau_s']:.4g} | {p['C0']:.4g} | {n['Ra']:.3g} | {n['B']:.3g} | "
+                     f"{n['D']:.3g} | {n['Q']:.3g} | {p['wall_3d_s']:.0f} | {p['wall_lubrication_s']:.2f} |")
+    write_text_atomic(Path(out) / "aspect.md", "\n".join(lines) + "\n")
+
+
+def plot_aspect(report, path):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(5.0, 3.8), layout="constrained")
+    ax = fig.add_subplot()
+    hl = np.array([p["H_over_L"] for p in report["pairs"]])
+    for q, label, mk in (("c_ratio", "c~ amplitude", "o"), ("chem_ratio", "chemically driven sheet amplitude", "s")):
+        e = np.abs(1.0 - np.array([p["rows"][-1][q] for p in report["pairs"]], float))
+        ax.loglog(hl, e, mk + "-", label=label)
+        f = report["fits"][q]
+        if f["slope"] is not None:
+            ax.loglog(hl, np.exp(f["intercept"]) * hl ** f["slope"], "k:", lw=0.8)
+            ax.annotate(f"slope {f['slope']:.2f}", (hl[-1], np.exp(f["intercept"]) * hl[-1] ** f["slope"]),
+                        fontsize=7)
+    ax.set_xlabel("H / L")
+    ax.set_ylabel("|1 - 3D / lubrication|")
+    ax.set_title(f"Fig 6 pair against H/L at t~ = {report['t_tilde_fit']:g}", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.savefig(path, dpi=130)
