@@ -12,8 +12,9 @@
   z exaggeration (z_exaggeration).
 * Figs 6, 8 (right column): the 3D profiles of the validation pairs, from
   ``RESULTS/validation/profiles_<pair>.npz``.  ``python -m validation compare`` writes only
-  numbers (comparison.json / .md) and a PNG, not the profiles, so ``--rerun-3d validation``
-  runs validation.compare.compare_pair and keeps its curves in that file.
+  numbers (comparison.json / .md), a PNG and these profiles (validation.profiles) at the paper's
+  dt into its --out; ``--rerun-3d validation`` runs only validation.compare.compare_pair at the
+  paper's dt and keeps its curves in that file.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from fullsim.checkpoint import unfinished
+from validation.profiles import load_profiles, save_profiles
 
 __all__ = ["FIGS_3D", "PAIRS_3D", "snapshot_name", "find_snapshot", "missing_snapshots", "load_snapshot",
            "figure_3d", "profiles_path", "load_profiles", "save_profiles", "scene_command",
@@ -198,44 +200,6 @@ def profiles_path(results: Path, pair: str) -> Path:
     return Path(results) / "validation" / f"profiles_{pair}.npz"
 
 
-def save_profiles(path: Path, info: dict, curves: list, flow: dict | None = None) -> Path:
-    """The 3D curves of validation.compare.compare_pair, one row per time, and the flow in the
-    plane y = L/2 at the last time (validation.extract.flow_plane) as flow_* arrays."""
-    from chemomorph.config import dumps
-    from chemomorph.io import savez_atomic
-
-    arrays = {"t_tilde": np.array([cv["t"] for cv in curves]),
-              "time_s": np.array([r["time_s_3d"] for r in info["times"]]),
-              "x_chamber": np.asarray(curves[0]["tri_c"][0]),
-              "c_tilde": np.array([cv["tri_c"][1] for cv in curves]),
-              "x_sheet": np.array([cv["tri_h"][0] for cv in curves]),
-              "h_minus_1": np.array([cv["tri_h"][1] for cv in curves])}
-    if all("tri_dh" in cv for cv in curves):
-        arrays["h_chem"] = np.array([cv["tri_dh"][1] for cv in curves])
-    for k, v in (flow or {}).items():
-        arrays[f"flow_{k}"] = np.asarray(v)
-    if flow:
-        arrays["C0"] = np.array(float(info["C0"]))
-        arrays["h0_over_H"] = np.array(float(info["h0_3d_lu"]) / len(flow["z"]))   # the sheet's initial height
-    meta = {k: info[k] for k in ("pair", "scene_3d", "tau_s", "time_scale", "C0", "c_ini_3d", "h0_3d_lu",
-                                 "dt_3d_s", "sets_3d", "sets_3d_passive", "wall_3d_s") if k in info}
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    savez_atomic(path, meta=np.array(dumps(meta)), **arrays)
-    return Path(path)
-
-
-def load_profiles(path: Path) -> tuple[dict, str]:
-    """(arrays, one-line description of the 3D run) from a profiles file."""
-    with np.load(path) as z:
-        d = {k: z[k] for k in z.files if k != "meta"}
-        meta = json.loads(str(z["meta"])) if "meta" in z.files else {}
-    desc = (f"3D lattice-Boltzmann (fullsim) scene {meta.get('scene_3d', '?')}, "
-            f"tau = {meta.get('tau_s', float('nan')):.4g} s, C0 = {meta.get('C0', float('nan')):.4g} mol/m^3, "
-            f"dt = {meta.get('dt_3d_s', float('nan')):.3g} s, sets {' '.join(meta.get('sets_3d', []))}; "
-            f"{Path(path).as_posix()}")
-    return d, desc
-
-
 # ---- rerunning the 3D side (hours for Figs 1-4; not part of the default command)
 
 def scene_command(results: Path, scene: str, until: float | None = None) -> list[str]:
@@ -287,9 +251,9 @@ def rerun_3d(results: Path, names, jobs: int = 2, until: float | None = None) ->
     worst = run_all([scene_command(results, n, until) for n in names if n in scenes], jobs)
     pairs = [p for p in PAIRS_3D if p in names or "validation" in names]
     if pairs:
-        from validation.compare import compare_pair
+        from validation.compare import PAPER_DT, compare_pair
         for pair in pairs:
-            info, curves, (tri, _) = compare_pair(pair, passive=True)
+            info, curves, (tri, _) = compare_pair(pair, sets=[f"domain.dt={PAPER_DT!r}"], passive=True)
             print(f"wrote {save_profiles(profiles_path(results, pair), info, curves, tri.flow)}", flush=True)
     return worst
 

@@ -31,6 +31,7 @@ from chemomorph.config import dumps
 from chemomorph.io import write_text_atomic
 
 from . import metrics
+from .profiles import save_profiles
 from .runs import run_3d, run_lubrication
 
 __all__ = ["PAIRS", "Pair", "compare_pair", "dt_study", "run_comparison", "write_report"]
@@ -218,7 +219,8 @@ def _rel(a, b):
 
 def run_comparison(out, quick=False, pairs=("fig6", "fig8"), dt_factors=(10.0, 0.5), passive=True, threads=1,
                    command=None):
-    """The whole comparison; writes comparison.json, comparison.md and one PNG per pair into out.
+    """The whole comparison; writes comparison.json, comparison.md, one PNG per pair and the 3D
+    reference's curves (profiles_<pair>.npz, validation.profiles: what paper_figs draws) into out.
 
     The 3D side runs at the paper's dt (PAPER_DT), the reference; quick: only the first time of each
     pair, at the 3D scene's own dt (10 x the paper's, about 10 x cheaper), which the report states.
@@ -240,6 +242,7 @@ def run_comparison(out, quick=False, pairs=("fig6", "fig8"), dt_factors=(10.0, 0
         png = out / f"compare_{name}.png"
         plot_pair(info, curves, png)
         info["png"] = png.name
+        info["profiles"] = save_profiles(out / f"profiles_{name}.npz", info, curves, ref[0].flow).name
         if dt_factors and not quick:
             report["dt_study"][name] = [dt_study(pair, ts, f, ref, threads=threads) for f in dt_factors]
     report["total_wall_s"] = time.perf_counter() - t0

@@ -234,8 +234,9 @@ def test_rerun_3d_runs_scenes_and_pairs(tmp_path, monkeypatch):
 
     monkeypatch.setattr(three_d.subprocess, "Popen", FakeRun)
 
-    def fake_pair(pair, passive):
+    def fake_pair(pair, sets=(), passive=True):
         pairs.append(pair)
+        assert list(sets) == ["domain.dt=0.00167"]   # the profiles are made at the paper's dt
         x = np.linspace(0, 1, 5)
         flow = {"x": x, "z": x[:3], "ux": np.ones((5, 3)), "uz": np.zeros((5, 3)), "depletion": np.ones((5, 3))}
         return ({"pair": pair, "times": [{"time_s_3d": 8.0}], "C0": 2.0, "h0_3d_lu": 1.5},

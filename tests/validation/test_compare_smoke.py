@@ -1,5 +1,6 @@
 """Smoke test of the whole comparison on a tiny budget (t~ = 2e-5: a few 3D steps)."""
 import json
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -60,12 +61,13 @@ def test_the_reference_runs_at_the_papers_dt_and_quick_says_it_does_not(tmp_path
 
     def fake_pair(pair, ts, sets=(), threads=1, passive=True):
         seen["pair"].append(list(sets))
-        return {}, [], None
+        return {}, [], (SimpleNamespace(flow={}), None)
 
     monkeypatch.setattr(compare, "compare_pair", fake_pair)
     monkeypatch.setattr(compare, "plot_pair", lambda *a: None)
     monkeypatch.setattr(compare, "dt_study", lambda pair, ts, f, ref, threads=1: seen["study"].append(f) or {})
     monkeypatch.setattr(compare, "write_report", lambda report, out: None)
+    monkeypatch.setattr(compare, "save_profiles", lambda path, info, curves, flow: path)
     full = compare.run_comparison(tmp_path, pairs=("fig6",))
     assert seen["pair"] == [["domain.dt=0.00167"]] and seen["study"] == [10.0, 0.5]
     assert "paper's" in full["reference_dt"]
