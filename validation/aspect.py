@@ -1,9 +1,15 @@
-"""The lubrication limit, measured: the Fig 6 pair at fixed chamber height H and growing length L.
+"""The lubrication limit, measured: the Figs 6 and 8 pairs at fixed chamber height H and growing length L.
 
-The lubrication model is the H/L -> 0 limit of the 3D one.  This study runs the Fig 6 layout (a
-free sheet over the middle 56 % of the chamber, catalase on the middle 75 % of its nodes, under
-H2O2) at H = 15 cells and L = 40, 80 and 160 cells (L/H = 2.67, 5.33, 10.7), and compares the two
-models at the same physical times.
+The lubrication model is the H/L -> 0 limit of the 3D one.  This study runs a pair's layout at
+H = 15 cells and several chamber lengths L, and compares the two models at the same physical
+times.  Layouts (LAYOUTS):
+
+* ``fig6``: a free sheet over the middle 56 % of the chamber, catalase on the middle 75 % of its
+  nodes; L = 40, 80, 160 cells (L/H = 2.67, 5.33, 10.7).
+* ``fig8``: the strip over 88.5 % of the chamber, its nodes in nine stripes, catalase on stripes 2,
+  4, 6 and 8; L = 50, 100 (the paper's 10 mm box), 200 cells.
+
+Both models:
 
 * **3D**: a strip periodic in y (12 cells, 8 node rows of 1.5 dx: the sheet spans the period, its
   two long edges 1.5 dx apart across the seam), so the flow and the reactant are uniform in y
@@ -11,20 +17,21 @@ models at the same physical times.
   dt (1.67e-3 s), and the numerics of validation.compare.VALIDATION_SETS otherwise.  Each L is
   run reacting and passive (rate 0): the chemically driven part is their difference.
 * **Lubrication**: the same physical inputs through lubrication.params.from_3d_scene (box,
-  rates, kappa_b, h0, C0 = r L^2 / D, c_ini), the sheet from its first to its last node, and a
-  centred patch of the 3D catalase's coated length (k of the n nodes carry k/n of the sheet's
-  (n - 1) x 1.5 dx: the 3D sheet shares its area equally among its nodes), n_chamber = 256 L / 40.
+  rates, kappa_b, h0, C0 = r L^2 / D, c_ini), the sheet from its first to its last node, and the
+  catalase where the 3D nodes carry it (the 3D sheet shares its area equally among its n nodes:
+  each carries (n - 1) x 1.5 / n dx of its length, in node order), n_chamber = 256 L / 40.
 * Both on the time scale tau_Ra, which does not depend on L (C0 grows as L^2), at
-  t~ = 0.004, 0.008, 0.012 (8.3, 16.6, 24.9 s).
+  t~ = 0.004, 0.008, 0.012.
 
 Reported per L and t~: the c~ amplitude ratio (3D / lubrication), the chemically driven sheet
 shape's amplitude ratio, L2 and r, and the maxima of both; and the slope of log |1 - ratio|
 against log H/L.  The scene files are written beside the results, so a single L can be rerun with
-``python -m fullsim run DIR/strip_L<nx>.toml``.
+``python -m fullsim run DIR/strip_<layout>_L<nx>.toml``.
 """
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -36,46 +43,88 @@ from . import metrics
 from .compare import PAPER_DT
 from .runs import run_3d, run_lubrication_config
 
-__all__ = ["LENGTHS", "strip_geometry", "strip_scene_text", "lubrication_config", "aspect_pair",
+__all__ = ["LAYOUTS", "Layout", "LENGTHS", "strip_geometry", "strip_scene_text", "lubrication_config", "aspect_pair",
            "run_aspect_study", "fit_slope", "write_aspect_report"]
 
 H_CELLS = 15
 NY = 12                     # the periodic width: 8 node rows x 1.5 dx
 NODES_Y = 8
 SPACING = 1.5               # dx between nodes (the scenes' b0)
-SHEET_FRACTION = 0.5625     # sheet span / chamber length, as the 16-node sheet in the 40-cell box
-PATCH_FRACTION = 0.75       # catalase nodes / sheet nodes, as fig2b's 12 of 16
-LENGTHS = (40, 80, 160)     # chamber lengths in cells: L/H = 2.67, 5.33, 10.7
 T_TILDE = (0.004, 0.008, 0.012)
-RATE_CAT = 3.6e-6           # mol m^-2 s^-1, fig2b's caption rate
-KAPPA_B = 0.22e-18          # N m^2, fig2b's
 KAPPA_S = 20.0e-12          # N
 
 
-def strip_geometry(nx: int) -> dict:
-    """Node counts and patch of the strip in a chamber of nx cells: the sheet spans
-    SHEET_FRACTION of it (nodes 1.5 dx apart), the catalase the middle PATCH_FRACTION of its nodes
-    (symmetric, so an odd sheet gets an odd patch)."""
+@dataclass(frozen=True)
+class Layout:
+    """A sheet layout of the paper's pairs: the sheet's share of the chamber length and where the
+    catalase is, as node ranges (stripes: the sheet's nodes split into `stripes` near-equal groups
+    at ceil(k n / stripes), as the fig4b scene, catalase on the 1-based groups `active`; else one centred patch of
+    `patch_fraction` of the nodes)."""
+    name: str
+    sheet_fraction: float
+    rate_cat: float                 # mol m^-2 s^-1, the 3D scene's caption rate
+    kappa_b: float                  # N m^2
+    lengths: tuple                  # chamber lengths (cells) of the study
+    patch_fraction: float = 0.0
+    stripes: int = 0
+    active: tuple = ()
+
+    def patches(self, n: int) -> list[tuple[int, int]]:
+        if self.stripes:
+            edges = [-(-k * n // self.stripes) for k in range(self.stripes + 1)]     # ceil(k n / stripes)
+            return [(edges[k - 1], edges[k] - 1) for k in self.active]
+        k = n - 2 * int(round(0.5 * (1.0 - self.patch_fraction) * n))   # the nearest count of n's parity
+        return [((n - k) // 2, (n - k) // 2 + k - 1)]
+
+
+LAYOUTS = {
+    # Fig 6 / fig2b: the 16-node sheet over 22.5 of 40 cells, catalase on its middle 12 x 12
+    "fig6": Layout("fig6", 0.5625, 3.6e-6, 0.22e-18, (40, 80, 160), patch_fraction=0.75),
+    # Fig 8 / fig4b: the 60-node strip over 88.5 of 100 cells, catalase on stripes 2, 4, 6, 8 of 9
+    "fig8": Layout("fig8", 0.885, 3.7e-6, 0.25e-18, (50, 100, 200), stripes=9, active=(2, 4, 6, 8)),
+}
+LENGTHS = LAYOUTS["fig6"].lengths
+
+
+def _layout(layout):
+    if isinstance(layout, Layout):
+        return layout
+    if layout not in LAYOUTS:
+        raise ValueError(f"layout = {layout!r}: allowed {sorted(LAYOUTS)}")
+    return LAYOUTS[layout]
+
+
+def strip_geometry(nx: int, layout="fig6") -> dict:
+    """Node counts and catalase of the strip in a chamber of nx cells: the sheet spans the layout's
+    share of it (nodes 1.5 dx apart), centred.  patch_x: where each catalase node range lies in x
+    for the lubrication model.  The 3D sheet shares its area equally among its n nodes, so each
+    node carries (n - 1) x 1.5 / n dx of the sheet's length, in node order from its first node."""
+    lay = _layout(layout)
     if not (isinstance(nx, (int, np.integer)) and nx >= 16):
         raise ValueError(f"nx = {nx!r}: the chamber length must be an integer >= 16 cells")
-    n = int(round(SHEET_FRACTION * nx / SPACING)) + 1
-    k = n - 2 * int(round(0.5 * (1.0 - PATCH_FRACTION) * n))   # the nearest count of n's parity
-    i0 = (n - k) // 2
+    n = int(round(lay.sheet_fraction * nx / SPACING)) + 1
     x0 = 0.5 * nx - 0.5 * (n - 1) * SPACING          # first node, cells from the wall x = 0
-    coated = k / n * (n - 1) * SPACING                 # each node carries 1/n of the sheet's length
-    return {"nx": int(nx), "nodes": (n, NODES_Y), "patch_i": (i0, i0 + k - 1),
+    share = (n - 1) * SPACING / n
+    ranges = lay.patches(n)
+    return {"nx": int(nx), "layout": lay.name, "nodes": (n, NODES_Y), "patch_i": ranges,
             "sheet_x": (x0, x0 + (n - 1) * SPACING),
-            "patch_x": (0.5 * nx - 0.5 * coated, 0.5 * nx + 0.5 * coated)}
+            "patch_x": [(x0 + a * share, x0 + (b + 1) * share) for a, b in ranges]}
 
 
-def strip_scene_text(nx: int, dt: float = PAPER_DT) -> str:
+def strip_scene_text(nx: int, dt: float = PAPER_DT, layout="fig6") -> str:
     """The 3D scene of one chamber length, as a fullsim scene file."""
-    g = strip_geometry(nx)
+    lay = _layout(layout)
+    g = strip_geometry(nx, lay)
     n, m = g["nodes"]
-    i0, i1 = g["patch_i"]
-    return f"""# The Fig 6 layout as a strip periodic in y, for the H/L study (validation/aspect.py).
+    patches = "".join(f"""
+[[sheet.patch]]
+enzyme = "CAT"
+i = [{a}, {b}]
+j = [0, {m - 1}]
+""" for a, b in g["patch_i"])
+    return f"""# The {lay.name} layout as a strip periodic in y, for the H/L study (validation/aspect.py).
 [scene]
-description = "H/L study: Fig 6 layout, L = {nx} cells, H = {H_CELLS}, periodic in y"
+description = "H/L study: {lay.name} layout, L = {nx} cells, H = {H_CELLS}, periodic in y"
 duration = 25.0
 
 [domain]
@@ -98,44 +147,43 @@ nodes = [{n}, {m}]
 excess_density = 0.008
 wall_r0_dx = 1.3
 kappa_s = {KAPPA_S!r}
-kappa_b = {KAPPA_B!r}
-rates = {{ CAT = {RATE_CAT!r} }}
+kappa_b = {lay.kappa_b!r}
+rates = {{ CAT = {lay.rate_cat!r} }}
 incompressible_advection = true
-
-[[sheet.patch]]
-enzyme = "CAT"
-i = [{i0}, {i1}]
-j = [0, {m - 1}]
-"""
+{patches}"""
 
 
-def lubrication_config(scene_path: Path, nx: int, t_tilde=T_TILDE) -> dict:
+def lubrication_config(scene_path: Path, nx: int, t_tilde=T_TILDE, layout="fig6") -> dict:
     """The lubrication scene of the same physical inputs as the 3D strip (from_3d_scene), the sheet
     and patch where the 3D nodes are."""
     from lubrication.params import from_3d_scene
 
     phys, _ = from_3d_scene(str(scene_path))
-    g = strip_geometry(nx)
+    g = strip_geometry(nx, layout)
     ts = sorted(float(t) for t in t_tilde)
-    (s0, s1), (p0, p1) = g["sheet_x"], g["patch_x"]
+    s0, s1 = g["sheet_x"]
     physical = {k: getattr(phys, k) for k in ("K_M", "h0", "H", "L", "F", "g", "mu", "rho", "beta", "D", "r",
                                               "c_ini")}
     return {"name": f"strip_L{nx}", "n_chamber": int(256 * nx // 40), "t_end": ts[-1], "outputs": ts,
             "time_scale": "Ra", "physical": physical,
             "model": {"sheet_start": s0 / nx, "sheet_end": s1 / nx,
-                      "patches": [[max(p0, s0) / nx, min(p1, s1) / nx]]},
+                      "patches": [[max(p0, s0) / nx, min(p1, s1) / nx] for p0, p1 in g["patch_x"]]},
             "solver": {"method": "cvode", "linsolver": "band", "rtol": 1e-6, "atol": 1e-9}}
 
 
-def aspect_pair(nx: int, out: Path, t_tilde=T_TILDE, dt: float = PAPER_DT, threads: int = 1) -> dict:
-    """Both models at one chamber length; the numbers of the comparison per t~."""
+def aspect_pair(nx: int, out: Path, t_tilde=T_TILDE, dt: float = PAPER_DT, threads: int = 1,
+                layout="fig6") -> dict:
+    """Both models at one chamber length; the numbers of the comparison per t~, and the curves in
+    OUT/curves_<layout>_L<nx>.npz (per time: the lubrication's x, h~ - 1, c~ and the 3D's)."""
+    from chemomorph.io import savez_atomic
     from lubrication.params import PhysicalParameters
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    scene = out / f"strip_L{nx}.toml"
-    write_text_atomic(scene, strip_scene_text(nx, dt))
-    lcfg = lubrication_config(scene, nx, t_tilde)
+    lay = _layout(layout)
+    scene = out / f"strip_{lay.name}_L{nx}.toml"
+    write_text_atomic(scene, strip_scene_text(nx, dt, lay))
+    lcfg = lubrication_config(scene, nx, t_tilde, lay)
     phys = PhysicalParameters(**lcfg["physical"])
     tau, C0 = phys.time_scale("Ra"), phys.concentration_scale
     ts = lcfg["outputs"]
@@ -143,7 +191,7 @@ def aspect_pair(nx: int, out: Path, t_tilde=T_TILDE, dt: float = PAPER_DT, threa
     times_s = [t * tau for t in ts]
     tri = run_3d(str(scene), times_s, threads=threads)
     pas = run_3d(str(scene), times_s, sets=["sheet.rates.CAT=0.0"], threads=threads)
-    rows = []
+    rows, curves = [], {}
     for k, t in enumerate(ts):
         c3 = tri.c[k] / C0
         cmp_c, _ = metrics.compare_profiles(lub.x_chamber, lub.c[k], tri.x_chamber, c3)
@@ -151,6 +199,9 @@ def aspect_pair(nx: int, out: Path, t_tilde=T_TILDE, dt: float = PAPER_DT, threa
         order = np.argsort(hx3)
         dh = (tri.h[k] - pas.h[k])[order]
         chem, grid = metrics.compare_profiles(lub.x_sheet, lub.h[k] - 1.0, hx3[order], dh, remove_mean=True)
+        curves.update({f"lub_x_{k}": lub.x_sheet, f"lub_h_{k}": lub.h[k] - 1.0, f"lub_xc_{k}": lub.x_chamber,
+                       f"lub_c_{k}": lub.c[k], f"tri_x_{k}": hx3[order], f"tri_dh_{k}": dh,
+                       f"tri_xc_{k}": tri.x_chamber, f"tri_c_{k}": c3})
         rows.append({"t_tilde": t, "time_s": tri.time_s[k], "step_3d": tri.steps[k],
                      "c_amplitude": [cmp_c["amplitude_a"], cmp_c["amplitude_b"]],
                      "c_ratio": cmp_c["amplitude_b"] / cmp_c["amplitude_a"],
@@ -159,7 +210,8 @@ def aspect_pair(nx: int, out: Path, t_tilde=T_TILDE, dt: float = PAPER_DT, threa
                      "chem_ratio": chem["amplitude_ratio_b_over_a"], "chem_l2": chem["normalised_l2"],
                      "chem_r": chem["correlation"],
                      "chem_maxima": [chem["extrema_a"]["maxima"], chem["extrema_b"]["maxima"]]})
-    return {"nx": nx, "L_over_H": nx / H_CELLS, "H_over_L": H_CELLS / nx, "geometry": strip_geometry(nx),
+    savez_atomic(out / f"curves_{lay.name}_L{nx}.npz", t_tilde=np.array(ts), **curves)
+    return {"nx": nx, "L_over_H": nx / H_CELLS, "H_over_L": H_CELLS / nx, "geometry": strip_geometry(nx, lay),
             "scene_3d": scene.as_posix(), "physical": lcfg["physical"], "tau_s": tau, "C0": C0,
             "numbers": {k: v for k, v in phys.numbers("Ra").items() if k != "tau"},
             "dt_3d_s": tri.dt, "wall_3d_s": tri.wall_s + pas.wall_s, "wall_lubrication_s": lub.wall_s,
@@ -178,25 +230,28 @@ def fit_slope(h_over_l, ratios) -> dict:
     return {"slope": float(p[0]), "intercept": float(p[1]), "points": int(ok.sum())}
 
 
-def run_aspect_study(out, lengths=LENGTHS, t_tilde=T_TILDE, dt: float = PAPER_DT, threads: int = 1,
-                     command: str = "") -> dict:
-    """Every chamber length; aspect.json, aspect.md and aspect.png in `out`."""
-    lengths = [int(n) for n in lengths]
+def run_aspect_study(out, lengths=None, t_tilde=T_TILDE, dt: float = PAPER_DT, threads: int = 1,
+                     command: str = "", layout="fig6") -> dict:
+    """Every chamber length (default: the layout's); aspect_<layout>.json, .md and .png in `out`."""
+    lay = _layout(layout)
+    lengths = list(lay.lengths if lengths is None else lengths)
     for n in lengths:
-        strip_geometry(n)                       # refuses a bad length before any run
+        strip_geometry(n, lay)                  # refuses a bad length before any run
     if len(lengths) < 2:
         raise ValueError(f"lengths = {lengths}: the study needs at least two chamber lengths")
     out = Path(out)
     t0 = time.perf_counter()
-    pairs = [aspect_pair(n, out, t_tilde, dt, threads) for n in lengths]
+    lengths = [int(n) for n in lengths]
+    pairs = [aspect_pair(n, out, t_tilde, dt, threads, lay) for n in lengths]
     t_last = pairs[0]["rows"][-1]["t_tilde"]
     hl = [p["H_over_L"] for p in pairs]
     fits = {q: fit_slope(hl, [p["rows"][-1][q] for p in pairs]) for q in ("c_ratio", "chem_ratio")}
-    report = {"command": command, "t_tilde_fit": t_last, "dt_3d_s": dt, "pairs": pairs, "fits": fits,
+    report = {"command": command, "layout": lay.name, "t_tilde_fit": t_last, "dt_3d_s": dt, "pairs": pairs,
+              "fits": fits,
               "wall_s": time.perf_counter() - t0}
-    write_text_atomic(out / "aspect.json", dumps(report))
+    write_text_atomic(out / f"aspect_{lay.name}.json", dumps(report))
     write_aspect_report(report, out)
-    plot_aspect(report, out / "aspect.png")
+    plot_aspect(report, out / f"aspect_{lay.name}.png")
     return report
 
 
@@ -205,7 +260,7 @@ def _g(v, spec=".3g"):
 
 
 def write_aspect_report(report, out):
-    lines = ["# The lubrication limit: the Fig 6 pair against H/L", "",
+    lines = [f"# The lubrication limit: the {report['layout']} layout against H/L", "",
              f"`{report['command']}` ({report['wall_s']:.0f} s); 3D dt = {report['dt_3d_s']:.3g} s, strip periodic "
              "in y; a = lubrication, b = 3D; chem = the 3D sheet reacting - passive, mean removed, against the "
              "lubrication h~ - 1, mean removed.", "",
@@ -228,7 +283,7 @@ def write_aspect_report(report, out):
         n = p["numbers"]
         lines.append(f"| {p['L_over_H']:.3g} | {p['tau_s']:.4g} | {p['C0']:.4g} | {n['Ra']:.3g} | {n['B']:.3g} | "
                      f"{n['D']:.3g} | {n['Q']:.3g} | {p['wall_3d_s']:.0f} | {p['wall_lubrication_s']:.2f} |")
-    write_text_atomic(Path(out) / "aspect.md", "\n".join(lines) + "\n")
+    write_text_atomic(Path(out) / f"aspect_{report['layout']}.md", "\n".join(lines) + "\n")
 
 
 def plot_aspect(report, path):
@@ -247,6 +302,6 @@ def plot_aspect(report, path):
                         fontsize=7)
     ax.set_xlabel("H / L")
     ax.set_ylabel("|1 - 3D / lubrication|")
-    ax.set_title(f"Fig 6 pair against H/L at t~ = {report['t_tilde_fit']:g}", fontsize=9)
+    ax.set_title(f"{report['layout']} layout against H/L at t~ = {report['t_tilde_fit']:g}", fontsize=9)
     ax.legend(fontsize=7)
     fig.savefig(path, dpi=130)

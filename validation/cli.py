@@ -1,7 +1,7 @@
 """python -m validation compare [--out DIR] [--quick] [--pairs fig6 fig8] [--dt-factors F ...]
                               [--no-passive] [--threads N]
 python -m validation plate [--out DIR] [--pairs fig2b fig2c fig3b] [--dt-factor F] [--threads N]
-python -m validation aspect [--out DIR] [--lengths 40 80 160] [--dt-factor F] [--threads N]"""
+python -m validation aspect [--out DIR] [--layout fig6|fig8] [--lengths N ...] [--dt-factor F] [--threads N]"""
 from __future__ import annotations
 
 import argparse
@@ -34,8 +34,11 @@ def main(argv=None):
     pl.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
     a = sub.add_parser("aspect", help="the lubrication limit: the Fig 6 pair at fixed H against the chamber length L")
     a.add_argument("--out", default="out/validation/aspect", help="output folder (default out/validation/aspect)")
-    a.add_argument("--lengths", type=int, nargs="+", default=[40, 80, 160],
-                   help="chamber lengths in cells at H = 15 (default 40 80 160: L/H = 2.67, 5.33, 10.7)")
+    a.add_argument("--layout", choices=["fig6", "fig8"], default="fig6",
+                   help="fig6: the centred catalase patch; fig8: the four catalase stripes of nine (default fig6)")
+    a.add_argument("--lengths", type=int, nargs="+", default=None,
+                   help="chamber lengths in cells at H = 15 (default fig6: 40 80 160, L/H = 2.67, 5.33, 10.7; "
+                        "fig8: 50 100 200)")
     a.add_argument("--dt-factor", type=float, default=1.0,
                    help="the 3D time step in units of the paper's 1.67e-3 s (default 1)")
     a.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
@@ -50,10 +53,10 @@ def main(argv=None):
             ap.error(f"--threads = {args.threads}; must be >= 1")
         try:
             run_aspect_study(args.out, args.lengths, dt=args.dt_factor * PAPER_DT, threads=args.threads,
-                             command=command)
+                             command=command, layout=args.layout)
         except ValueError as e:
             ap.error(str(e))
-        print(Path(args.out, "aspect.md").read_text())
+        print(Path(args.out, f"aspect_{args.layout}.md").read_text())
         return 0
     if args.command == "plate":
         from .plate_pairs import PLATE_PAIRS, run_plate_comparison

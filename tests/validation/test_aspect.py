@@ -9,16 +9,29 @@ from validation import aspect
 def test_the_strip_keeps_the_fig6_layout(nx):
     g = aspect.strip_geometry(nx)
     n, m = g["nodes"]
-    (s0, s1), (p0, p1), (i0, i1) = g["sheet_x"], g["patch_x"], g["patch_i"]
+    lay = aspect.LAYOUTS["fig6"]
+    (s0, s1), ((p0, p1),), ((i0, i1),) = g["sheet_x"], g["patch_x"], g["patch_i"]
     assert m * aspect.SPACING == aspect.NY                       # the strip spans its period
-    assert (s1 - s0) / nx == pytest.approx(aspect.SHEET_FRACTION, abs=1.0 / nx)
+    assert (s1 - s0) / nx == pytest.approx(lay.sheet_fraction, abs=1.0 / nx)
     assert 0.5 * (s0 + s1) == pytest.approx(0.5 * nx) and 0.5 * (p0 + p1) == pytest.approx(0.5 * nx)
     assert i0 == n - 1 - i1                                     # symmetric patch
-    assert (i1 - i0 + 1) / n == pytest.approx(aspect.PATCH_FRACTION, abs=1.0 / n)
+    assert (i1 - i0 + 1) / n == pytest.approx(lay.patch_fraction, abs=1.0 / n)
     assert s0 < p0 < p1 < s1
 
 
-def test_both_models_get_the_same_catalase_per_unit_width(tmp_path):
+def test_the_fig8_stripes_are_fig4bs():
+    """At the paper's 100-cell box the stripes are the node ranges of the fig4b scene file."""
+    from fullsim.scene import load_scene
+
+    g = aspect.strip_geometry(100, "fig8")
+    cfg = load_scene("fig4b")
+    assert g["nodes"][0] == cfg["sheet"]["nodes"][0]
+    cat = [tuple(p["i"]) for p in cfg["sheet"]["patch"] if p["enzyme"] == "CAT"]
+    assert g["patch_i"] == cat
+
+
+@pytest.mark.parametrize("layout, nx", [("fig6", 80), ("fig8", 50)])
+def test_both_models_get_the_same_catalase_per_unit_width(tmp_path, layout, nx):
     """The lubrication source 2 r_m / H over its patch of length l, times H, per unit width, is
     2 r_m l; the 3D one is the patch nodes' coated area (fullsim.sheet.spec.to_lattice) x r_m over
     the periodic width.  Equal, and the box, heights and rates are the 3D scene's."""
@@ -28,28 +41,25 @@ def test_both_models_get_the_same_catalase_per_unit_width(tmp_path):
     from fullsim.units import Units
     from lubrication.scene import scene_from_config
 
-    nx = 80
     path = tmp_path / "strip.toml"
-    path.write_text(aspect.strip_scene_text(nx))
+    path.write_text(aspect.strip_scene_text(nx, layout=layout))
     cfg = load_scene(str(path))
-    lcfg = aspect.lubrication_config(path, nx)
+    lcfg = aspect.lubrication_config(path, nx, layout=layout)
     phys = lcfg["physical"]
     dx = cfg["domain"]["dx"]
     assert (phys["L"], phys["H"]) == pytest.approx((nx * dx, aspect.H_CELLS * dx))
     spec = parse_sheet({k: v for k, v in cfg["sheet"].items() if k not in OUTPUT_KEYS})
     units = Units(dx=dx, dt=cfg["domain"]["dt"], rho0=cfg["fluid"]["rho0"])
     lat = to_lattice(spec, units, tuple(cfg["domain"]["shape"]), tuple(cfg["domain"]["periodic"]))
-    i0, i1 = aspect.strip_geometry(nx)["patch_i"]
-    n_patch = (i1 - i0 + 1) * spec.nodes[1]
+    n_patch = sum(b - a + 1 for a, b in aspect.strip_geometry(nx, layout)["patch_i"]) * spec.nodes[1]
     r_m = cfg["sheet"]["rates"]["CAT"]
     per_width_3d = n_patch * lat.area_per_node * r_m / (aspect.NY * dx)
-    (p0, p1), = lcfg["model"]["patches"]
-    per_width_lub = phys["r"] * phys["H"] * (p1 - p0) * phys["L"]
+    per_width_lub = sum(phys["r"] * phys["H"] * (p1 - p0) * phys["L"] for p0, p1 in lcfg["model"]["patches"])
     assert per_width_lub == pytest.approx(per_width_3d, rel=1e-12)
     scene = scene_from_config(lcfg)                              # a valid lubrication scene
     model = scene.runs[0][1]
     assert model.Ra == pytest.approx(1.0, rel=0.05)              # tau_Ra: Ra = 1 by construction
-    assert model.sheet_start < p0 < p1 < model.sheet_end
+    assert all(model.sheet_start < p0 < p1 < model.sheet_end for p0, p1 in lcfg["model"]["patches"])
 
 
 def test_fit_slope_recovers_a_power_law():
