@@ -33,6 +33,10 @@ continues where it stopped (a different scene, parameter, value list or criterio
 With partial.npz the point resumes exactly.  Beside it partial_seed.npz (a seed plus the steadiness
 history) lets a clone without the large files go on from the same place, warm but not exact
 (``start`` = seed), as does seed.npz for the next point.
+A key that sets the initial state (``species.<name>.C_init``, ``sheet.initial_height_r0``,
+``sheet.centre_xy``) is not a parameter of the steady state: a point continued from the one before
+keeps the fields it had, whatever the new value.  Such a key is refused unless ``--family``, which
+runs every value from t = 0 (``start`` = t0), in the order given, with no down branch.
 ``--until`` stops after that many wall minutes with the point in progress checkpointed.  ``--precision``
 (default single; a ``--set fluid.precision`` wins) is recorded in branches.json; a branch written
 before the option, without it, is double unless its --set says otherwise.  A failed point
@@ -44,6 +48,7 @@ import argparse
 import csv
 import json
 import math
+import re
 import sys
 import time
 from pathlib import Path
@@ -67,6 +72,15 @@ def points(values, down=True, down_only=False):
         return [("down", v) for v in values]
     up = [("up", v) for v in values]
     return up + ([("down", v) for v in values[-2::-1]] if down else [])
+
+
+INITIAL_STATE_KEYS = re.compile(r"^(species\.[^.]+\.C_init|sheet\.initial_height_r0|sheet\.centre_xy)$")
+
+
+def sets_initial_state(key):
+    """True for a scene key that only sets the initial state (a branch point continued from the one before
+    would not see it)."""
+    return bool(INITIAL_STATE_KEYS.match(key))
 
 
 def point_id(k, direction, value):
@@ -275,8 +289,10 @@ def precision_of(sets, default="double"):
 
 
 def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=True, until_minutes=None,
-             ckpt_wall_s=300.0, log=print, down_only=False, precision="single"):
+             ckpt_wall_s=300.0, log=print, down_only=False, precision="single", family=False):
     """Run (or continue) the branches; returns the rows of the finished points.
+
+    family: every value from t = 0, up only (required for a key that sets the initial state).
 
     precision: the fluid's (fluid.precision; a --set of it in `sets` wins).  Single is the default:
     on fig2b's dome it follows double to 8.3e-7 dx over 260 minutes
@@ -292,7 +308,12 @@ def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=Tru
     if down_only and any(b >= a for a, b in zip(values, values[1:])):
         raise ValueError(f"--values {values!r}: with --down-only give them from the highest down, each below "
                          f"the one before")
-    pts = points(values, down, down_only)
+    if sets_initial_state(key) and not family:
+        raise ValueError(f"--param {key} sets the initial state: a branch point goes on from the one before with "
+                         f"the fields it had, whatever {key} says; use --family (every value from t = 0)")
+    if family and down_only:
+        raise ValueError("--family and --down-only: a family has no down branch; give one of them")
+    pts = points(values, down and not family, down_only)
     for v in sorted(set(values)):   # every point's scene is checked before the first step
         validate_point(scene, list(sets) + [f"{key}={v!r}"])
     outdir = Path(outdir)
@@ -301,6 +322,9 @@ def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=Tru
             "precision": precision_of(sets)}
     if down_only:
         spec["down_only"] = True
+    if family:
+        spec["family"] = True
+        spec["down"] = False
     f = outdir / "branches.json"
     if f.is_file():
         old = json.loads(f.read_text())
@@ -323,7 +347,9 @@ def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=Tru
                 break
             start = None   # loaded lazily: only the point after the last finished one needs it
             continue
-        if start is None and k > 0:
+        if family:
+            start = None
+        elif start is None and k > 0:
             prev = outdir / "points" / point_id(k - 1, *pts[k - 1]) / STATE_FILE
             if not prev.is_file():
                 prev = prev.with_name(SEED_FILE)
@@ -342,9 +368,9 @@ def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=Tru
         if row["status"] != "done":
             log(f"{point_id(k, direction, v)} failed: {row['message']}; the branch ends there")
             break
-        if k > 0:   # only the last finished point's seed is needed to go on
+        if k > 0 and not family:   # only the last finished point's seed is needed to go on
             (outdir / "points" / point_id(k - 1, *pts[k - 1]) / SEED_FILE).unlink(missing_ok=True)
-        start = _state_of(_load_npz(d / STATE_FILE))
+        start = None if family else _state_of(_load_npz(d / STATE_FILE))
     rows = _rows(outdir, pts)
     if rows:
         write_table(outdir, rows, key)
@@ -368,6 +394,8 @@ def main(argv=None):
     ap.add_argument("--no-down", action="store_true", help="the up branch only")
     ap.add_argument("--down-only", action="store_true",
                     help="the values, highest first, as the down branch, the first from t = 0")
+    ap.add_argument("--family", action="store_true",
+                    help="every value from t = 0, up only: for a key that sets the initial state (species.X.C_init)")
     ap.add_argument("--until", type=float, default=None, metavar="MINUTES", help="wall-clock limit of this call")
     ap.add_argument("--precision", choices=("single", "double"), default="single",
                     help="the fluid's precision (default single: 8.3e-7 dx from double on fig2b's dome at 2.4 x the "
@@ -385,11 +413,12 @@ def main(argv=None):
         crit = Criterion(a.window, a.tol, a.cap, a.check)
         rows = branches(a.scene, a.param, values, a.set, a.out, crit, not a.no_down, a.until,
                         60.0 * a.checkpoint_every, log=lambda s: print(s, flush=True), down_only=a.down_only,
-                        precision=a.precision)
+                        precision=a.precision, family=a.family)
     except (SetupError, ValueError) as e:
         print("error: " + " ".join(str(e).split()), file=sys.stderr)
         return 2
-    print(f"{len(rows)} of {len(points(values, not a.no_down, a.down_only))} points in {a.out}/branches.csv")
+    n = len(points(values, not (a.no_down or a.family), a.down_only))
+    print(f"{len(rows)} of {n} points in {a.out}/branches.csv")
     return 0
 
 

@@ -143,3 +143,27 @@ def test_precision_is_recorded_and_a_double_branch_is_not_continued_in_single(tm
     with pytest.raises(ValueError, match="another command"):   # what single would have written
         branches.branches("lift", "lift.weights", [0.0], BASE + ["fluid.precision='single'"], out, crit,
                           precision="double", log=lambda s: None)
+
+
+def test_a_key_of_the_initial_state_is_refused_unless_a_family(tmp_path):
+    """species.X.C_init only sets the fields at t = 0: a point continued from the one before would keep
+    the fields it had, whatever the value.  Refused before any run, with the way out named."""
+    with pytest.raises(ValueError, match="sets the initial state.*--family"):
+        branches.branches("fig2b", "species.H2O2.C_init", [20.0, 40.0], [], tmp_path / "b")
+    assert branches.sets_initial_state("species.PNPP.C_init") and branches.sets_initial_state("sheet.centre_xy")
+    assert not branches.sets_initial_state("sheet.rates.CAT")
+
+
+def test_a_family_runs_every_value_from_t0(tmp_path):
+    """--family: each point is its own run from t = 0, so its end is that of the value run alone."""
+    crit = branches.Criterion(**CRIT)
+    fam = branches.branches("lift", "lift.weights", [0.0, 4.0], SMALL, tmp_path / "fam", crit, log=lambda s: None,
+                            family=True)
+    assert [(r["direction"], r["value"], r["start"]) for r in fam] == [("up", 0.0, "t0"), ("up", 4.0, "t0")]
+    assert fam[1]["t_min"] == pytest.approx(fam[1]["minutes"], rel=1e-9)      # its own clock
+    alone = tmp_path / "alone"
+    branches.branches("lift", "lift.weights", [4.0], SMALL, alone, crit, down=False, log=lambda s: None)
+    with np.load(tmp_path / "fam" / "points" / "01_up_4" / "end.npz") as a, \
+            np.load(alone / "points" / "00_up_4" / "end.npz") as b:
+        np.testing.assert_array_equal(a["positions"], b["positions"])
+    assert json.loads((tmp_path / "fam" / "branches.json").read_text())["family"] is True
