@@ -219,13 +219,17 @@ def aspect_pair(nx: int, out: Path, t_tilde=T_TILDE, dt: float = PAPER_DT, threa
 
 
 def fit_slope(h_over_l, ratios) -> dict:
-    """Least-squares slope of log |1 - ratio| against log H/L (None with fewer than two usable
-    points: a ratio of exactly 1 has no logarithm)."""
+    """Least-squares slope of log |1 - ratio| against log H/L.  None with fewer than two usable
+    points (a ratio of exactly 1 has no logarithm), or when the ratio crosses 1 (|1 - ratio| then
+    does not measure a convergence)."""
     x = np.asarray(h_over_l, float)
-    e = np.abs(1.0 - np.asarray(ratios, float))
+    d = 1.0 - np.asarray(ratios, float)
+    e = np.abs(d)
     ok = e > 0
     if ok.sum() < 2:
         return {"slope": None, "points": int(ok.sum())}
+    if np.any(d[ok] > 0) and np.any(d[ok] < 0):
+        return {"slope": None, "points": int(ok.sum()), "note": "the ratio crosses 1"}
     p = np.polyfit(np.log(x[ok]), np.log(e[ok]), 1)
     return {"slope": float(p[0]), "intercept": float(p[1]), "points": int(ok.sum())}
 
@@ -276,7 +280,8 @@ def write_aspect_report(report, out):
                          f"{r['chem_amplitude'][0]:.3g}, {r['chem_amplitude'][1]:.3g} | {_g(r['chem_ratio'])} | "
                          f"{_g(r['chem_l2'])} | {_g(r['chem_r'])} | {ma} / {mb} |")
     lines += ["", f"Slopes of log |1 - ratio| against log H/L at t~ = {report['t_tilde_fit']:g}: "
-              + ", ".join(f"{q} {_g(f['slope'])} ({f['points']} points)" for q, f in report["fits"].items()), "",
+              + ", ".join(f"{q} {_g(f['slope'])} ({f['points']} points{', ' + f['note'] if 'note' in f else ''})"
+                          for q, f in report["fits"].items()), "",
               "| L/H | tau_Ra (s) | C0 (mol/m^3) | Ra | B | D~ | Q | 3D wall (s, both runs) | lubrication wall (s) |",
               "|---|---|---|---|---|---|---|---|---|"]
     for p in report["pairs"]:

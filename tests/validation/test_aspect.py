@@ -67,6 +67,7 @@ def test_fit_slope_recovers_a_power_law():
     f = aspect.fit_slope(hl, 1.0 - 0.4 * hl ** 2)
     assert f["slope"] == pytest.approx(2.0, abs=1e-12) and f["points"] == 3
     assert aspect.fit_slope(hl, [1.0, 1.0, 0.9])["slope"] is None
+    assert aspect.fit_slope(hl, [0.9, 1.01, 1.02]) == {"slope": None, "points": 3, "note": "the ratio crosses 1"}
 
 
 @pytest.mark.parametrize("nx", [8, 40.5, "40"])
