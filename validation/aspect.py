@@ -19,7 +19,8 @@ Both models:
 * **Lubrication**: the same physical inputs through lubrication.params.from_3d_scene (box,
   rates, kappa_b, h0, C0 = r L^2 / D, c_ini), the sheet from its first to its last node, and the
   catalase where the 3D nodes carry it (the 3D sheet shares its area equally among its n nodes:
-  each carries (n - 1) x 1.5 / n dx of its length, in node order), n_chamber = 256 L / 40.
+  each carries (n - 1) x 1.5 / n dx of its length, in node order), n_chamber from 256 per 40 cells
+  up, the first that puts the sheet's ends on cell faces.
 * Both on the time scale tau_Ra, which does not depend on L (C0 grows as L^2), at
   t~ = 0.004, 0.008, 0.012.
 
@@ -153,6 +154,15 @@ incompressible_advection = true
 {patches}"""
 
 
+def _n_chamber(nx, s0, s1):
+    """The lubrication's cells: the first count from 256 per 40 3D cells up that puts the sheet's ends
+    (s0, s1 in 3D cells, multiples of 1/4) on cell faces, as lubrication.discretisation needs."""
+    n = int(256 * nx // 40)
+    while any(abs(n * x / nx - round(n * x / nx)) > 1e-9 for x in (s0, s1)):
+        n += 1
+    return n
+
+
 def lubrication_config(scene_path: Path, nx: int, t_tilde=T_TILDE, layout="fig6") -> dict:
     """The lubrication scene of the same physical inputs as the 3D strip (from_3d_scene), the sheet
     and patch where the 3D nodes are."""
@@ -164,7 +174,7 @@ def lubrication_config(scene_path: Path, nx: int, t_tilde=T_TILDE, layout="fig6"
     s0, s1 = g["sheet_x"]
     physical = {k: getattr(phys, k) for k in ("K_M", "h0", "H", "L", "F", "g", "mu", "rho", "beta", "D", "r",
                                               "c_ini")}
-    return {"name": f"strip_L{nx}", "n_chamber": int(256 * nx // 40), "t_end": ts[-1], "outputs": ts,
+    return {"name": f"strip_L{nx}", "n_chamber": _n_chamber(nx, s0, s1), "t_end": ts[-1], "outputs": ts,
             "time_scale": "Ra", "physical": physical,
             "model": {"sheet_start": s0 / nx, "sheet_end": s1 / nx,
                       "patches": [[max(p0, s0) / nx, min(p1, s1) / nx] for p0, p1 in g["patch_x"]]},
@@ -244,8 +254,17 @@ def run_aspect_study(out, lengths=None, t_tilde=T_TILDE, dt: float = PAPER_DT, t
     if len(lengths) < 2:
         raise ValueError(f"lengths = {lengths}: the study needs at least two chamber lengths")
     out = Path(out)
-    t0 = time.perf_counter()
+    out.mkdir(parents=True, exist_ok=True)
     lengths = [int(n) for n in lengths]
+    for n in lengths:                           # both models' set-up of every length, before any run
+        from lubrication.discretisation import Discretisation
+        from lubrication.scene import scene_from_config
+
+        scene = out / f"strip_{lay.name}_L{n}.toml"
+        write_text_atomic(scene, strip_scene_text(n, dt, lay))
+        lub = scene_from_config(lubrication_config(scene, n, t_tilde, lay))
+        Discretisation(lub.runs[0][1], lub.n_chamber)
+    t0 = time.perf_counter()
     pairs = [aspect_pair(n, out, t_tilde, dt, threads, lay) for n in lengths]
     t_last = pairs[0]["rows"][-1]["t_tilde"]
     hl = [p["H_over_L"] for p in pairs]

@@ -74,3 +74,17 @@ def test_fit_slope_recovers_a_power_law():
 def test_a_bad_length_is_refused(nx):
     with pytest.raises(ValueError, match="nx = .*integer >= 16"):
         aspect.strip_geometry(nx)
+
+
+@pytest.mark.parametrize("layout", sorted(aspect.LAYOUTS))
+def test_every_length_of_a_layout_makes_a_lubrication_grid(tmp_path, layout):
+    """The sheet's ends fall on the lubrication's cell faces at every length of the study (else the
+    discretisation refuses it, after the 3D runs of the lengths before)."""
+    from lubrication.discretisation import Discretisation
+    from lubrication.scene import scene_from_config
+
+    for nx in aspect.LAYOUTS[layout].lengths:
+        path = tmp_path / f"strip_{nx}.toml"
+        path.write_text(aspect.strip_scene_text(nx, layout=layout))
+        scene = scene_from_config(aspect.lubrication_config(path, nx, layout=layout))
+        Discretisation(scene.runs[0][1], scene.n_chamber)
