@@ -22,7 +22,7 @@ Both models:
   each carries (n - 1) x 1.5 / n dx of its length, in node order), n_chamber from 256 per 40 cells
   up, the first that puts the sheet's ends on cell faces.
 * Both on the time scale tau_Ra, which does not depend on L (C0 grows as L^2), at
-  t~ = 0.004, 0.008, 0.012.
+  t~ = 0.004, 0.008, 0.012 (7.6, 15.1, 22.7 s for tau_Ra = 1891 s).
 
 Reported per L and t~: the c~ amplitude ratio (3D / lubrication), the chemically driven sheet
 shape's amplitude ratio, L2 and r, and the maxima of both; and the slope of log |1 - ratio|
