@@ -88,6 +88,7 @@ def test_killed_point_resumes_exactly(tmp_path):
     assert json.loads((out / "branches.json").read_text())["param"] == "lift.weights"
 
 
+@pytest.mark.slow   # five lift runs (about 280 s); the exact resume is test_killed_point_resumes_exactly's
 def test_clone_without_large_files_goes_on_from_the_seeds(tmp_path):
     """A clone of a branch directory keeps only the small files (seed.npz, partial_seed.npz): the branch
     goes on from them, warm (the fluid at equilibrium), and ends close to the uninterrupted branch."""
@@ -156,7 +157,7 @@ def test_a_key_of_the_initial_state_is_refused_unless_a_family(tmp_path):
 
 def test_a_family_runs_every_value_from_t0(tmp_path):
     """--family: each point is its own run from t = 0, so its end is that of the value run alone."""
-    crit = branches.Criterion(**CRIT)
+    crit = branches.Criterion(window=2.0, tol=0.05, cap=4.0, check=2.0)   # short points: only the start matters
     fam = branches.branches("lift", "lift.weights", [0.0, 4.0], SMALL, tmp_path / "fam", crit, log=lambda s: None,
                             family=True)
     assert [(r["direction"], r["value"], r["start"]) for r in fam] == [("up", 0.0, "t0"), ("up", 4.0, "t0")]
