@@ -256,10 +256,10 @@ def run_aspect_study(out, lengths=None, t_tilde=T_TILDE, dt: float = PAPER_DT, t
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     lengths = [int(n) for n in lengths]
-    for n in lengths:                           # both models' set-up of every length, before any run
-        from lubrication.discretisation import Discretisation
-        from lubrication.scene import scene_from_config
+    from lubrication.discretisation import Discretisation
+    from lubrication.scene import scene_from_config
 
+    for n in lengths:                           # both models' set-up of every length, before any run
         scene = out / f"strip_{lay.name}_L{n}.toml"
         write_text_atomic(scene, strip_scene_text(n, dt, lay))
         lub = scene_from_config(lubrication_config(scene, n, t_tilde, lay))
