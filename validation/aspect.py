@@ -45,7 +45,8 @@ from .compare import PAPER_DT
 from .runs import run_3d, run_lubrication_config
 
 __all__ = ["LAYOUTS", "Layout", "LENGTHS", "strip_geometry", "strip_scene_text", "lubrication_config", "aspect_pair",
-           "run_aspect_study", "fit_slope", "write_aspect_report"]
+           "run_aspect_study", "fit_slope", "write_aspect_report", "stripe_layout", "stripe_wavenumber",
+           "run_stripe_study", "STRIPE_COUNTS"]
 
 H_CELLS = 15
 NY = 12                     # the periodic width: 8 node rows x 1.5 dx
@@ -85,6 +86,24 @@ LAYOUTS = {
     "fig8": Layout("fig8", 0.885, 3.7e-6, 0.25e-18, (50, 100, 200), stripes=9, active=(2, 4, 6, 8)),
 }
 LENGTHS = LAYOUTS["fig6"].lengths
+STRIPE_COUNTS = (3, 5, 7, 9, 13)
+
+
+def stripe_layout(stripes: int) -> Layout:
+    """The fig8 layout with `stripes` stripes instead of nine, catalase on the even ones (2, 4, ...):
+    the same sheet, rate and modulus, one stripe wavelength (2 stripes) per catalase stripe."""
+    if not (isinstance(stripes, (int, np.integer)) and stripes >= 3 and stripes % 2 == 1):
+        raise ValueError(f"stripes = {stripes!r}: give an odd count >= 3 (catalase on the even stripes)")
+    base = LAYOUTS["fig8"]
+    return Layout(f"fig8s{stripes}", base.sheet_fraction, base.rate_cat, base.kappa_b, (100,), stripes=int(stripes),
+                  active=tuple(range(2, stripes, 2)))
+
+
+def stripe_wavenumber(nx: int, layout) -> float:
+    """k H of the stripe pattern: k = 2 pi / lambda, lambda = two stripes of the sheet's length."""
+    g = strip_geometry(nx, layout)
+    s0, s1 = g["sheet_x"]
+    return 2.0 * np.pi * H_CELLS / (2.0 * (s1 - s0) / _layout(layout).stripes)
 
 
 def _layout(layout):
@@ -327,5 +346,83 @@ def plot_aspect(report, path):
     ax.set_xlabel("H / L")
     ax.set_ylabel("|1 - 3D / lubrication|")
     ax.set_title(f"{report['layout']} layout against H/L at t~ = {report['t_tilde_fit']:g}", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.savefig(path, dpi=130)
+
+
+def run_stripe_study(out, nx: int = 100, stripes=STRIPE_COUNTS, t_tilde=T_TILDE, dt: float = PAPER_DT,
+                     threads: int = 1, command: str = "") -> dict:
+    """The fig8 layout at one chamber length with several stripe counts: the lubrication limit in the
+    stripes' own wavelength (k H -> 0), where the chamber study varies L/H.  stripes_L<nx>.json, .md
+    and .png in `out`."""
+    lays = [stripe_layout(n) for n in stripes]
+    if len(lays) < 2:
+        raise ValueError(f"stripes = {list(stripes)}: the study needs at least two stripe counts")
+    for lay in lays:
+        strip_geometry(nx, lay)                 # refuses a bad length before any run
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    from lubrication.discretisation import Discretisation
+    from lubrication.scene import scene_from_config
+
+    for lay in lays:                            # both models' set-up of every count, before any run
+        scene = out / f"strip_{lay.name}_L{nx}.toml"
+        write_text_atomic(scene, strip_scene_text(nx, dt, lay))
+        lub = scene_from_config(lubrication_config(scene, nx, t_tilde, lay))
+        Discretisation(lub.runs[0][1], lub.n_chamber)
+    t0 = time.perf_counter()
+    pairs = []
+    for lay in lays:
+        p = aspect_pair(nx, out, t_tilde, dt, threads, lay)
+        p.update(stripes=lay.stripes, kH=stripe_wavenumber(nx, lay))
+        pairs.append(p)
+    kh = [p["kH"] for p in pairs]
+    fits = {q: fit_slope(kh, [p["rows"][-1][q] for p in pairs]) for q in ("c_ratio", "chem_ratio")}
+    report = {"command": command, "layout": f"fig8 stripes, L = {nx}", "nx": nx, "t_tilde_fit": pairs[0]["rows"][-1][
+        "t_tilde"], "dt_3d_s": dt, "pairs": pairs, "fits": fits, "wall_s": time.perf_counter() - t0}
+    write_text_atomic(out / f"stripes_L{nx}.json", dumps(report))
+    write_stripe_report(report, out / f"stripes_L{nx}.md")
+    plot_stripes(report, out / f"stripes_L{nx}.png")
+    return report
+
+
+def write_stripe_report(report, path):
+    lines = [f"# The lubrication limit in the stripe wavelength: {report['layout']}", "",
+             f"`{report['command']}` ({report['wall_s']:.0f} s); 3D dt = {report['dt_3d_s']:.3g} s, strip periodic "
+             "in y; k = 2 pi / (two stripes); a = lubrication, b = 3D; chem = the 3D sheet reacting - passive, "
+             "mean removed, against the lubrication h~ - 1, mean removed.", "",
+             "| stripes | k H | t~ | c~ amp a, b | c~ b/a | chem amp a, b | chem b/a | L2 | r | maxima a / b |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for p in report["pairs"]:
+        for r in p["rows"]:
+            ma, mb = (", ".join(f"{x:.3f}" for x in m) for m in r["chem_maxima"])
+            lines.append(f"| {p['stripes']} | {p['kH']:.2f} | {r['t_tilde']:g} | "
+                         f"{r['c_amplitude'][0]:.3g}, {r['c_amplitude'][1]:.3g} | {r['c_ratio']:.3f} | "
+                         f"{r['chem_amplitude'][0]:.3g}, {r['chem_amplitude'][1]:.3g} | {_g(r['chem_ratio'])} | "
+                         f"{_g(r['chem_l2'])} | {_g(r['chem_r'])} | {ma} / {mb} |")
+    lines += ["", f"Slopes of log |1 - ratio| against log k H at t~ = {report['t_tilde_fit']:g}: "
+              + ", ".join(f"{q} {_g(f['slope'])} ({f['points']} points{', ' + f['note'] if 'note' in f else ''})"
+                          for q, f in report["fits"].items()), "",
+              "| stripes | 3D wall (s, both runs) | lubrication wall (s) |", "|---|---|---|"]
+    lines += [f"| {p['stripes']} | {p['wall_3d_s']:.0f} | {p['wall_lubrication_s']:.2f} |" for p in report["pairs"]]
+    write_text_atomic(Path(path), "\n".join(lines) + "\n")
+
+
+def plot_stripes(report, path):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(5.0, 3.8), layout="constrained")
+    ax = fig.add_subplot()
+    kh = np.array([p["kH"] for p in report["pairs"]])
+    for k, t in enumerate(r["t_tilde"] for r in report["pairs"][0]["rows"]):
+        ax.plot(kh, [p["rows"][k]["chem_ratio"] for p in report["pairs"]], "s-", label=f"sheet, t~ = {t:g}")
+    ax.plot(kh, [p["rows"][-1]["c_ratio"] for p in report["pairs"]], "o--", color="0.4", label="c~")
+    ax.axhline(1.0, color="k", lw=0.6)
+    for p in report["pairs"]:
+        ax.annotate(str(p["stripes"]), (p["kH"], p["rows"][-1]["chem_ratio"]), fontsize=7,
+                    textcoords="offset points", xytext=(3, 3))
+    ax.set_xlabel("k H of the stripes")
+    ax.set_ylabel("3D / lubrication amplitude")
+    ax.set_title(f"{report['layout']}: the stripes' wavelength", fontsize=9)
     ax.legend(fontsize=7)
     fig.savefig(path, dpi=130)

@@ -1,7 +1,8 @@
 """python -m validation compare [--out DIR] [--quick] [--pairs fig6 fig8] [--dt-factors F ...]
                               [--no-passive] [--threads N]
 python -m validation plate [--out DIR] [--pairs fig2b fig2c fig3b] [--dt-factor F] [--threads N]
-python -m validation aspect [--out DIR] [--layout fig6|fig8] [--lengths N ...] [--dt-factor F] [--threads N]"""
+python -m validation aspect [--out DIR] [--layout fig6|fig8] [--lengths N ...] [--dt-factor F] [--threads N]
+python -m validation stripes [--out DIR] [--length N] [--stripes N ...] [--dt-factor F] [--threads N]"""
 from __future__ import annotations
 
 import argparse
@@ -42,8 +43,30 @@ def main(argv=None):
     a.add_argument("--dt-factor", type=float, default=1.0,
                    help="the 3D time step in units of the paper's 1.67e-3 s (default 1)")
     a.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
+    st = sub.add_parser("stripes", help="the Fig 8 pair at one chamber length against the stripes' wavelength")
+    st.add_argument("--out", default="out/validation/aspect", help="output folder (default out/validation/aspect)")
+    st.add_argument("--length", type=int, default=100, help="chamber length in cells at H = 15 (default 100)")
+    st.add_argument("--stripes", type=int, nargs="+", default=None,
+                    help="odd stripe counts, catalase on the even stripes (default 3 5 7 9 13)")
+    st.add_argument("--dt-factor", type=float, default=1.0,
+                    help="the 3D time step in units of the paper's 1.67e-3 s (default 1)")
+    st.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
     args = ap.parse_args(argv)
     command = "python -m validation " + " ".join(sys.argv[1:] if argv is None else argv)
+    if args.command == "stripes":
+        from .aspect import STRIPE_COUNTS, run_stripe_study
+        from .compare import PAPER_DT
+        if not args.dt_factor > 0:
+            ap.error(f"--dt-factor {args.dt_factor}: must be > 0")
+        if args.threads < 1:
+            ap.error(f"--threads = {args.threads}; must be >= 1")
+        try:
+            run_stripe_study(args.out, args.length, tuple(args.stripes or STRIPE_COUNTS),
+                             dt=args.dt_factor * PAPER_DT, threads=args.threads, command=command)
+        except ValueError as e:
+            ap.error(str(e))
+        print(Path(args.out, f"stripes_L{args.length}.md").read_text())
+        return 0
     if args.command == "aspect":
         from .aspect import run_aspect_study
         from .compare import PAPER_DT
