@@ -30,7 +30,7 @@ def test_the_fig8_stripes_are_fig4bs():
     assert g["patch_i"] == cat
 
 
-@pytest.mark.parametrize("layout, nx", [("fig6", 80), ("fig8", 50)])
+@pytest.mark.parametrize("layout, nx", [("fig6", 80), ("fig8", 50), (aspect.stripe_layout(5), 100)])
 def test_both_models_get_the_same_catalase_per_unit_width(tmp_path, layout, nx):
     """The lubrication source 2 r_m / H over its patch of length l, times H, per unit width, is
     2 r_m l; the 3D one is the patch nodes' coated area (fullsim.sheet.spec.to_lattice) x r_m over
@@ -88,3 +88,34 @@ def test_every_length_of_a_layout_makes_a_lubrication_grid(tmp_path, layout):
         path.write_text(aspect.strip_scene_text(nx, layout=layout))
         scene = scene_from_config(aspect.lubrication_config(path, nx, layout=layout))
         Discretisation(scene.runs[0][1], scene.n_chamber)
+
+
+def test_nine_stripes_are_the_fig8_layout():
+    nine = aspect.strip_geometry(100, aspect.stripe_layout(9))
+    assert nine["patch_i"] == aspect.strip_geometry(100, "fig8")["patch_i"]
+
+
+@pytest.mark.parametrize("stripes", aspect.STRIPE_COUNTS)
+def test_the_stripe_wavenumber_is_the_catalase_period(tmp_path, stripes):
+    """k H from the sheet's length against the spacing of the catalase stripes' centres (one wavelength
+    apart, to within a node's share of the length), and every count makes a lubrication grid."""
+    from lubrication.discretisation import Discretisation
+    from lubrication.scene import scene_from_config
+
+    lay = aspect.stripe_layout(stripes)
+    g = aspect.strip_geometry(100, lay)
+    centres = [0.5 * (a + b) for a, b in g["patch_x"]]
+    assert len(centres) == (stripes - 1) // 2
+    wavelength = 2.0 * np.pi * aspect.H_CELLS / aspect.stripe_wavenumber(100, lay)
+    if len(centres) > 1:
+        assert np.diff(centres) == pytest.approx(wavelength, abs=aspect.SPACING)
+    path = tmp_path / "strip.toml"
+    path.write_text(aspect.strip_scene_text(100, layout=lay))
+    scene = scene_from_config(aspect.lubrication_config(path, 100, layout=lay))
+    Discretisation(scene.runs[0][1], scene.n_chamber)
+
+
+@pytest.mark.parametrize("stripes", [1, 4, 8, 9.0])
+def test_a_bad_stripe_count_is_refused(stripes):
+    with pytest.raises(ValueError, match="stripes = .*odd count >= 3"):
+        aspect.stripe_layout(stripes)
