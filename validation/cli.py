@@ -2,7 +2,8 @@
                               [--no-passive] [--threads N]
 python -m validation plate [--out DIR] [--pairs fig2b fig2c fig3b] [--dt-factor F] [--threads N]
 python -m validation aspect [--out DIR] [--layout fig6|fig8] [--lengths N ...] [--dt-factor F] [--threads N]
-python -m validation stripes [--out DIR] [--length N] [--stripes N ...] [--dt-factor F] [--threads N]"""
+python -m validation stripes [--out DIR] [--length N] [--stripes N ...] [--dt-factor F] [--threads N]
+python -m validation depth [--out DIR] [--cases LAYOUT:LENGTH ...] [--threads N]"""
 from __future__ import annotations
 
 import argparse
@@ -51,8 +52,24 @@ def main(argv=None):
     st.add_argument("--dt-factor", type=float, default=1.0,
                     help="the 3D time step in units of the paper's 1.67e-3 s (default 1)")
     st.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
+    dp = sub.add_parser("depth", help="the 3D depletion's depth profile against the lubrication's depth-mixed drive")
+    dp.add_argument("--out", default="out/validation/depth", help="output folder (default out/validation/depth)")
+    dp.add_argument("--cases", nargs="+", default=None, metavar="LAYOUT:LENGTH",
+                    help="strips of the H/L study: fig6:N, fig8:N, fig8sK:N (K odd stripes; default the fig6 and fig8 "
+                         "lengths and the fig8 stripe counts at 100)")
+    dp.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
     args = ap.parse_args(argv)
     command = "python -m validation " + " ".join(sys.argv[1:] if argv is None else argv)
+    if args.command == "depth":
+        from .depth import CASES, run_depth_study
+        if args.threads < 1:
+            ap.error(f"--threads = {args.threads}; must be >= 1")
+        try:
+            run_depth_study(args.out, tuple(args.cases or CASES), threads=args.threads, command=command)
+        except ValueError as e:
+            ap.error(str(e))
+        print(Path(args.out, "depth.md").read_text())
+        return 0
     if args.command == "stripes":
         from .aspect import STRIPE_COUNTS, run_stripe_study
         from .compare import PAPER_DT
