@@ -131,8 +131,11 @@ def strip_geometry(nx: int, layout="fig6") -> dict:
             "patch_x": [(x0 + a * share, x0 + (b + 1) * share) for a, b in ranges]}
 
 
-def strip_scene_text(nx: int, dt: float = PAPER_DT, layout="fig6") -> str:
-    """The 3D scene of one chamber length, as a fullsim scene file."""
+WALL_R0_DX = 1.3            # the node-wall contact at the nodes' r0, as validation.compare.VALIDATION_SETS
+
+
+def strip_scene_text(nx: int, dt: float = PAPER_DT, layout="fig6", wall_r0_dx: float = WALL_R0_DX) -> str:
+    """The 3D scene of one chamber length, as a fullsim scene file; the sheet rests wall_r0_dx over the floor."""
     lay = _layout(layout)
     g = strip_geometry(nx, lay)
     n, m = g["nodes"]
@@ -165,7 +168,7 @@ C_init = 55.6
 [sheet]
 nodes = [{n}, {m}]
 excess_density = 0.008
-wall_r0_dx = 1.3
+wall_r0_dx = {float(wall_r0_dx)!r}
 kappa_s = {KAPPA_S!r}
 kappa_b = {lay.kappa_b!r}
 rates = {{ CAT = {lay.rate_cat!r} }}
@@ -201,7 +204,7 @@ def lubrication_config(scene_path: Path, nx: int, t_tilde=T_TILDE, layout="fig6"
 
 
 def aspect_pair(nx: int, out: Path, t_tilde=T_TILDE, dt: float = PAPER_DT, threads: int = 1,
-                layout="fig6") -> dict:
+                layout="fig6", wall_r0_dx: float = WALL_R0_DX) -> dict:
     """Both models at one chamber length; the numbers of the comparison per t~, and the curves in
     OUT/curves_<layout>_L<nx>.npz (per time: the lubrication's x, h~ - 1, c~ and the 3D's)."""
     from chemomorph.io import savez_atomic
@@ -211,7 +214,7 @@ def aspect_pair(nx: int, out: Path, t_tilde=T_TILDE, dt: float = PAPER_DT, threa
     out.mkdir(parents=True, exist_ok=True)
     lay = _layout(layout)
     scene = out / f"strip_{lay.name}_L{nx}.toml"
-    write_text_atomic(scene, strip_scene_text(nx, dt, lay))
+    write_text_atomic(scene, strip_scene_text(nx, dt, lay, wall_r0_dx))
     lcfg = lubrication_config(scene, nx, t_tilde, lay)
     phys = PhysicalParameters(**lcfg["physical"])
     tau, C0 = phys.time_scale("Ra"), phys.concentration_scale
@@ -351,7 +354,7 @@ def plot_aspect(report, path):
 
 
 def run_stripe_study(out, nx: int = 100, stripes=STRIPE_COUNTS, t_tilde=T_TILDE, dt: float = PAPER_DT,
-                     threads: int = 1, command: str = "") -> dict:
+                     threads: int = 1, command: str = "", wall_r0_dx: float = WALL_R0_DX) -> dict:
     """The fig8 layout at one chamber length with several stripe counts: the lubrication limit in the
     stripes' own wavelength (k H -> 0), where the chamber study varies L/H.  stripes_L<nx>.json, .md
     and .png in `out`."""
@@ -367,19 +370,20 @@ def run_stripe_study(out, nx: int = 100, stripes=STRIPE_COUNTS, t_tilde=T_TILDE,
 
     for lay in lays:                            # both models' set-up of every count, before any run
         scene = out / f"strip_{lay.name}_L{nx}.toml"
-        write_text_atomic(scene, strip_scene_text(nx, dt, lay))
+        write_text_atomic(scene, strip_scene_text(nx, dt, lay, wall_r0_dx))
         lub = scene_from_config(lubrication_config(scene, nx, t_tilde, lay))
         Discretisation(lub.runs[0][1], lub.n_chamber)
     t0 = time.perf_counter()
     pairs = []
     for lay in lays:
-        p = aspect_pair(nx, out, t_tilde, dt, threads, lay)
+        p = aspect_pair(nx, out, t_tilde, dt, threads, lay, wall_r0_dx)
         p.update(stripes=lay.stripes, kH=stripe_wavenumber(nx, lay))
         pairs.append(p)
     kh = [p["kH"] for p in pairs]
     fits = {q: fit_slope(kh, [p["rows"][-1][q] for p in pairs]) for q in ("c_ratio", "chem_ratio")}
     report = {"command": command, "layout": f"fig8 stripes, L = {nx}", "nx": nx, "t_tilde_fit": pairs[0]["rows"][-1][
-        "t_tilde"], "dt_3d_s": dt, "pairs": pairs, "fits": fits, "wall_s": time.perf_counter() - t0}
+        "t_tilde"], "dt_3d_s": dt, "wall_r0_dx": float(wall_r0_dx), "pairs": pairs, "fits": fits,
+        "wall_s": time.perf_counter() - t0}
     write_text_atomic(out / f"stripes_L{nx}.json", dumps(report))
     write_stripe_report(report, out / f"stripes_L{nx}.md")
     plot_stripes(report, out / f"stripes_L{nx}.png")
@@ -388,8 +392,9 @@ def run_stripe_study(out, nx: int = 100, stripes=STRIPE_COUNTS, t_tilde=T_TILDE,
 
 def write_stripe_report(report, path):
     lines = [f"# The lubrication limit in the stripe wavelength: {report['layout']}", "",
-             f"`{report['command']}` ({report['wall_s']:.0f} s); 3D dt = {report['dt_3d_s']:.3g} s, strip periodic "
-             "in y; k = 2 pi / (two stripes); a = lubrication, b = 3D; chem = the 3D sheet reacting - passive, "
+             f"`{report['command']}` ({report['wall_s']:.0f} s); 3D dt = {report['dt_3d_s']:.3g} s, the sheet resting "
+             f"{report.get('wall_r0_dx', WALL_R0_DX):g} dx over the floor, strip periodic in y; "
+             "k = 2 pi / (two stripes); a = lubrication, b = 3D; chem = the 3D sheet reacting - passive, "
              "mean removed, against the lubrication h~ - 1, mean removed.", "",
              "| stripes | k H | t~ | c~ amp a, b | c~ b/a | chem amp a, b | chem b/a | L2 | r | maxima a / b |",
              "|---|---|---|---|---|---|---|---|---|---|"]

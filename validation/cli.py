@@ -52,6 +52,9 @@ def main(argv=None):
     st.add_argument("--dt-factor", type=float, default=1.0,
                     help="the 3D time step in units of the paper's 1.67e-3 s (default 1)")
     st.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
+    st.add_argument("--wall-r0", type=float, default=1.3,
+                    help="the sheet's rest height over the floor in dx (sheet.wall_r0_dx; default 1.3, the nodes' r0; "
+                         "the lubrication's h0 follows)")
     dp = sub.add_parser("depth", help="the 3D depletion's depth profile against the lubrication's depth-mixed drive")
     dp.add_argument("--out", default="out/validation/depth", help="output folder (default out/validation/depth)")
     dp.add_argument("--cases", nargs="+", default=None, metavar="LAYOUT:LENGTH",
@@ -78,8 +81,11 @@ def main(argv=None):
         if args.threads < 1:
             ap.error(f"--threads = {args.threads}; must be >= 1")
         try:
+            if not 1.0 <= args.wall_r0 <= 5.0:
+                ap.error(f"--wall-r0 {args.wall_r0}: allowed 1 to 5 dx (the chamber is 15 dx high)")
             run_stripe_study(args.out, args.length, tuple(args.stripes or STRIPE_COUNTS),
-                             dt=args.dt_factor * PAPER_DT, threads=args.threads, command=command)
+                             dt=args.dt_factor * PAPER_DT, threads=args.threads, command=command,
+                             wall_r0_dx=args.wall_r0)
         except ValueError as e:
             ap.error(str(e))
         print(Path(args.out, f"stripes_L{args.length}.md").read_text())

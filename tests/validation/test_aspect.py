@@ -119,3 +119,16 @@ def test_the_stripe_wavenumber_is_the_catalase_period(tmp_path, stripes):
 def test_a_bad_stripe_count_is_refused(stripes):
     with pytest.raises(ValueError, match="stripes = .*odd count >= 3"):
         aspect.stripe_layout(stripes)
+
+
+@pytest.mark.parametrize("wall_r0", [1.3, 3.0])
+def test_the_lubrication_gap_follows_the_rest_height(tmp_path, wall_r0):
+    """h0 of the lubrication model is the 3D sheet's rest height over the floor."""
+    from fullsim.scene import load_scene
+
+    path = tmp_path / "strip.toml"
+    path.write_text(aspect.strip_scene_text(100, layout=aspect.stripe_layout(9), wall_r0_dx=wall_r0))
+    cfg = load_scene(str(path))
+    h0 = aspect.lubrication_config(path, 100, layout=aspect.stripe_layout(9))["physical"]["h0"]
+    assert cfg["sheet"]["wall_r0_dx"] == wall_r0
+    assert h0 == pytest.approx(wall_r0 * cfg["sheet"].get("initial_height_r0", 1.0) * cfg["domain"]["dx"])
