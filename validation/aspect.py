@@ -203,6 +203,14 @@ def lubrication_config(scene_path: Path, nx: int, t_tilde=T_TILDE, layout="fig6"
             "solver": {"method": "cvode", "linsolver": "band", "rtol": 1e-6, "atol": 1e-9}}
 
 
+def _rms_ratio(grid):
+    """RMS of b over RMS of a on the common grid (means removed): the shapes' size, less sensitive than
+    the peak-to-peak amplitude to a narrow feature of one of them."""
+    _, ga, gb = grid
+    ga, gb = np.asarray(ga) - np.mean(ga), np.asarray(gb) - np.mean(gb)
+    return float(np.std(gb) / np.std(ga)) if np.std(ga) > 0 else None
+
+
 def aspect_pair(nx: int, out: Path, t_tilde=T_TILDE, dt: float = PAPER_DT, threads: int = 1,
                 layout="fig6", wall_r0_dx: float = WALL_R0_DX) -> dict:
     """Both models at one chamber length; the numbers of the comparison per t~, and the curves in
@@ -239,6 +247,7 @@ def aspect_pair(nx: int, out: Path, t_tilde=T_TILDE, dt: float = PAPER_DT, threa
                      "c_ratio": cmp_c["amplitude_b"] / cmp_c["amplitude_a"],
                      "c_l2": cmp_c["normalised_l2"], "c_r": cmp_c["correlation"],
                      "chem_amplitude": [chem["shape_amplitude_a"], chem["shape_amplitude_b"]],
+                     "chem_rms_ratio": _rms_ratio(grid),
                      "chem_ratio": chem["amplitude_ratio_b_over_a"], "chem_l2": chem["normalised_l2"],
                      "chem_r": chem["correlation"],
                      "chem_maxima": [chem["extrema_a"]["maxima"], chem["extrema_b"]["maxima"]]})
@@ -396,15 +405,16 @@ def write_stripe_report(report, path):
              f"{report.get('wall_r0_dx', WALL_R0_DX):g} dx over the floor, strip periodic in y; "
              "k = 2 pi / (two stripes); a = lubrication, b = 3D; chem = the 3D sheet reacting - passive, "
              "mean removed, against the lubrication h~ - 1, mean removed.", "",
-             "| stripes | k H | t~ | c~ amp a, b | c~ b/a | chem amp a, b | chem b/a | L2 | r | maxima a / b |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| stripes | k H | t~ | c~ amp a, b | c~ b/a | chem amp a, b | chem b/a | chem RMS b/a | L2 | r "
+             "| maxima a / b |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for p in report["pairs"]:
         for r in p["rows"]:
             ma, mb = (", ".join(f"{x:.3f}" for x in m) for m in r["chem_maxima"])
             lines.append(f"| {p['stripes']} | {p['kH']:.2f} | {r['t_tilde']:g} | "
                          f"{r['c_amplitude'][0]:.3g}, {r['c_amplitude'][1]:.3g} | {r['c_ratio']:.3f} | "
                          f"{r['chem_amplitude'][0]:.3g}, {r['chem_amplitude'][1]:.3g} | {_g(r['chem_ratio'])} | "
-                         f"{_g(r['chem_l2'])} | {_g(r['chem_r'])} | {ma} / {mb} |")
+                         f"{_g(r.get('chem_rms_ratio'))} | {_g(r['chem_l2'])} | {_g(r['chem_r'])} | {ma} / {mb} |")
     lines += ["", f"Slopes of log |1 - ratio| against log k H at t~ = {report['t_tilde_fit']:g}: "
               + ", ".join(f"{q} {_g(f['slope'])} ({f['points']} points{', ' + f['note'] if 'note' in f else ''})"
                           for q, f in report["fits"].items()), "",

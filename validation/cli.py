@@ -11,6 +11,16 @@ import sys
 from pathlib import Path
 
 
+def _t_tilde(ap, values):
+    """The compared times t~ (default validation.aspect.T_TILDE), refused unless positive and increasing."""
+    from .aspect import T_TILDE
+    if values is None:
+        return T_TILDE
+    if not all(v > 0 for v in values) or any(b <= a for a, b in zip(values, values[1:])):
+        ap.error(f"--t-tilde {values}: give times > 0, increasing")
+    return tuple(values)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m validation",
                                  description="cross-model comparisons: lubrication vs 3D (Figs 6 and 8)")
@@ -52,6 +62,8 @@ def main(argv=None):
     st.add_argument("--dt-factor", type=float, default=1.0,
                     help="the 3D time step in units of the paper's 1.67e-3 s (default 1)")
     st.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
+    st.add_argument("--t-tilde", type=float, nargs="+", default=None,
+                    help="the compared times in units of tau_Ra (default 0.004 0.008 0.012)")
     st.add_argument("--wall-r0", type=float, default=1.3,
                     help="the sheet's rest height over the floor in dx (sheet.wall_r0_dx; default 1.3, the nodes' r0; "
                          "the lubrication's h0 follows)")
@@ -61,6 +73,8 @@ def main(argv=None):
                     help="strips of the H/L study: fig6:N, fig8:N, fig8sK:N (K odd stripes; default the fig6 and fig8 "
                          "lengths and the fig8 stripe counts at 100)")
     dp.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
+    dp.add_argument("--t-tilde", type=float, nargs="+", default=None,
+                    help="the times in units of tau_Ra (default 0.004 0.008 0.012)")
     args = ap.parse_args(argv)
     command = "python -m validation " + " ".join(sys.argv[1:] if argv is None else argv)
     if args.command == "depth":
@@ -68,7 +82,8 @@ def main(argv=None):
         if args.threads < 1:
             ap.error(f"--threads = {args.threads}; must be >= 1")
         try:
-            run_depth_study(args.out, tuple(args.cases or CASES), threads=args.threads, command=command)
+            run_depth_study(args.out, tuple(args.cases or CASES), _t_tilde(ap, args.t_tilde), threads=args.threads,
+                            command=command)
         except ValueError as e:
             ap.error(str(e))
         print(Path(args.out, "depth.md").read_text())
@@ -83,7 +98,7 @@ def main(argv=None):
         try:
             if not 1.0 <= args.wall_r0 <= 5.0:
                 ap.error(f"--wall-r0 {args.wall_r0}: allowed 1 to 5 dx (the chamber is 15 dx high)")
-            run_stripe_study(args.out, args.length, tuple(args.stripes or STRIPE_COUNTS),
+            run_stripe_study(args.out, args.length, tuple(args.stripes or STRIPE_COUNTS), _t_tilde(ap, args.t_tilde),
                              dt=args.dt_factor * PAPER_DT, threads=args.threads, command=command,
                              wall_r0_dx=args.wall_r0)
         except ValueError as e:

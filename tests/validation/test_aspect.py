@@ -132,3 +132,10 @@ def test_the_lubrication_gap_follows_the_rest_height(tmp_path, wall_r0):
     h0 = aspect.lubrication_config(path, 100, layout=aspect.stripe_layout(9))["physical"]["h0"]
     assert cfg["sheet"]["wall_r0_dx"] == wall_r0
     assert h0 == pytest.approx(wall_r0 * cfg["sheet"].get("initial_height_r0", 1.0) * cfg["domain"]["dx"])
+
+
+def test_rms_ratio_of_scaled_shapes():
+    x = np.linspace(0.0, 1.0, 201)
+    a = np.cos(6 * np.pi * x) + 0.2 * np.exp(-((x - 0.3) / 0.01) ** 2)
+    assert aspect._rms_ratio((x, a, 2.5 * a + 7.0)) == pytest.approx(2.5, rel=1e-12)
+    assert aspect._rms_ratio((x, np.zeros_like(x), a)) is None
