@@ -5,7 +5,7 @@ cells it covers, so sheet faces lie on chamber faces and the c~ values beside ev
 sheet face are at hand without interpolation.
 
 Sheet equation (23) in conservative form, h_t = (q_{i+1/2} - q_{i-1/2}) / dx, with the
-face flux q = M_face * Phi,  Phi = B h_xxxxx - Ra (2 e (ci - c) h_x + c_x (1 - e h)):
+face flux q = M_face * Phi,  Phi = B h_xxxxx - Ra (2 e (cs - c) h_x + c_x (1 - e h)), cs = c_ini/C0 (the paper's):
 
 * h_xxxxx at a face: the 6-point central difference (second order).
 * h_x, h at a face: two-point difference and average; c, c_x likewise from the chamber.
@@ -73,11 +73,12 @@ class _Params:
     contact_strength: float
     contact_range: float
     contact_width: float
+    cs: float                     # the sheet's buoyancy in the drive (c_ini/C0 for the paper's sheet)
 
     def as_array(self) -> np.ndarray:
         return np.array([self.Ra, self.B, self.D, self.Q, self.e, self.ci, self.km_ci,
                          self.ceiling, self.dx, self.contact_strength, self.contact_range,
-                         self.contact_width])
+                         self.contact_width, self.cs])
 
 
 class Discretisation:
@@ -124,7 +125,7 @@ class Discretisation:
         m = model
         self.params = _Params(m.Ra, m.B, m.D, m.Q, m.h0_over_H, m.cini_over_C0,
                               m.KM_over_C0 + m.cini_over_C0, m.ceiling, dx,
-                              m.contact_strength, m.contact_range, m.contact_width)
+                              m.contact_strength, m.contact_range, m.contact_width, m.buoyancy_over_C0)
         self._build_face_stencils()
         self._build_layout()
         self._build_pattern()

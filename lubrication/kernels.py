@@ -13,7 +13,7 @@ import numpy as np
 
 __all__ = ["rhs_ode", "jac_ode", "residual_dae", "jac_to_csc", "jac_to_dense"]
 
-_RA, _B, _D, _Q, _E, _CI, _KMCI, _G, _DX, _EPS, _R0, _OM = range(12)
+_RA, _B, _D, _Q, _E, _CI, _KMCI, _G, _DX, _EPS, _R0, _OM, _CS = range(13)
 
 
 @nb.njit(cache=True, inline="always")
@@ -76,13 +76,13 @@ def _face_values(h, win, coef, f):
 @nb.njit(cache=True, inline="always")
 def _face_drive(h, c, win, coef, cl, cr, par, f):
     """Everything in the face flux but the bending term:
-    (h5, hx, hf, hl, hr, cf, cx, -Ra (2e (ci - c) h_x + c_x (1 - e h)) - d/dx Pi(h))."""
-    Ra, e, ci, dx = par[_RA], par[_E], par[_CI], par[_DX]
+    (h5, hx, hf, hl, hr, cf, cx, -Ra (2e (cs - c) h_x + c_x (1 - e h)) - d/dx Pi(h)), cs the sheet's buoyancy."""
+    Ra, e, cs, dx = par[_RA], par[_E], par[_CS], par[_DX]
     eps, r0, om = par[_EPS], par[_R0], par[_OM]
     h5, hx, hf, hl, hr = _face_values(h, win, coef, f)
     cf = 0.5 * (c[cl[f]] + c[cr[f]])
     cx = (c[cr[f]] - c[cl[f]]) / dx
-    drive = -Ra * (2.0 * e * (ci - cf) * hx + cx * (1.0 - e * hf))
+    drive = -Ra * (2.0 * e * (cs - cf) * hx + cx * (1.0 - e * hf))
     drive -= (contact_pressure(hr, eps, r0, om) - contact_pressure(hl, eps, r0, om)) / dx
     return h5, hx, hf, hl, hr, cf, cx, drive
 
@@ -138,7 +138,7 @@ def jac_ode(y, J, cols, par, c_idx, h_idx, win, coef, cl, cr, frac, periodic):
     n_c = c_idx.size
     nf = win.shape[0]
     Ra, B, D, Q, e = par[_RA], par[_B], par[_D], par[_Q], par[_E]
-    ci, km_ci, G, dx = par[_CI], par[_KMCI], par[_G], par[_DX]
+    ci, km_ci, G, dx, cs = par[_CI], par[_KMCI], par[_G], par[_DX], par[_CS]
     eps, r0, om = par[_EPS], par[_R0], par[_OM]
     J[:, :] = 0.0
     h = y[h_idx]
@@ -171,7 +171,7 @@ def jac_ode(y, J, cols, par, c_idx, h_idx, win, coef, cl, cr, frac, periodic):
         dWb = dinv_mobility_da(hr, hl, G)
         for k in range(win.shape[1]):
             dphi = (B * coef[0, f, k]
-                    - Ra * (2.0 * e * (ci - cf) * coef[1, f, k] - e * cx * coef[2, f, k])
+                    - Ra * (2.0 * e * (cs - cf) * coef[1, f, k] - e * cx * coef[2, f, k])
                     - dpr * coef[4, f, k] + dpl * coef[3, f, k])
             dq[k] = -M * M * (dWa * coef[3, f, k] + dWb * coef[4, f, k]) * phi + M * dphi
         dq_cf = M * 2.0 * Ra * e * hx            # d q / d c_face

@@ -80,6 +80,10 @@ class SheetModel(DimensionlessNumbers):
     contact_strength: float = 0.0
     contact_range: float = 0.1
     contact_width: float = 40.0
+    # The sheet's buoyancy against the solution around it, rho0 beta C0 units, in the drive's
+    # 2 e (. - c) h_x term.  None: c_ini/C0, the paper's sheet as dense as the solvent.  A sheet of
+    # excess density d over the initial solution has -d / (rho0 beta C0) (validation/README.md).
+    sheet_buoyancy_over_C0: float | None = None
 
     def __post_init__(self):
         for n in ("Ra", "B", "D", "Q", "cini_over_C0", "KM_over_C0", "contact_strength"):
@@ -91,6 +95,9 @@ class SheetModel(DimensionlessNumbers):
         if self.contact_strength > 0:
             _require(self.contact_range < 1, "contact_range", "< 1 (below the initial height h0)",
                      self.contact_range)
+        sb = self.sheet_buoyancy_over_C0
+        _require(sb is None or (isinstance(sb, (int, float)) and math.isfinite(sb)), "sheet_buoyancy_over_C0",
+                 "None (the paper's: cini_over_C0) or a finite number", sb)
         e = self.h0_over_H
         _require(isinstance(e, (int, float)) and math.isfinite(e) and 0 < e < 1,
                  "h0_over_H", "in the open interval (0, 1)", e)
@@ -114,6 +121,11 @@ class SheetModel(DimensionlessNumbers):
                              "KM_over_C0 + cini_over_C0 must be > 0")
 
     @property
+    def buoyancy_over_C0(self) -> float:
+        """The sheet's buoyancy in the drive: sheet_buoyancy_over_C0, or c_ini/C0 (the paper's)."""
+        return self.cini_over_C0 if self.sheet_buoyancy_over_C0 is None else float(self.sheet_buoyancy_over_C0)
+
+    @property
     def ceiling(self) -> float:
         """H/h0: the height of the chamber ceiling in units of h0."""
         return 1.0 / self.h0_over_H
@@ -124,11 +136,14 @@ class SheetModel(DimensionlessNumbers):
     def growth_rate(self, k: float) -> float:
         """Linear growth rate s(k) of a mode exp(ikx + st) about h = 1, c = 0 (docs/model-notes.md, 1.2)."""
         return mobility(1.0, self.ceiling) * (
-            2 * self.Ra * self.h0_over_H * self.cini_over_C0 * k**2 - self.B * k**6)
+            2 * self.Ra * self.h0_over_H * self.buoyancy_over_C0 * k**2 - self.B * k**6)
 
     def fastest_wavenumber(self) -> float:
-        """k at which s(k) is largest: k^4 = 2 Ra e (c_ini/C0) / (3 B)."""
-        return (2 * self.Ra * self.h0_over_H * self.cini_over_C0 / (3 * self.B)) ** 0.25
+        """k at which s(k) is largest: k^4 = 2 Ra e b / (3 B), b the sheet's buoyancy (c_ini/C0 for the paper's)."""
+        b = self.buoyancy_over_C0
+        if not b > 0:
+            raise ValueError(f"sheet buoyancy {b} <= 0: no mode grows (s(k) < 0 for every k)")
+        return (2 * self.Ra * self.h0_over_H * b / (3 * self.B)) ** 0.25
 
 
 def replace_checked(model, changes: dict):

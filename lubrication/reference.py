@@ -39,7 +39,7 @@ def sheet_flux_reference(disc: Discretisation, h: np.ndarray, c: np.ndarray) -> 
     cl, cr = c[disc.face_cl], c[disc.face_cr]
     cf = 0.5 * (cl + cr)
     cx = (cr - cl) / dx
-    phi = m.B * h5 - m.Ra * (2 * e * (m.cini_over_C0 - cf) * hx + cx * (1 - e * hf))
+    phi = m.B * h5 - m.Ra * (2 * e * (m.buoyancy_over_C0 - cf) * hx + cx * (1 - e * hf))
     phi -= (_contact_pressure(m, hr) - _contact_pressure(m, hl)) / dx
     gl, gr = G - hl, G - hr
     inv_M = (hl + hr) / (2 * hl**2 * hr**2) + (gl + gr) / (2 * gl**2 * gr**2)

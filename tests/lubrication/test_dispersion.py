@@ -43,3 +43,21 @@ def test_fastest_mode_is_where_the_relation_peaks():
     k = m.fastest_wavenumber()
     assert m.growth_rate(k) > m.growth_rate(0.99 * k)
     assert m.growth_rate(k) > m.growth_rate(1.01 * k)
+
+
+@pytest.mark.parametrize("cini, buoyancy, mode", [(10.0, -2.0, 4), (1.0, 10.0, 6)])
+def test_the_sheets_own_buoyancy_sets_the_growth(cini, buoyancy, mode):
+    """With sheet_buoyancy_over_C0 the h_x term takes the sheet's buoyancy, not c_ini: a sheet heavier
+    than the solution (< 0) damps every mode, whatever c_ini."""
+    model = SheetModel(sheet_start=0.0, sheet_end=1.0, sheet_ends="periodic", patches=(),
+                       cini_over_C0=cini, sheet_buoyancy_over_C0=buoyancy)
+    k = 2 * np.pi * mode
+    s_exact = model.growth_rate(k)
+    assert (s_exact < 0) == (buoyancy < 0)
+    s = _growth_rate(model, 256, mode, 1.0 / abs(s_exact))
+    assert abs(s - s_exact) / abs(s_exact) < (k / 256) ** 2, (s, s_exact)
+
+
+def test_a_heavy_sheet_has_no_fastest_mode():
+    with pytest.raises(ValueError, match="no mode grows"):
+        SheetModel(sheet_buoyancy_over_C0=-0.01).fastest_wavenumber()
