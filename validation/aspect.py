@@ -44,7 +44,8 @@ from . import metrics
 from .compare import PAPER_DT
 from .runs import run_3d, run_lubrication_config
 
-__all__ = ["LAYOUTS", "Layout", "LENGTHS", "strip_geometry", "strip_scene_text", "lubrication_config", "aspect_pair",
+__all__ = ["compare_rows", "recompare", "run_attribution", "SHEET_BUOYANCY",
+           "LAYOUTS", "Layout", "LENGTHS", "strip_geometry", "strip_scene_text", "lubrication_config", "aspect_pair",
            "run_aspect_study", "fit_slope", "write_aspect_report", "stripe_layout", "stripe_wavenumber",
            "run_stripe_study", "STRIPE_COUNTS"]
 
@@ -185,10 +186,19 @@ def _n_chamber(nx, s0, s1):
     return n
 
 
-def lubrication_config(scene_path: Path, nx: int, t_tilde=T_TILDE, layout="fig6") -> dict:
+SHEET_BUOYANCY = ("paper", "3d")
+
+
+def lubrication_config(scene_path: Path, nx: int, t_tilde=T_TILDE, layout="fig6", sheet_buoyancy="paper") -> dict:
     """The lubrication scene of the same physical inputs as the 3D strip (from_3d_scene), the sheet
-    and patch where the 3D nodes are."""
+    and patch where the 3D nodes are.  sheet_buoyancy: "paper" (eqn 23's sheet, as dense as the
+    solvent: buoyant by rho0 beta c_ini in the solution) or "3d" (the 3D sheet, sheet.excess_density
+    heavier than the initial solution: -excess / (rho0 beta C0))."""
+    from fullsim.scene import load_scene
     from lubrication.params import from_3d_scene
+
+    if sheet_buoyancy not in SHEET_BUOYANCY:
+        raise ValueError(f"sheet_buoyancy = {sheet_buoyancy!r}: allowed {SHEET_BUOYANCY}")
 
     phys, _ = from_3d_scene(str(scene_path))
     g = strip_geometry(nx, layout)
@@ -196,10 +206,13 @@ def lubrication_config(scene_path: Path, nx: int, t_tilde=T_TILDE, layout="fig6"
     s0, s1 = g["sheet_x"]
     physical = {k: getattr(phys, k) for k in ("K_M", "h0", "H", "L", "F", "g", "mu", "rho", "beta", "D", "r",
                                               "c_ini")}
+    model = {"sheet_start": s0 / nx, "sheet_end": s1 / nx,
+             "patches": [[max(p0, s0) / nx, min(p1, s1) / nx] for p0, p1 in g["patch_x"]]}
+    if sheet_buoyancy == "3d":
+        excess = float(load_scene(str(scene_path))["sheet"]["excess_density"])
+        model["sheet_buoyancy_over_C0"] = -excess / (phys.rho * phys.beta * phys.concentration_scale)
     return {"name": f"strip_L{nx}", "n_chamber": _n_chamber(nx, s0, s1), "t_end": ts[-1], "outputs": ts,
-            "time_scale": "Ra", "physical": physical,
-            "model": {"sheet_start": s0 / nx, "sheet_end": s1 / nx,
-                      "patches": [[max(p0, s0) / nx, min(p1, s1) / nx] for p0, p1 in g["patch_x"]]},
+            "time_scale": "Ra", "physical": physical, "model": model,
             "solver": {"method": "cvode", "linsolver": "band", "rtol": 1e-6, "atol": 1e-9}}
 
 
@@ -209,6 +222,39 @@ def _rms_ratio(grid):
     _, ga, gb = grid
     ga, gb = np.asarray(ga) - np.mean(ga), np.asarray(gb) - np.mean(gb)
     return float(np.std(gb) / np.std(ga)) if np.std(ga) > 0 else None
+
+
+def compare_rows(lub, ts, tri_curves):
+    """The comparison's numbers per t~ of a lubrication solution against the 3D curves (tri_x_k,
+    tri_dh_k: the sheet reacting - passive in node order of x; tri_xc_k, tri_c_k: the depth-averaged
+    c~); and every curve, for curves_<layout>_L<nx>.npz."""
+    rows, curves = [], dict(tri_curves)
+    for k, t in enumerate(ts):
+        x3, dh, xc3, c3 = (tri_curves[f"{q}_{k}"] for q in ("tri_x", "tri_dh", "tri_xc", "tri_c"))
+        cmp_c, _ = metrics.compare_profiles(lub.x_chamber, lub.c[k], xc3, c3)
+        chem, grid = metrics.compare_profiles(lub.x_sheet, lub.h[k] - 1.0, x3, dh, remove_mean=True)
+        curves.update({f"lub_x_{k}": lub.x_sheet, f"lub_h_{k}": lub.h[k] - 1.0, f"lub_xc_{k}": lub.x_chamber,
+                       f"lub_c_{k}": lub.c[k]})
+        rows.append({"t_tilde": t,
+                     "c_amplitude": [cmp_c["amplitude_a"], cmp_c["amplitude_b"]],
+                     "c_ratio": cmp_c["amplitude_b"] / cmp_c["amplitude_a"],
+                     "c_l2": cmp_c["normalised_l2"], "c_r": cmp_c["correlation"],
+                     "chem_amplitude": [chem["shape_amplitude_a"], chem["shape_amplitude_b"]],
+                     "chem_ratio": chem["amplitude_ratio_b_over_a"],
+                     "chem_rms_ratio": _rms_ratio(grid), "chem_l2": chem["normalised_l2"],
+                     "chem_r": chem["correlation"],
+                     "chem_maxima": [chem["extrema_a"]["maxima"], chem["extrema_b"]["maxima"]]})
+    return rows, curves
+
+
+def recompare(curves_path, scene_path, nx: int, layout, sheet_buoyancy="paper") -> list[dict]:
+    """The lubrication model run again on a stored study's inputs (its scene file) and compared with
+    its stored 3D curves: the comparison of another lubrication model at no 3D cost."""
+    with np.load(curves_path) as z:
+        ts = [float(t) for t in z["t_tilde"]]
+        tri = {k: z[k] for k in z.files if k.startswith("tri_")}
+    lub = run_lubrication_config(lubrication_config(Path(scene_path), nx, ts, layout, sheet_buoyancy))
+    return compare_rows(lub, ts, tri)[0]
 
 
 def aspect_pair(nx: int, out: Path, t_tilde=T_TILDE, dt: float = PAPER_DT, threads: int = 1,
@@ -231,26 +277,14 @@ def aspect_pair(nx: int, out: Path, t_tilde=T_TILDE, dt: float = PAPER_DT, threa
     times_s = [t * tau for t in ts]
     tri = run_3d(str(scene), times_s, threads=threads)
     pas = run_3d(str(scene), times_s, sets=["sheet.rates.CAT=0.0"], threads=threads)
-    rows, curves = [], {}
-    for k, t in enumerate(ts):
-        c3 = tri.c[k] / C0
-        cmp_c, _ = metrics.compare_profiles(lub.x_chamber, lub.c[k], tri.x_chamber, c3)
-        hx3 = tri.x_sheet[k]
-        order = np.argsort(hx3)
-        dh = (tri.h[k] - pas.h[k])[order]
-        chem, grid = metrics.compare_profiles(lub.x_sheet, lub.h[k] - 1.0, hx3[order], dh, remove_mean=True)
-        curves.update({f"lub_x_{k}": lub.x_sheet, f"lub_h_{k}": lub.h[k] - 1.0, f"lub_xc_{k}": lub.x_chamber,
-                       f"lub_c_{k}": lub.c[k], f"tri_x_{k}": hx3[order], f"tri_dh_{k}": dh,
-                       f"tri_xc_{k}": tri.x_chamber, f"tri_c_{k}": c3})
-        rows.append({"t_tilde": t, "time_s": tri.time_s[k], "step_3d": tri.steps[k],
-                     "c_amplitude": [cmp_c["amplitude_a"], cmp_c["amplitude_b"]],
-                     "c_ratio": cmp_c["amplitude_b"] / cmp_c["amplitude_a"],
-                     "c_l2": cmp_c["normalised_l2"], "c_r": cmp_c["correlation"],
-                     "chem_amplitude": [chem["shape_amplitude_a"], chem["shape_amplitude_b"]],
-                     "chem_rms_ratio": _rms_ratio(grid),
-                     "chem_ratio": chem["amplitude_ratio_b_over_a"], "chem_l2": chem["normalised_l2"],
-                     "chem_r": chem["correlation"],
-                     "chem_maxima": [chem["extrema_a"]["maxima"], chem["extrema_b"]["maxima"]]})
+    tri_curves = {}
+    for k in range(len(ts)):
+        order = np.argsort(tri.x_sheet[k])
+        tri_curves.update({f"tri_x_{k}": tri.x_sheet[k][order], f"tri_dh_{k}": (tri.h[k] - pas.h[k])[order],
+                           f"tri_xc_{k}": tri.x_chamber, f"tri_c_{k}": tri.c[k] / C0})
+    rows, curves = compare_rows(lub, ts, tri_curves)
+    for k, r in enumerate(rows):
+        r.update(time_s=tri.time_s[k], step_3d=tri.steps[k])
     savez_atomic(out / f"curves_{lay.name}_L{nx}.npz", t_tilde=np.array(ts), **curves)
     return {"nx": nx, "L_over_H": nx / H_CELLS, "H_over_L": H_CELLS / nx, "geometry": strip_geometry(nx, lay),
             "scene_3d": scene.as_posix(), "physical": lcfg["physical"], "tau_s": tau, "C0": C0,
@@ -441,3 +475,59 @@ def plot_stripes(report, path):
     ax.set_title(f"{report['layout']}: the stripes' wavelength", fontsize=9)
     ax.legend(fontsize=7)
     fig.savefig(path, dpi=130)
+
+
+def _study_pairs(report):
+    """(layout, nx, pair) of an aspect_<layout>.json or stripes_L<nx>.json report."""
+    for p in report["pairs"]:
+        lay = stripe_layout(p["stripes"]) if "stripes" in p else _layout(report["layout"])
+        yield lay, p["nx"], p
+
+
+def run_attribution(study_dir, depth_json, out=None, command: str = "") -> dict:
+    """The 3D / lubrication ratios of every stored study in `study_dir` (aspect_*.json, stripes_*.json),
+    the lubrication run again with the 3D sheet's buoyancy (sheet_buoyancy = "3d"), and both against
+    the depletion's depth factor of validation.depth (depth_json, the same strips and times):
+    attribution.json and .md in `out` (default study_dir)."""
+    import json
+
+    study_dir = Path(study_dir)
+    out = Path(out) if out is not None else study_dir
+    depth = json.loads(Path(depth_json).read_text())
+    factor = {(c["layout"], c["nx"], round(r["t_tilde"], 9)): r["drive_factor"] for c in depth["cases"]
+              for r in c["rows"]}
+    t0 = time.perf_counter()
+    rows = []
+    for f in sorted(study_dir.glob("aspect_*.json")) + sorted(study_dir.glob("stripes_*.json")):
+        report = json.loads(f.read_text())
+        for lay, nx, p in _study_pairs(report):
+            cur, scene = study_dir / f"curves_{lay.name}_L{nx}.npz", study_dir / f"strip_{lay.name}_L{nx}.toml"
+            b3 = recompare(cur, scene, nx, lay, "3d")
+            for r_paper, r3 in zip(p["rows"], b3):
+                t = round(r_paper["t_tilde"], 9)
+                fd = factor.get((lay.name, nx, t), factor.get(("fig8" if lay.name == "fig8s9" else lay.name, nx, t)))
+                rows.append({"study": f.name, "layout": lay.name, "nx": nx, "L_over_H": nx / H_CELLS,
+                             "t_tilde": r_paper["t_tilde"],
+                             "ratio_paper": r_paper["chem_ratio"], "r_paper": r_paper["chem_r"],
+                             "ratio_3d_sheet": r3["chem_ratio"], "r_3d_sheet": r3["chem_r"],
+                             "rms_ratio_3d_sheet": r3["chem_rms_ratio"], "depth_factor": fd,
+                             "residual": None if fd is None else r3["chem_ratio"] / fd})
+    report = {"command": command, "study_dir": study_dir.as_posix(), "depth": Path(depth_json).as_posix(),
+              "rows": rows, "wall_s": time.perf_counter() - t0}
+    out.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out / "attribution.json", dumps(report))
+    lines = ["# The 3D / lubrication sheet ratio, attributed", "",
+             f"`{command}` ({report['wall_s']:.0f} s, the lubrication only: the 3D curves are the stored studies'). "
+             "ratio: the chemically driven amplitude, 3D / lubrication (peak to peak, means removed); paper: eqn "
+             "(23)'s sheet, as dense as the solvent; 3D sheet: the lubrication's sheet given the 3D sheet's weight "
+             "in the solution (sheet_buoyancy_over_C0 = -excess / (rho0 beta C0)); depth: the 3D depletion's floor "
+             "drive over the depth-mixed one (validation/depth.py); residual = ratio (3D sheet) / depth.", "",
+             "| study | layout | L/H | t~ | ratio, paper | r | ratio, 3D sheet | r | RMS ratio, 3D sheet | depth "
+             "| residual |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['study']} | {r['layout']} | {r['L_over_H']:.3g} | {r['t_tilde']:g} | "
+                     f"{_g(r['ratio_paper'])} | {_g(r['r_paper'])} | {_g(r['ratio_3d_sheet'])} | {_g(r['r_3d_sheet'])} "
+                     f"| {_g(r['rms_ratio_3d_sheet'])} | {_g(r['depth_factor'], '.3f')} | {_g(r['residual'])} |")
+    write_text_atomic(out / "attribution.md", "\n".join(lines) + "\n")
+    return report

@@ -3,7 +3,8 @@
 python -m validation plate [--out DIR] [--pairs fig2b fig2c fig3b] [--dt-factor F] [--threads N]
 python -m validation aspect [--out DIR] [--layout fig6|fig8] [--lengths N ...] [--dt-factor F] [--threads N]
 python -m validation stripes [--out DIR] [--length N] [--stripes N ...] [--dt-factor F] [--threads N]
-python -m validation depth [--out DIR] [--cases LAYOUT:LENGTH ...] [--threads N]"""
+python -m validation depth [--out DIR] [--cases LAYOUT:LENGTH ...] [--threads N]
+python -m validation attribution [--studies DIR] [--depth FILE] [--out DIR]"""
 from __future__ import annotations
 
 import argparse
@@ -75,8 +76,23 @@ def main(argv=None):
     dp.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
     dp.add_argument("--t-tilde", type=float, nargs="+", default=None,
                     help="the times in units of tau_Ra (default 0.004 0.008 0.012)")
+    at = sub.add_parser("attribution", help="the stored H/L and stripe studies' ratios, with the 3D sheet's "
+                        "buoyancy in the lubrication model and against the depletion's depth factor")
+    at.add_argument("--studies", default="docs/results/validation/aspect",
+                    help="folder of aspect_*.json / stripes_*.json with their curves and scene files")
+    at.add_argument("--depth", default="docs/results/validation/depth/depth.json",
+                    help="validation depth's report on the same strips and times")
+    at.add_argument("--out", default=None, help="output folder (default: --studies)")
     args = ap.parse_args(argv)
     command = "python -m validation " + " ".join(sys.argv[1:] if argv is None else argv)
+    if args.command == "attribution":
+        from .aspect import run_attribution
+        for f in (args.studies, args.depth):
+            if not Path(f).exists():
+                ap.error(f"{f} does not exist")
+        run_attribution(args.studies, args.depth, args.out, command=command)
+        print(Path(args.out or args.studies, "attribution.md").read_text())
+        return 0
     if args.command == "depth":
         from .depth import CASES, run_depth_study
         if args.threads < 1:

@@ -1,4 +1,6 @@
 """The H/L study's set-up: both models get the same chamber, sheet and catalase."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -139,3 +141,42 @@ def test_rms_ratio_of_scaled_shapes():
     a = np.cos(6 * np.pi * x) + 0.2 * np.exp(-((x - 0.3) / 0.01) ** 2)
     assert aspect._rms_ratio((x, a, 2.5 * a + 7.0)) == pytest.approx(2.5, rel=1e-12)
     assert aspect._rms_ratio((x, np.zeros_like(x), a)) is None
+
+
+def test_the_3d_sheets_buoyancy_in_the_lubrication_model(tmp_path):
+    """"3d": the h_x term gets the 3D sheet's weight in the initial solution, -excess / (rho0 beta C0);
+    "paper" leaves eqn (23)'s c_ini/C0."""
+    from fullsim.scene import load_scene
+    from lubrication.params import PhysicalParameters
+    from lubrication.scene import scene_from_config
+
+    path = tmp_path / "strip.toml"
+    path.write_text(aspect.strip_scene_text(100, layout="fig8"))
+    excess = load_scene(str(path))["sheet"]["excess_density"]
+    paper = aspect.lubrication_config(path, 100, layout="fig8")
+    sheet = aspect.lubrication_config(path, 100, layout="fig8", sheet_buoyancy="3d")
+    phys = PhysicalParameters(**sheet["physical"])
+    assert "sheet_buoyancy_over_C0" not in paper["model"]
+    b = sheet["model"]["sheet_buoyancy_over_C0"]
+    assert b == pytest.approx(-excess / (phys.rho * phys.beta * phys.concentration_scale), rel=1e-12) and b < 0
+    m_paper, m_sheet = (scene_from_config(c).runs[0][1] for c in (paper, sheet))
+    assert m_paper.buoyancy_over_C0 == pytest.approx(phys.c_ini / phys.concentration_scale)
+    assert m_sheet.buoyancy_over_C0 == b
+    with pytest.raises(ValueError, match="sheet_buoyancy = 'solid'"):
+        aspect.lubrication_config(path, 100, layout="fig8", sheet_buoyancy="solid")
+
+
+STUDY = Path(__file__).parents[2] / "docs" / "results" / "validation" / "aspect"
+
+
+@pytest.mark.skipif(not (STUDY / "aspect_fig8.json").exists(), reason="the stored fig8 study is not in this checkout")
+def test_recompare_reproduces_the_stored_study():
+    """The lubrication run again on a stored study's scene file, against its stored 3D curves, gives the
+    study's own numbers: the stored curves are what the study compared."""
+    import json
+
+    pair = next(p for p in json.loads((STUDY / "aspect_fig8.json").read_text())["pairs"] if p["nx"] == 50)
+    rows = aspect.recompare(STUDY / "curves_fig8_L50.npz", STUDY / "strip_fig8_L50.toml", 50, "fig8")
+    for new, old in zip(rows, pair["rows"], strict=True):
+        for q in ("c_ratio", "chem_ratio", "chem_l2", "chem_r"):
+            assert new[q] == pytest.approx(old[q], rel=1e-6), q
