@@ -76,6 +76,8 @@ def main(argv=None):
     dp.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
     dp.add_argument("--t-tilde", type=float, nargs="+", default=None,
                     help="the times in units of tau_Ra (default 0.004 0.008 0.012)")
+    dp.add_argument("--wall-r0", type=float, default=1.3,
+                    help="the sheet's rest height over the floor in dx (default 1.3, the nodes' r0)")
     at = sub.add_parser("attribution", help="the stored H/L and stripe studies' ratios, with the 3D sheet's "
                         "buoyancy in the lubrication model and against the depletion's depth factor")
     at.add_argument("--studies", default="docs/results/validation/aspect",
@@ -98,8 +100,10 @@ def main(argv=None):
         if args.threads < 1:
             ap.error(f"--threads = {args.threads}; must be >= 1")
         try:
+            if not 1.0 <= args.wall_r0 <= 5.0:
+                ap.error(f"--wall-r0 {args.wall_r0}: allowed 1 to 5 dx (the chamber is 15 dx high)")
             run_depth_study(args.out, tuple(args.cases or CASES), _t_tilde(ap, args.t_tilde), threads=args.threads,
-                            command=command)
+                            command=command, wall_r0_dx=args.wall_r0)
         except ValueError as e:
             ap.error(str(e))
         print(Path(args.out, "depth.md").read_text())

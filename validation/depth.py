@@ -92,14 +92,15 @@ def parse_case(case: str):
     return lay, nx
 
 
-def measure_case(case: str, out: Path, t_tilde=aspect.T_TILDE, dt: float = PAPER_DT, threads: int = 1) -> dict:
+def measure_case(case: str, out: Path, t_tilde=aspect.T_TILDE, dt: float = PAPER_DT, threads: int = 1,
+                 wall_r0_dx: float = aspect.WALL_R0_DX) -> dict:
     """The reacting 3D strip of one case stepped to each t~: the drive factor and centroid per time."""
     from fullsim.scene import load_scene, setup_run
     from lubrication.params import PhysicalParameters
 
     lay, nx = parse_case(case)
     scene = Path(out) / f"strip_{lay.name}_L{nx}.toml"
-    write_text_atomic(scene, aspect.strip_scene_text(nx, dt, lay))
+    write_text_atomic(scene, aspect.strip_scene_text(nx, dt, lay, wall_r0_dx))
     lcfg = aspect.lubrication_config(scene, nx, t_tilde, lay)
     tau = PhysicalParameters(**lcfg["physical"]).time_scale("Ra")
     cfg = load_scene(str(scene), sets=["scene.progress=false"])
@@ -122,18 +123,20 @@ def measure_case(case: str, out: Path, t_tilde=aspect.T_TILDE, dt: float = PAPER
 
 
 def run_depth_study(out, cases=CASES, t_tilde=aspect.T_TILDE, dt: float = PAPER_DT, threads: int = 1,
-                    command: str = "") -> dict:
+                    command: str = "", wall_r0_dx: float = aspect.WALL_R0_DX) -> dict:
     """Every case (each checked before the first run); depth.json and depth.md in `out`."""
     for c in cases:
         parse_case(c)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    res = [measure_case(c, out, t_tilde, dt, threads) for c in cases]
-    report = {"command": command, "dt_3d_s": dt, "cases": res, "wall_s": time.perf_counter() - t0}
+    res = [measure_case(c, out, t_tilde, dt, threads, wall_r0_dx) for c in cases]
+    report = {"command": command, "dt_3d_s": dt, "wall_r0_dx": float(wall_r0_dx), "cases": res,
+              "wall_s": time.perf_counter() - t0}
     write_text_atomic(out / "depth.json", dumps(report))
     lines = ["# The depletion's depth profile against the lubrication's depth-mixed drive", "",
-             f"`{command}` ({report['wall_s']:.0f} s); 3D dt = {dt:.3g} s, the H/L study's strips, reacting. "
+             f"`{command}` ({report['wall_s']:.0f} s); 3D dt = {dt:.3g} s, the H/L study's strips resting "
+             f"{wall_r0_dx:g} dx over the floor, reacting. "
              "drive = the floor drive of the 3D depletion's depth profile over that of its column total mixed over "
              "the depth (validation/depth.py): 1 mixed, 2 held at the floor.", "",
              "| case | L/H | H^2/D (s) | t~ | t (s) | drive | centroid z/H |", "|---|---|---|---|---|---|---|"]
