@@ -347,6 +347,23 @@ def _g(v, spec=".3g"):
     return "-" if v is None else format(v, spec)
 
 
+def _row_cells(r, rms=False):
+    """The table cells of one compared time: c~ amplitudes and ratio, the sheet's, L2, r, maxima."""
+    ma, mb = (", ".join(f"{x:.3f}" for x in m) for m in r["chem_maxima"])
+    c = (f"{r['c_amplitude'][0]:.3g}, {r['c_amplitude'][1]:.3g} | {r['c_ratio']:.3f} | "
+         + ("" if rms else f"{_g(r['c_r'])} | ")
+         + f"{r['chem_amplitude'][0]:.3g}, {r['chem_amplitude'][1]:.3g} | {_g(r['chem_ratio'])} | ")
+    if rms:
+        c += f"{_g(r.get('chem_rms_ratio'))} | "
+    return c + f"{_g(r['chem_l2'])} | {_g(r['chem_r'])} | {ma} / {mb} |"
+
+
+def _slopes_line(report, against):
+    return (f"Slopes of log |1 - ratio| against log {against} at t~ = {report['t_tilde_fit']:g}: "
+            + ", ".join(f"{q} {_g(f['slope'])} ({f['points']} points{', ' + f['note'] if 'note' in f else ''})"
+                        for q, f in report["fits"].items()))
+
+
 def write_aspect_report(report, out):
     lines = [f"# The lubrication limit: the {report['layout']} layout against H/L", "",
              f"`{report['command']}` ({report['wall_s']:.0f} s); 3D dt = {report['dt_3d_s']:.3g} s, strip periodic "
@@ -357,15 +374,9 @@ def write_aspect_report(report, out):
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for p in report["pairs"]:
         for r in p["rows"]:
-            ma, mb = (", ".join(f"{x:.3f}" for x in m) for m in r["chem_maxima"])
             lines.append(f"| {p['L_over_H']:.3g} | {p['nx']} | {p['geometry']['nodes'][0]} | {r['t_tilde']:g} | "
-                         f"{r['c_amplitude'][0]:.3g}, {r['c_amplitude'][1]:.3g} | {r['c_ratio']:.3f} | "
-                         f"{_g(r['c_r'])} | "
-                         f"{r['chem_amplitude'][0]:.3g}, {r['chem_amplitude'][1]:.3g} | {_g(r['chem_ratio'])} | "
-                         f"{_g(r['chem_l2'])} | {_g(r['chem_r'])} | {ma} / {mb} |")
-    lines += ["", f"Slopes of log |1 - ratio| against log H/L at t~ = {report['t_tilde_fit']:g}: "
-              + ", ".join(f"{q} {_g(f['slope'])} ({f['points']} points{', ' + f['note'] if 'note' in f else ''})"
-                          for q, f in report["fits"].items()), "",
+                         + _row_cells(r))
+    lines += ["", _slopes_line(report, "H/L"), "",
               "| L/H | tau_Ra (s) | C0 (mol/m^3) | Ra | B | D~ | Q | 3D wall (s, both runs) | lubrication wall (s) |",
               "|---|---|---|---|---|---|---|---|---|"]
     for p in report["pairs"]:
@@ -444,14 +455,8 @@ def write_stripe_report(report, path):
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for p in report["pairs"]:
         for r in p["rows"]:
-            ma, mb = (", ".join(f"{x:.3f}" for x in m) for m in r["chem_maxima"])
-            lines.append(f"| {p['stripes']} | {p['kH']:.2f} | {r['t_tilde']:g} | "
-                         f"{r['c_amplitude'][0]:.3g}, {r['c_amplitude'][1]:.3g} | {r['c_ratio']:.3f} | "
-                         f"{r['chem_amplitude'][0]:.3g}, {r['chem_amplitude'][1]:.3g} | {_g(r['chem_ratio'])} | "
-                         f"{_g(r.get('chem_rms_ratio'))} | {_g(r['chem_l2'])} | {_g(r['chem_r'])} | {ma} / {mb} |")
-    lines += ["", f"Slopes of log |1 - ratio| against log k H at t~ = {report['t_tilde_fit']:g}: "
-              + ", ".join(f"{q} {_g(f['slope'])} ({f['points']} points{', ' + f['note'] if 'note' in f else ''})"
-                          for q, f in report["fits"].items()), "",
+            lines.append(f"| {p['stripes']} | {p['kH']:.2f} | {r['t_tilde']:g} | " + _row_cells(r, rms=True))
+    lines += ["", _slopes_line(report, "k H"), "",
               "| stripes | 3D wall (s, both runs) | lubrication wall (s) |", "|---|---|---|"]
     lines += [f"| {p['stripes']} | {p['wall_3d_s']:.0f} | {p['wall_lubrication_s']:.2f} |" for p in report["pairs"]]
     write_text_atomic(Path(path), "\n".join(lines) + "\n")

@@ -22,6 +22,16 @@ def _t_tilde(ap, values):
     return tuple(values)
 
 
+def _check_run(ap, args):
+    """The 3D run's options shared by the studies, refused before any run."""
+    if getattr(args, "dt_factor", 1.0) <= 0:
+        ap.error(f"--dt-factor {args.dt_factor}: must be > 0")
+    if args.threads < 1:
+        ap.error(f"--threads = {args.threads}; must be >= 1")
+    if not 1.0 <= getattr(args, "wall_r0", 1.3) <= 5.0:
+        ap.error(f"--wall-r0 {args.wall_r0}: allowed 1 to 5 dx (the chamber is 15 dx high)")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m validation",
                                  description="cross-model comparisons: lubrication vs 3D (Figs 6 and 8)")
@@ -97,11 +107,8 @@ def main(argv=None):
         return 0
     if args.command == "depth":
         from .depth import CASES, run_depth_study
-        if args.threads < 1:
-            ap.error(f"--threads = {args.threads}; must be >= 1")
+        _check_run(ap, args)
         try:
-            if not 1.0 <= args.wall_r0 <= 5.0:
-                ap.error(f"--wall-r0 {args.wall_r0}: allowed 1 to 5 dx (the chamber is 15 dx high)")
             run_depth_study(args.out, tuple(args.cases or CASES), _t_tilde(ap, args.t_tilde), threads=args.threads,
                             command=command, wall_r0_dx=args.wall_r0)
         except ValueError as e:
@@ -111,13 +118,8 @@ def main(argv=None):
     if args.command == "stripes":
         from .aspect import STRIPE_COUNTS, run_stripe_study
         from .compare import PAPER_DT
-        if not args.dt_factor > 0:
-            ap.error(f"--dt-factor {args.dt_factor}: must be > 0")
-        if args.threads < 1:
-            ap.error(f"--threads = {args.threads}; must be >= 1")
+        _check_run(ap, args)
         try:
-            if not 1.0 <= args.wall_r0 <= 5.0:
-                ap.error(f"--wall-r0 {args.wall_r0}: allowed 1 to 5 dx (the chamber is 15 dx high)")
             run_stripe_study(args.out, args.length, tuple(args.stripes or STRIPE_COUNTS), _t_tilde(ap, args.t_tilde),
                              dt=args.dt_factor * PAPER_DT, threads=args.threads, command=command,
                              wall_r0_dx=args.wall_r0)
@@ -128,10 +130,7 @@ def main(argv=None):
     if args.command == "aspect":
         from .aspect import run_aspect_study
         from .compare import PAPER_DT
-        if not args.dt_factor > 0:
-            ap.error(f"--dt-factor {args.dt_factor}: must be > 0")
-        if args.threads < 1:
-            ap.error(f"--threads = {args.threads}; must be >= 1")
+        _check_run(ap, args)
         try:
             run_aspect_study(args.out, args.lengths, dt=args.dt_factor * PAPER_DT, threads=args.threads,
                              command=command, layout=args.layout)
