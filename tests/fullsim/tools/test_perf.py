@@ -23,7 +23,8 @@ def test_caption_table_projects_each_scene_over_its_own_duration(capsys):
     assert got["fig1d"][4].strip() == "320" and got["fig3d"][4].strip() == "236"
     for cells in got.values():
         steps, ms, wall = int(cells[5]), float(cells[6]), float(cells[7])
-        assert abs(wall - steps * ms / 6e4) <= 0.05 + 1e-3 * wall
+        # the table rounds wall to 0.1 min and ms to 0.001: the projection holds to those two roundings
+        assert abs(wall - steps * ms / 6e4) <= 0.05 + steps * 0.0005 / 6e4 + 1e-9
 
 
 def test_versus_alternates_two_runs_that_differ_only_by_the_extra_settings():
