@@ -48,3 +48,18 @@ def test_permeated_sheet_sinks_through_the_stratification():
     # only its excess over rho0 counts: it sinks past the level of equal density (8 dx) to the floor
     # (rest height 1.3 dx; still draining the film under it)
     assert cp.positions[:, 2].max() < 2.0, cp.positions[:, 2]
+
+
+def test_without_species_the_two_models_are_one():
+    # the lift scene has no solute: displaced adds nothing, so its branch is the same in both models
+    runs = {}
+    for b in ("printed", "displaced"):
+        sim = Simulation((14, 14, NZ), UNITS, tau=1.0, collision="trt", gravity_lu=UNITS.acceleration(9.81),
+                         check_every=0)
+        sim.set_equilibrium()
+        cp = SheetCoupler(SheetSpec(nodes=(4, 4), excess_density=EXCESS, initial_height_r0=4.0, buoyancy=b), sim)
+        sim.couplers.append(cp)
+        sim.step(300)
+        runs[b] = cp.positions.copy()
+    assert runs["printed"][:, 2].mean() < 4.0 * 1.3 - 0.01          # it moved (sinking under its weight)
+    np.testing.assert_array_equal(runs["printed"], runs["displaced"])
