@@ -1,7 +1,8 @@
 """How much fluid passes through the immersed-boundary sheet: a held net in a pressure-driven flow.
 
     python -m fullsim.tools.permeability [--spacing 0.75,1.0,1.5,2.0,3.0] [--tau 10.5,1.0]
-                                         [--box 12] [--height 24] [--out DIR]
+                                         [--shifts 0,0.25,0.5] [--box 12] [--height 24] [--out DIR]
+    python -m fullsim.tools.permeability --summary DIR      (summary.md again from DIR's JSON)
 
 The sheet's nodes exert forces on the fluid only through the 4-point kernel, so fluid can pass
 between and through them.  This measures that leak.  A square net of nodes, `spacing` dx apart, spans
@@ -14,7 +15,9 @@ over the box, the same through every plane.  The net's permeance is
     kappa = eta <u_z> / dp        (a length: Darcy's law for a membrane, <u_z> = kappa dp / eta)
 
 A wall would give kappa = 0.  kappa is reported in dx for each spacing and relaxation time tau (the
-fluid's viscosity in lattice units: tau = 10.5 is the scenes' 20 x dt).
+fluid's viscosity in lattice units: tau = 10.5 is the scenes' 20 x dt) and for each shift of the net
+along x and y, its registration on the lattice.  A run whose flow is still falling at every check when
+it stops is flagged: its kappa is an upper bound.
 
 The leak velocity of the scenes' sheet under a pressure jump equal to its own weight per area,
 (rho_s - rho0) t g, is kappa (rho_s - rho0) t g / eta.  It is reported in dx per 30 minutes at the
@@ -135,6 +138,13 @@ def _floats(text, name):
         raise SystemExit(f"--{name} = {text!r}: need numbers separated by commas") from None
 
 
+def falling(row, last=20):
+    """A run that ended unsteady with its flow still falling at every one of its last checks: its
+    kappa is an upper bound (a near-null mode of the net decays slowly, geometrically, towards no flow)."""
+    h = np.asarray(row["uz_history"][-last - 1:])
+    return (not row["steady"]) and len(h) > last and bool(np.all(np.diff(h) < 0) and h[-1] > 0)
+
+
 def summary(rows):
     """Markdown: kappa and the own-weight leak per tau and spacing, the range over the net's shifts."""
     out = ["| tau | spacing (dx) | kappa (dx), over the shifts | own-weight leak (dx / 30 min) | steady |",
@@ -144,8 +154,10 @@ def summary(rows):
         g = [r for r in rows if r["tau"] == t and r["spacing_dx"] == sp]
         k = [r["kappa_dx"] for r in g]
         v = [r["own_weight_dx_per_30min"] for r in g]
+        bound = [falling(r) for r in g]
+        note = f", {sum(bound)} still falling (upper bounds)" if any(bound) else ""
         out.append(f"| {t:g} | {sp:g} | {min(k):.3g} - {max(k):.3g} | {min(v):.3g} - {max(v):.3g} | "
-                   f"{sum(r['steady'] for r in g)} of {len(g)} |")
+                   f"{sum(r['steady'] for r in g)} of {len(g)}{note} |")
     return "\n".join(out) + "\n"
 
 
@@ -157,7 +169,11 @@ def main(argv=None):
     p.add_argument("--box", type=int, default=12, help="cells per side of the periodic box")
     p.add_argument("--height", type=int, default=24, help="cells along z (the period of the flow)")
     p.add_argument("--out", type=Path, default=None, help="folder for permeability.json and summary.md")
+    p.add_argument("--summary", type=Path, default=None, metavar="DIR", help="only rewrite DIR/summary.md")
     a = p.parse_args(argv)
+    if a.summary is not None:
+        print(summary(write_summary(a.summary)))
+        return None
     spacings, taus = _floats(a.spacing, "spacing"), _floats(a.tau, "tau")
     shifts = _floats(a.shifts, "shifts")
     for s in spacings:
@@ -181,6 +197,13 @@ def main(argv=None):
                     (a.out / "permeability.json").write_text(json.dumps(rows, indent=1))
                     (a.out / "summary.md").write_text(summary(rows))
     print(summary(rows))
+    return rows
+
+
+def write_summary(folder):
+    """summary.md again from a folder's permeability.json."""
+    rows = json.loads((Path(folder) / "permeability.json").read_text())
+    (Path(folder) / "summary.md").write_text(summary(rows))
     return rows
 
 

@@ -1,4 +1,5 @@
 """The held-net leak (fullsim.tools.permeability): momentum balance, Darcy scaling, a denser net leaks less."""
+import numpy as np
 import pytest
 
 from fullsim.tools import permeability as pm
@@ -47,3 +48,13 @@ def test_own_weight_leak_scales_with_kappa_and_weight():
     v = pm.own_weight_leak(1.0, excess_density=0.011, thickness=0.26e-3, dx=1e-4, nu=1e-6)
     assert v == pytest.approx(1e-4 * 0.011 * 0.26e-3 * 9.81 / 1e-3 / 1e-4 * 1800, rel=1e-12)
     assert pm.own_weight_leak(2.0, excess_density=0.022) == pytest.approx(4 * pm.own_weight_leak(1.0), rel=1e-12)
+
+
+def test_a_run_still_falling_is_flagged_as_an_upper_bound():
+    decaying = {"steady": False, "uz_history": list(1e-9 * 0.99 ** np.arange(40))}
+    assert pm.falling(decaying)
+    assert not pm.falling({**decaying, "steady": True})
+    wobbling = {"steady": False, "uz_history": [1e-9 * (1 + 0.01 * (-1) ** i) for i in range(40)]}
+    assert not pm.falling(wobbling)
+    rows = [{"tau": 1.0, "spacing_dx": 1.5, "kappa_dx": 1e-4, "own_weight_dx_per_30min": 5e-3, **decaying}]
+    assert "1 still falling" in pm.summary(rows)
