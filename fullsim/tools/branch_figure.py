@@ -31,7 +31,7 @@ def read_branch(d: Path) -> tuple[str, list[dict]]:
         raise ValueError(f"{f} has no points")
     key = [k for k in rows[0] if k not in ("index", "direction", "steady", "minutes", "t_min", "rest_dx",
                                             "centre_dx", "midedge_dx", "corner_dx", "max_dx", "drift_dx",
-                                            "label", "lifted_shape", "wall_s", "status", "message", "start")]
+                                            "label", "lifted_shape", "fuel", "wall_s", "status", "message", "start")]
     if len(key) != 1:
         raise ValueError(f"{f}: cannot tell the parameter column from {list(rows[0])}")
     return key[0], rows

@@ -19,6 +19,8 @@ DIR/branches.csv, one row per finished point: ``index``, ``direction`` (up | dow
 rest height, spec.wall_r0), ``centre_dx``, ``midedge_dx``, ``corner_dx`` (mean of the four mid-edge
 nodes and of the four corners), ``max_dx`` (heights above the floor, dx), ``drift_dx`` (the largest
 node displacement over the last window), ``label`` and ``lifted_shape`` (fullsim.sheet.shape),
+``fuel`` (each species that starts above zero, its mean over the box over its initial value at the
+point's end, "H2O2=0.923": a point that follows others starts with what they left of the reactant),
 ``wall_s``, ``status`` (done | failed), ``message`` and ``start`` (t0, state: the previous point's
 whole end state, or seed: its seed, below).  DIR/branches.png: centre height against the
 value, the up and the down branch in two colours (filled: steady).  DIR/points/<id>/end.npz: the node
@@ -37,6 +39,9 @@ A key that sets the initial state (``species.<name>.C_init``, ``sheet.initial_he
 ``sheet.centre_xy``) is not a parameter of the steady state: a point continued from the one before
 keeps the fields it had, whatever the new value.  Such a key is refused unless ``--family``, which
 runs every value from t = 0 (``start`` = t0), in the order given, with no down branch.
+``--fresh-species`` starts every point that follows another with the species at their initial values
+(the fluid and the sheet as the point before left them): then each point has the same fuel at its
+start and its drive is its own value's, not what the points before it left of the reactant.
 ``--until`` stops after that many wall minutes with the point in progress checkpointed.  ``--precision``
 (default single; a ``--set fluid.precision`` wins) is recorded in branches.json; a branch written
 before the option, without it, is double unless its --set says otherwise.  A failed point
@@ -59,7 +64,7 @@ from chemomorph.config import dumps
 from chemomorph.io import savez_atomic, write_text_atomic
 
 COLUMNS = ["index", "direction", "value", "steady", "minutes", "t_min", "rest_dx", "centre_dx", "midedge_dx",
-           "corner_dx", "max_dx", "drift_dx", "label", "lifted_shape", "wall_s", "status", "message", "start"]
+           "corner_dx", "max_dx", "drift_dx", "label", "lifted_shape", "fuel", "wall_s", "status", "message", "start"]
 STATE_PREFIX = "state."
 STATE_FILE = "end_state.npz"   # the whole end state (fluid, species, sheet): the next point's start
 SEED_FILE = "seed.npz"         # its compact form (fullsim.checkpoint.seed), kept in git
@@ -135,9 +140,26 @@ def _state_of(d):
     return {k[len(STATE_PREFIX):]: v for k, v in d.items() if k.startswith(STATE_PREFIX)}
 
 
-def run_point(scene, sets, key, value, start, crit, out, until_at=None, ckpt_wall_s=300.0, log=print):
+def fuel(sim):
+    """'NAME=f ...': each species that starts above zero, its box mean over its initial value."""
+    if sim.conc is None:
+        return ""
+    return " ".join(f"{s.name}={float(np.mean(sim.conc[k])) / s.C_init:.4g}"
+                    for k, s in enumerate(sim.species_specs) if s.C_init > 0)
+
+
+def fresh_species(sim):
+    """Every species back at its initial value (uniform C_init), the fluid and the sheet untouched."""
+    if sim.conc is not None:
+        for k, s in enumerate(sim.species_specs):
+            sim.conc[k] = s.C_init
+
+
+def run_point(scene, sets, key, value, start, crit, out, until_at=None, ckpt_wall_s=300.0, log=print,
+              fresh=False):
     """One point: from the state `start` (None: t = 0) to steady or the cap.  Returns (row, done);
-    done False when the wall-clock limit `until_at` (perf_counter) stopped it (partial.npz written)."""
+    done False when the wall-clock limit `until_at` (perf_counter) stopped it (partial.npz written).
+    fresh: the species of `start` are set back to their initial values (fresh_species)."""
     from .. import checkpoint
     from ..scene import load_scene, setup_run
     from ..sheet import plots, shape
@@ -166,6 +188,8 @@ def run_point(scene, sets, key, value, start, crit, out, until_at=None, ckpt_wal
             checkpoint.load_seed(sim, start)
         else:
             sim.load_state(start)
+        if fresh:
+            fresh_species(sim)
     if not history:
         history = [cp.positions.copy()]
     steps = int(round(60.0 * crit.check / sim.units.dt))
@@ -216,8 +240,8 @@ def run_point(scene, sets, key, value, start, crit, out, until_at=None, ckpt_wal
            "rest_dx": cp.lat.r0_wall,
            "centre_dx": c, "midedge_dx": m, "corner_dx": k, "max_dx": mx,
            "drift_dx": drift if drift is not None else float("nan"), "label": res["label"],
-           "lifted_shape": res.get("lifted_shape", ""), "wall_s": wall, "status": status, "message": message,
-           "start": begun}
+           "lifted_shape": res.get("lifted_shape", ""), "fuel": fuel(sim), "wall_s": wall, "status": status,
+           "message": message, "start": begun}
     if status == "done":
         savez_atomic(out / "end.npz", positions=pos, nodes=np.array([n_i, n_j]), label=np.array(res["label"]),
                      time_s=np.array(sim.units.time_si(sim.time_step)))
@@ -289,10 +313,11 @@ def precision_of(sets, default="double"):
 
 
 def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=True, until_minutes=None,
-             ckpt_wall_s=300.0, log=print, down_only=False, precision="single", family=False):
+             ckpt_wall_s=300.0, log=print, down_only=False, precision="single", family=False, fresh=False):
     """Run (or continue) the branches; returns the rows of the finished points.
 
     family: every value from t = 0, up only (required for a key that sets the initial state).
+    fresh: every point after the first starts with the species at their initial values.
 
     precision: the fluid's (fluid.precision; a --set of it in `sets` wins).  Single is the default:
     on fig2b's dome it follows double to 8.3e-7 dx over 260 minutes
@@ -325,6 +350,8 @@ def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=Tru
     if family:
         spec["family"] = True
         spec["down"] = False
+    if fresh:
+        spec["fresh_species"] = True
     f = outdir / "branches.json"
     if f.is_file():
         old = json.loads(f.read_text())
@@ -358,7 +385,7 @@ def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=Tru
                                  f"rerun the branches into a new --out")
             start = _state_of(_load_npz(prev)) if prev.is_file() else None
         log(f"{point_id(k, direction, v)}: {key} = {v:g} ({direction})")
-        row, done = run_point(scene, sets, key, v, start, crit, d, until_at, ckpt_wall_s, log)
+        row, done = run_point(scene, sets, key, v, start, crit, d, until_at, ckpt_wall_s, log, fresh)
         if not done:
             log(f"stopped by --until in {point_id(k, direction, v)} (checkpointed); run the command again to go on")
             break
@@ -396,6 +423,8 @@ def main(argv=None):
                     help="the values, highest first, as the down branch, the first from t = 0")
     ap.add_argument("--family", action="store_true",
                     help="every value from t = 0, up only: for a key that sets the initial state (species.X.C_init)")
+    ap.add_argument("--fresh-species", action="store_true",
+                    help="every point after the first starts with the species at their initial values")
     ap.add_argument("--until", type=float, default=None, metavar="MINUTES", help="wall-clock limit of this call")
     ap.add_argument("--precision", choices=("single", "double"), default="single",
                     help="the fluid's precision (default single: 8.3e-7 dx from double on fig2b's dome at 2.4 x the "
@@ -413,7 +442,7 @@ def main(argv=None):
         crit = Criterion(a.window, a.tol, a.cap, a.check)
         rows = branches(a.scene, a.param, values, a.set, a.out, crit, not a.no_down, a.until,
                         60.0 * a.checkpoint_every, log=lambda s: print(s, flush=True), down_only=a.down_only,
-                        precision=a.precision, family=a.family)
+                        precision=a.precision, family=a.family, fresh=a.fresh_species)
     except (SetupError, ValueError) as e:
         print("error: " + " ".join(str(e).split()), file=sys.stderr)
         return 2

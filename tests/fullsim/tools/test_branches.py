@@ -168,3 +168,31 @@ def test_a_family_runs_every_value_from_t0(tmp_path):
             np.load(alone / "points" / "00_up_4" / "end.npz") as b:
         np.testing.assert_array_equal(a["positions"], b["positions"])
     assert json.loads((tmp_path / "fam" / "branches.json").read_text())["family"] is True
+
+
+CHEM = ["domain.shape=[16, 16, 10]", "sheet.nodes=[6, 6]", "scene.threads=1", "sheet.snapshots=[]",
+        'sheet.patch=[{enzyme = "CAT", i = [1, 4], j = [1, 4]}]', "fluid.precision='double'"]
+
+
+def _spent(rows):
+    return [1.0 - float(r["fuel"].split("=")[1]) for r in rows]
+
+
+@pytest.mark.parametrize("fresh", [False, True])
+def test_the_fuel_column_and_fresh_species(tmp_path, fresh):
+    """Two equal points of a catalase branch.  Carried on, the second spends the reactant on top of what
+    the first left, so twice as much is gone at its end; with --fresh-species it starts full again and
+    ends where the first did (the flow it starts in changes the uptake only a little)."""
+    crit = branches.Criterion(window=1.0, tol=1e-9, cap=1.0, check=1.0)    # never steady: 1 min each
+    rows = branches.branches("fig2b", "sheet.rates.CAT", [1e-4, 1e-4], CHEM, tmp_path / "b", crit, down=False,
+                             log=lambda s: None, fresh=fresh)
+    assert [r["fuel"].split("=")[0] for r in rows] == ["H2O2", "H2O2"]
+    first, second = _spent(rows)
+    assert 1e-3 < first < 0.2
+    if fresh:
+        assert second == pytest.approx(first, rel=0.1)
+        assert json.loads((tmp_path / "b" / "branches.json").read_text())["fresh_species"] is True
+    else:
+        assert second == pytest.approx(2 * first, rel=0.1)
+    with open(tmp_path / "b" / "branches.csv", newline="") as fh:
+        assert [r["fuel"] for r in csv.DictReader(fh)] == [r["fuel"] for r in rows]
