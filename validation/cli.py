@@ -24,7 +24,7 @@ def _t_tilde(ap, values):
 
 def _check_run(ap, args):
     """The 3D run's options shared by the studies, refused before any run."""
-    if getattr(args, "dt_factor", 1.0) <= 0:
+    if not getattr(args, "dt_factor", 1.0) > 0:
         ap.error(f"--dt-factor {args.dt_factor}: must be > 0")
     if args.threads < 1:
         ap.error(f"--threads = {args.threads}; must be >= 1")

@@ -27,6 +27,7 @@ steadiness test (0.1 dx per 30 min).
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import time
 from pathlib import Path
@@ -124,8 +125,23 @@ def measure(spacing, tau, box=12, height=24, shift=0.0, drive=DRIVE, damping=DAM
             "wall_s": time.perf_counter() - t0, "check_steps": check, "uz_history": history}
 
 
-def own_weight_leak(kappa_dx, excess_density=0.011, thickness=0.26e-3, dx=1.0e-4, nu=1.0e-6, rho0=1000.0):
-    """dx per 30 min that fluid passes through the net under a pressure jump of the sheet's own weight."""
+@functools.lru_cache(maxsize=1)
+def fig2b_sheet():
+    """(excess density kg/m^3, thickness m, dx m, nu m^2/s, rho0 kg/m^3) of the fig2b scene's sheet and fluid."""
+    from fullsim.scene import load_scene
+    from fullsim.sheet.spec import SheetSpec
+
+    cfg = load_scene("fig2b")
+    sh, f = cfg["sheet"], cfg["fluid"]
+    return (float(sh["excess_density"]), float(sh.get("thickness", SheetSpec.thickness)),
+            float(cfg["domain"]["dx"]), float(f["nu"]), float(f["rho0"]))
+
+
+def own_weight_leak(kappa_dx, excess_density=None, thickness=None, dx=None, nu=None, rho0=None):
+    """dx per 30 min that fluid passes through the net under a pressure jump of the sheet's own weight;
+    a value not given is the fig2b scene's (fig2b_sheet)."""
+    given = (excess_density, thickness, dx, nu, rho0)
+    excess_density, thickness, dx, nu, rho0 = (g if g is not None else d for g, d in zip(given, fig2b_sheet()))
     w = excess_density * thickness * G_SI          # Pa
     v = kappa_dx * dx * w / (rho0 * nu)            # m/s
     return v / dx * 1800.0
