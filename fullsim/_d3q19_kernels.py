@@ -31,17 +31,21 @@ W2_f32 = np.float32(0.027777777777777776)
 
 
 @njit(parallel=True, fastmath=_FM, cache=True)
-def fused_step_f64(fs, fd, rho, u, F, nx, ny, nz, wp, wm):
+def fused_step_f64(fs, fd, rho, u, F, nx, ny, nz, wp, wm, px, py, pz, nblock):
     """Pull-stream from fs (post-collision, padded), collide with Guo forcing, store in fd.
 
     Writes rho and the half-force-corrected velocity u of the streamed state.
-    wp, wm: TRT rates omega+ and omega- (BGK: wp == wm).
+    wp, wm: TRT rates omega+ and omega- (BGK: wp == wm); px, py, pz: the periodic axes; nblock:
+    the blocks of slabs run in parallel (the thread count; read by the caller, since a kernel that
+    calls numba.get_num_threads cannot be cached).
 
+    Before its cells, each x-slab writes the ghost entries they pull (halo: bounce-back or
+    periodic wrap); every ghost entry is pulled by one fluid cell, so the slabs run in parallel.
     The cell loop runs over one x-slab at a time as a single contiguous run of the padded
     array (every y row with its two z ghost cells): on the paper's boxes (nz = 15) a loop over
     one z row is too short to vectorise well.  The force comes in and rho, u go out through
-    slab-sized temporaries in the padded layout; the z ghost cells are computed too and their
-    results multiplied by zero (fill_ghosts rewrites every ghost entry a fluid cell pulls)."""
+    slab-sized temporaries in the padded layout, allocated once per thread's block of slabs;
+    the z ghost cells are computed too and their results multiplied by zero."""
     sy = nz + 2
     sx = (ny + 2) * (nz + 2)
     nsl = ny * sy
@@ -51,139 +55,146 @@ def fused_step_f64(fs, fd, rho, u, F, nx, ny, nz, wp, wm):
     for y in range(ny):
         for z in range(nz):
             live[y * sy + z + 1] = ONE_f64
-    for x in prange(nx):
-        Ft = np.zeros((3, nsl), np.float64)
+    nblock = max(1, min(nx, nblock))
+    for blk in prange(nblock):
+        Ft = np.zeros((3, nsl), np.float64)   # its z ghost entries stay 0
         rt = np.empty(nsl, np.float64)
         ut = np.empty((3, nsl), np.float64)
-        for y in range(ny):
-            for z in range(nz):
-                c = (x * ny + y) * nz + z
-                k = y * sy + z + 1
-                Ft[0, k] = F[0, c]
-                Ft[1, k] = F[1, c]
-                Ft[2, k] = F[2, c]
-        pb = (x + 1) * sx + sy
-        for k in range(nsl):
-            # unsigned indices: no negative-index wraparound test, so LLVM sees affine addresses
-            uc = uint64(k)
-            up = uint64(pb + k)
-            p = pb + k
-            m = live[uc]
-            f0 = fs[0, uint64(p)]
-            f1 = fs[1, uint64(p - sx)]
-            f2 = fs[2, uint64(p + sx)]
-            f3 = fs[3, uint64(p - sy)]
-            f4 = fs[4, uint64(p + sy)]
-            f5 = fs[5, uint64(p - 1)]
-            f6 = fs[6, uint64(p + 1)]
-            f7 = fs[7, uint64(p - sx - sy)]
-            f8 = fs[8, uint64(p + sx + sy)]
-            f9 = fs[9, uint64(p - sx - 1)]
-            f10 = fs[10, uint64(p + sx + 1)]
-            f11 = fs[11, uint64(p - sx + 1)]
-            f12 = fs[12, uint64(p + sx - 1)]
-            f13 = fs[13, uint64(p - sx + sy)]
-            f14 = fs[14, uint64(p + sx - sy)]
-            f15 = fs[15, uint64(p - sy - 1)]
-            f16 = fs[16, uint64(p + sy + 1)]
-            f17 = fs[17, uint64(p - sy + 1)]
-            f18 = fs[18, uint64(p + sy - 1)]
-            drho = f0 + f1 + f2 + f3 + f4 + f5 + f6 + f7 + f8 + f9 + f10 + f11 + f12 + f13 + f14 + f15 + f16 + f17 + f18
-            mx = f1 - f2 + f7 - f8 + f9 - f10 + f11 - f12 + f13 - f14
-            my = f3 - f4 + f7 - f8 - f13 + f14 + f15 - f16 + f17 - f18
-            mz = f5 - f6 + f9 - f10 - f11 + f12 + f15 - f16 - f17 + f18
-            Fx = Ft[0, uc]
-            Fy = Ft[1, uc]
-            Fz = Ft[2, uc]
-            r = ONE_f64 + drho
-            ir = ONE_f64 / r
-            ux = (mx + HALF_f64 * Fx) * ir
-            uy = (my + HALF_f64 * Fy) * ir
-            uz = (mz + HALF_f64 * Fz) * ir
-            rt[uc] = r
-            ut[0, uc] = ux
-            ut[1, uc] = uy
-            ut[2, uc] = uz
-            usq = ux * ux + uy * uy + uz * uz
-            uF = ux * Fx + uy * Fy + uz * Fz
-            eq0 = W0_f64 * (drho - C1_5_f64 * r * usq)
-            fd[0, up] = (f0 - wp * (f0 - eq0) - ap * C3_f64 * W0_f64 * uF) * m
-            cu = ux
-            cF = Fx
-            gp = wp * (HALF_f64 * (f1 + f2) - W1_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W1_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
-            gm = wm * (HALF_f64 * (f1 - f2) - W1_f64 * C3_f64 * r * cu) - am * W1_f64 * C3_f64 * cF
-            fd[1, up] = (f1 - gp - gm) * m
-            fd[2, up] = (f2 - gp + gm) * m
-            cu = uy
-            cF = Fy
-            gp = wp * (HALF_f64 * (f3 + f4) - W1_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W1_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
-            gm = wm * (HALF_f64 * (f3 - f4) - W1_f64 * C3_f64 * r * cu) - am * W1_f64 * C3_f64 * cF
-            fd[3, up] = (f3 - gp - gm) * m
-            fd[4, up] = (f4 - gp + gm) * m
-            cu = uz
-            cF = Fz
-            gp = wp * (HALF_f64 * (f5 + f6) - W1_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W1_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
-            gm = wm * (HALF_f64 * (f5 - f6) - W1_f64 * C3_f64 * r * cu) - am * W1_f64 * C3_f64 * cF
-            fd[5, up] = (f5 - gp - gm) * m
-            fd[6, up] = (f6 - gp + gm) * m
-            cu = ux + uy
-            cF = Fx + Fy
-            gp = wp * (HALF_f64 * (f7 + f8) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
-            gm = wm * (HALF_f64 * (f7 - f8) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
-            fd[7, up] = (f7 - gp - gm) * m
-            fd[8, up] = (f8 - gp + gm) * m
-            cu = ux + uz
-            cF = Fx + Fz
-            gp = wp * (HALF_f64 * (f9 + f10) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
-            gm = wm * (HALF_f64 * (f9 - f10) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
-            fd[9, up] = (f9 - gp - gm) * m
-            fd[10, up] = (f10 - gp + gm) * m
-            cu = ux - uz
-            cF = Fx - Fz
-            gp = wp * (HALF_f64 * (f11 + f12) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
-            gm = wm * (HALF_f64 * (f11 - f12) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
-            fd[11, up] = (f11 - gp - gm) * m
-            fd[12, up] = (f12 - gp + gm) * m
-            cu = ux - uy
-            cF = Fx - Fy
-            gp = wp * (HALF_f64 * (f13 + f14) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
-            gm = wm * (HALF_f64 * (f13 - f14) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
-            fd[13, up] = (f13 - gp - gm) * m
-            fd[14, up] = (f14 - gp + gm) * m
-            cu = uy + uz
-            cF = Fy + Fz
-            gp = wp * (HALF_f64 * (f15 + f16) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
-            gm = wm * (HALF_f64 * (f15 - f16) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
-            fd[15, up] = (f15 - gp - gm) * m
-            fd[16, up] = (f16 - gp + gm) * m
-            cu = uy - uz
-            cF = Fy - Fz
-            gp = wp * (HALF_f64 * (f17 + f18) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
-            gm = wm * (HALF_f64 * (f17 - f18) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
-            fd[17, up] = (f17 - gp - gm) * m
-            fd[18, up] = (f18 - gp + gm) * m
-        for y in range(ny):
-            for z in range(nz):
-                c = (x * ny + y) * nz + z
-                k = y * sy + z + 1
-                rho[c] = rt[k]
-                u[0, c] = ut[0, k]
-                u[1, c] = ut[1, k]
-                u[2, c] = ut[2, k]
+        for x in range(blk * nx // nblock, (blk + 1) * nx // nblock):
+            halo(fs, x, nx, ny, nz, px, py, pz)
+            for y in range(ny):
+                for z in range(nz):
+                    c = (x * ny + y) * nz + z
+                    k = y * sy + z + 1
+                    Ft[0, k] = F[0, c]
+                    Ft[1, k] = F[1, c]
+                    Ft[2, k] = F[2, c]
+            pb = (x + 1) * sx + sy
+            for k in range(nsl):
+                # unsigned indices: no negative-index wraparound test, so LLVM sees affine addresses
+                uc = uint64(k)
+                up = uint64(pb + k)
+                p = pb + k
+                m = live[uc]
+                f0 = fs[0, uint64(p)]
+                f1 = fs[1, uint64(p - sx)]
+                f2 = fs[2, uint64(p + sx)]
+                f3 = fs[3, uint64(p - sy)]
+                f4 = fs[4, uint64(p + sy)]
+                f5 = fs[5, uint64(p - 1)]
+                f6 = fs[6, uint64(p + 1)]
+                f7 = fs[7, uint64(p - sx - sy)]
+                f8 = fs[8, uint64(p + sx + sy)]
+                f9 = fs[9, uint64(p - sx - 1)]
+                f10 = fs[10, uint64(p + sx + 1)]
+                f11 = fs[11, uint64(p - sx + 1)]
+                f12 = fs[12, uint64(p + sx - 1)]
+                f13 = fs[13, uint64(p - sx + sy)]
+                f14 = fs[14, uint64(p + sx - sy)]
+                f15 = fs[15, uint64(p - sy - 1)]
+                f16 = fs[16, uint64(p + sy + 1)]
+                f17 = fs[17, uint64(p - sy + 1)]
+                f18 = fs[18, uint64(p + sy - 1)]
+                drho = f0 + f1 + f2 + f3 + f4 + f5 + f6 + f7 + f8 + f9 + f10 + f11 + f12 + f13 + f14 + f15 + f16 + f17 + f18
+                mx = f1 - f2 + f7 - f8 + f9 - f10 + f11 - f12 + f13 - f14
+                my = f3 - f4 + f7 - f8 - f13 + f14 + f15 - f16 + f17 - f18
+                mz = f5 - f6 + f9 - f10 - f11 + f12 + f15 - f16 - f17 + f18
+                Fx = Ft[0, uc]
+                Fy = Ft[1, uc]
+                Fz = Ft[2, uc]
+                r = ONE_f64 + drho
+                ir = ONE_f64 / r
+                ux = (mx + HALF_f64 * Fx) * ir
+                uy = (my + HALF_f64 * Fy) * ir
+                uz = (mz + HALF_f64 * Fz) * ir
+                rt[uc] = r
+                ut[0, uc] = ux
+                ut[1, uc] = uy
+                ut[2, uc] = uz
+                usq = ux * ux + uy * uy + uz * uz
+                uF = ux * Fx + uy * Fy + uz * Fz
+                eq0 = W0_f64 * (drho - C1_5_f64 * r * usq)
+                fd[0, up] = (f0 - wp * (f0 - eq0) - ap * C3_f64 * W0_f64 * uF) * m
+                cu = ux
+                cF = Fx
+                gp = wp * (HALF_f64 * (f1 + f2) - W1_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W1_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
+                gm = wm * (HALF_f64 * (f1 - f2) - W1_f64 * C3_f64 * r * cu) - am * W1_f64 * C3_f64 * cF
+                fd[1, up] = (f1 - gp - gm) * m
+                fd[2, up] = (f2 - gp + gm) * m
+                cu = uy
+                cF = Fy
+                gp = wp * (HALF_f64 * (f3 + f4) - W1_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W1_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
+                gm = wm * (HALF_f64 * (f3 - f4) - W1_f64 * C3_f64 * r * cu) - am * W1_f64 * C3_f64 * cF
+                fd[3, up] = (f3 - gp - gm) * m
+                fd[4, up] = (f4 - gp + gm) * m
+                cu = uz
+                cF = Fz
+                gp = wp * (HALF_f64 * (f5 + f6) - W1_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W1_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
+                gm = wm * (HALF_f64 * (f5 - f6) - W1_f64 * C3_f64 * r * cu) - am * W1_f64 * C3_f64 * cF
+                fd[5, up] = (f5 - gp - gm) * m
+                fd[6, up] = (f6 - gp + gm) * m
+                cu = ux + uy
+                cF = Fx + Fy
+                gp = wp * (HALF_f64 * (f7 + f8) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
+                gm = wm * (HALF_f64 * (f7 - f8) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
+                fd[7, up] = (f7 - gp - gm) * m
+                fd[8, up] = (f8 - gp + gm) * m
+                cu = ux + uz
+                cF = Fx + Fz
+                gp = wp * (HALF_f64 * (f9 + f10) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
+                gm = wm * (HALF_f64 * (f9 - f10) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
+                fd[9, up] = (f9 - gp - gm) * m
+                fd[10, up] = (f10 - gp + gm) * m
+                cu = ux - uz
+                cF = Fx - Fz
+                gp = wp * (HALF_f64 * (f11 + f12) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
+                gm = wm * (HALF_f64 * (f11 - f12) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
+                fd[11, up] = (f11 - gp - gm) * m
+                fd[12, up] = (f12 - gp + gm) * m
+                cu = ux - uy
+                cF = Fx - Fy
+                gp = wp * (HALF_f64 * (f13 + f14) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
+                gm = wm * (HALF_f64 * (f13 - f14) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
+                fd[13, up] = (f13 - gp - gm) * m
+                fd[14, up] = (f14 - gp + gm) * m
+                cu = uy + uz
+                cF = Fy + Fz
+                gp = wp * (HALF_f64 * (f15 + f16) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
+                gm = wm * (HALF_f64 * (f15 - f16) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
+                fd[15, up] = (f15 - gp - gm) * m
+                fd[16, up] = (f16 - gp + gm) * m
+                cu = uy - uz
+                cF = Fy - Fz
+                gp = wp * (HALF_f64 * (f17 + f18) - W2_f64 * (drho + r * (C4_5_f64 * cu * cu - C1_5_f64 * usq))) - ap * W2_f64 * (C9_f64 * cu * cF - C3_f64 * uF)
+                gm = wm * (HALF_f64 * (f17 - f18) - W2_f64 * C3_f64 * r * cu) - am * W2_f64 * C3_f64 * cF
+                fd[17, up] = (f17 - gp - gm) * m
+                fd[18, up] = (f18 - gp + gm) * m
+            for y in range(ny):
+                for z in range(nz):
+                    c = (x * ny + y) * nz + z
+                    k = y * sy + z + 1
+                    rho[c] = rt[k]
+                    u[0, c] = ut[0, k]
+                    u[1, c] = ut[1, k]
+                    u[2, c] = ut[2, k]
 
 
 @njit(parallel=True, fastmath=_FM, cache=True)
-def fused_step_f32(fs, fd, rho, u, F, nx, ny, nz, wp, wm):
+def fused_step_f32(fs, fd, rho, u, F, nx, ny, nz, wp, wm, px, py, pz, nblock):
     """Pull-stream from fs (post-collision, padded), collide with Guo forcing, store in fd.
 
     Writes rho and the half-force-corrected velocity u of the streamed state.
-    wp, wm: TRT rates omega+ and omega- (BGK: wp == wm).
+    wp, wm: TRT rates omega+ and omega- (BGK: wp == wm); px, py, pz: the periodic axes; nblock:
+    the blocks of slabs run in parallel (the thread count; read by the caller, since a kernel that
+    calls numba.get_num_threads cannot be cached).
 
+    Before its cells, each x-slab writes the ghost entries they pull (halo: bounce-back or
+    periodic wrap); every ghost entry is pulled by one fluid cell, so the slabs run in parallel.
     The cell loop runs over one x-slab at a time as a single contiguous run of the padded
     array (every y row with its two z ghost cells): on the paper's boxes (nz = 15) a loop over
     one z row is too short to vectorise well.  The force comes in and rho, u go out through
-    slab-sized temporaries in the padded layout; the z ghost cells are computed too and their
-    results multiplied by zero (fill_ghosts rewrites every ghost entry a fluid cell pulls)."""
+    slab-sized temporaries in the padded layout, allocated once per thread's block of slabs;
+    the z ghost cells are computed too and their results multiplied by zero."""
     sy = nz + 2
     sx = (ny + 2) * (nz + 2)
     nsl = ny * sy
@@ -193,131 +204,206 @@ def fused_step_f32(fs, fd, rho, u, F, nx, ny, nz, wp, wm):
     for y in range(ny):
         for z in range(nz):
             live[y * sy + z + 1] = ONE_f32
-    for x in prange(nx):
-        Ft = np.zeros((3, nsl), np.float32)
+    nblock = max(1, min(nx, nblock))
+    for blk in prange(nblock):
+        Ft = np.zeros((3, nsl), np.float32)   # its z ghost entries stay 0
         rt = np.empty(nsl, np.float32)
         ut = np.empty((3, nsl), np.float32)
-        for y in range(ny):
-            for z in range(nz):
-                c = (x * ny + y) * nz + z
-                k = y * sy + z + 1
-                Ft[0, k] = F[0, c]
-                Ft[1, k] = F[1, c]
-                Ft[2, k] = F[2, c]
-        pb = (x + 1) * sx + sy
-        for k in range(nsl):
-            # unsigned indices: no negative-index wraparound test, so LLVM sees affine addresses
-            uc = uint64(k)
-            up = uint64(pb + k)
-            p = pb + k
-            m = live[uc]
-            f0 = fs[0, uint64(p)]
-            f1 = fs[1, uint64(p - sx)]
-            f2 = fs[2, uint64(p + sx)]
-            f3 = fs[3, uint64(p - sy)]
-            f4 = fs[4, uint64(p + sy)]
-            f5 = fs[5, uint64(p - 1)]
-            f6 = fs[6, uint64(p + 1)]
-            f7 = fs[7, uint64(p - sx - sy)]
-            f8 = fs[8, uint64(p + sx + sy)]
-            f9 = fs[9, uint64(p - sx - 1)]
-            f10 = fs[10, uint64(p + sx + 1)]
-            f11 = fs[11, uint64(p - sx + 1)]
-            f12 = fs[12, uint64(p + sx - 1)]
-            f13 = fs[13, uint64(p - sx + sy)]
-            f14 = fs[14, uint64(p + sx - sy)]
-            f15 = fs[15, uint64(p - sy - 1)]
-            f16 = fs[16, uint64(p + sy + 1)]
-            f17 = fs[17, uint64(p - sy + 1)]
-            f18 = fs[18, uint64(p + sy - 1)]
-            drho = f0 + f1 + f2 + f3 + f4 + f5 + f6 + f7 + f8 + f9 + f10 + f11 + f12 + f13 + f14 + f15 + f16 + f17 + f18
-            mx = f1 - f2 + f7 - f8 + f9 - f10 + f11 - f12 + f13 - f14
-            my = f3 - f4 + f7 - f8 - f13 + f14 + f15 - f16 + f17 - f18
-            mz = f5 - f6 + f9 - f10 - f11 + f12 + f15 - f16 - f17 + f18
-            Fx = Ft[0, uc]
-            Fy = Ft[1, uc]
-            Fz = Ft[2, uc]
-            r = ONE_f32 + drho
-            ir = ONE_f32 / r
-            ux = (mx + HALF_f32 * Fx) * ir
-            uy = (my + HALF_f32 * Fy) * ir
-            uz = (mz + HALF_f32 * Fz) * ir
-            rt[uc] = r
-            ut[0, uc] = ux
-            ut[1, uc] = uy
-            ut[2, uc] = uz
-            usq = ux * ux + uy * uy + uz * uz
-            uF = ux * Fx + uy * Fy + uz * Fz
-            eq0 = W0_f32 * (drho - C1_5_f32 * r * usq)
-            fd[0, up] = (f0 - wp * (f0 - eq0) - ap * C3_f32 * W0_f32 * uF) * m
-            cu = ux
-            cF = Fx
-            gp = wp * (HALF_f32 * (f1 + f2) - W1_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W1_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
-            gm = wm * (HALF_f32 * (f1 - f2) - W1_f32 * C3_f32 * r * cu) - am * W1_f32 * C3_f32 * cF
-            fd[1, up] = (f1 - gp - gm) * m
-            fd[2, up] = (f2 - gp + gm) * m
-            cu = uy
-            cF = Fy
-            gp = wp * (HALF_f32 * (f3 + f4) - W1_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W1_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
-            gm = wm * (HALF_f32 * (f3 - f4) - W1_f32 * C3_f32 * r * cu) - am * W1_f32 * C3_f32 * cF
-            fd[3, up] = (f3 - gp - gm) * m
-            fd[4, up] = (f4 - gp + gm) * m
-            cu = uz
-            cF = Fz
-            gp = wp * (HALF_f32 * (f5 + f6) - W1_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W1_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
-            gm = wm * (HALF_f32 * (f5 - f6) - W1_f32 * C3_f32 * r * cu) - am * W1_f32 * C3_f32 * cF
-            fd[5, up] = (f5 - gp - gm) * m
-            fd[6, up] = (f6 - gp + gm) * m
-            cu = ux + uy
-            cF = Fx + Fy
-            gp = wp * (HALF_f32 * (f7 + f8) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
-            gm = wm * (HALF_f32 * (f7 - f8) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
-            fd[7, up] = (f7 - gp - gm) * m
-            fd[8, up] = (f8 - gp + gm) * m
-            cu = ux + uz
-            cF = Fx + Fz
-            gp = wp * (HALF_f32 * (f9 + f10) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
-            gm = wm * (HALF_f32 * (f9 - f10) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
-            fd[9, up] = (f9 - gp - gm) * m
-            fd[10, up] = (f10 - gp + gm) * m
-            cu = ux - uz
-            cF = Fx - Fz
-            gp = wp * (HALF_f32 * (f11 + f12) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
-            gm = wm * (HALF_f32 * (f11 - f12) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
-            fd[11, up] = (f11 - gp - gm) * m
-            fd[12, up] = (f12 - gp + gm) * m
-            cu = ux - uy
-            cF = Fx - Fy
-            gp = wp * (HALF_f32 * (f13 + f14) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
-            gm = wm * (HALF_f32 * (f13 - f14) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
-            fd[13, up] = (f13 - gp - gm) * m
-            fd[14, up] = (f14 - gp + gm) * m
-            cu = uy + uz
-            cF = Fy + Fz
-            gp = wp * (HALF_f32 * (f15 + f16) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
-            gm = wm * (HALF_f32 * (f15 - f16) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
-            fd[15, up] = (f15 - gp - gm) * m
-            fd[16, up] = (f16 - gp + gm) * m
-            cu = uy - uz
-            cF = Fy - Fz
-            gp = wp * (HALF_f32 * (f17 + f18) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
-            gm = wm * (HALF_f32 * (f17 - f18) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
-            fd[17, up] = (f17 - gp - gm) * m
-            fd[18, up] = (f18 - gp + gm) * m
-        for y in range(ny):
-            for z in range(nz):
-                c = (x * ny + y) * nz + z
-                k = y * sy + z + 1
-                rho[c] = rt[k]
-                u[0, c] = ut[0, k]
-                u[1, c] = ut[1, k]
-                u[2, c] = ut[2, k]
+        for x in range(blk * nx // nblock, (blk + 1) * nx // nblock):
+            halo(fs, x, nx, ny, nz, px, py, pz)
+            for y in range(ny):
+                for z in range(nz):
+                    c = (x * ny + y) * nz + z
+                    k = y * sy + z + 1
+                    Ft[0, k] = F[0, c]
+                    Ft[1, k] = F[1, c]
+                    Ft[2, k] = F[2, c]
+            pb = (x + 1) * sx + sy
+            for k in range(nsl):
+                # unsigned indices: no negative-index wraparound test, so LLVM sees affine addresses
+                uc = uint64(k)
+                up = uint64(pb + k)
+                p = pb + k
+                m = live[uc]
+                f0 = fs[0, uint64(p)]
+                f1 = fs[1, uint64(p - sx)]
+                f2 = fs[2, uint64(p + sx)]
+                f3 = fs[3, uint64(p - sy)]
+                f4 = fs[4, uint64(p + sy)]
+                f5 = fs[5, uint64(p - 1)]
+                f6 = fs[6, uint64(p + 1)]
+                f7 = fs[7, uint64(p - sx - sy)]
+                f8 = fs[8, uint64(p + sx + sy)]
+                f9 = fs[9, uint64(p - sx - 1)]
+                f10 = fs[10, uint64(p + sx + 1)]
+                f11 = fs[11, uint64(p - sx + 1)]
+                f12 = fs[12, uint64(p + sx - 1)]
+                f13 = fs[13, uint64(p - sx + sy)]
+                f14 = fs[14, uint64(p + sx - sy)]
+                f15 = fs[15, uint64(p - sy - 1)]
+                f16 = fs[16, uint64(p + sy + 1)]
+                f17 = fs[17, uint64(p - sy + 1)]
+                f18 = fs[18, uint64(p + sy - 1)]
+                drho = f0 + f1 + f2 + f3 + f4 + f5 + f6 + f7 + f8 + f9 + f10 + f11 + f12 + f13 + f14 + f15 + f16 + f17 + f18
+                mx = f1 - f2 + f7 - f8 + f9 - f10 + f11 - f12 + f13 - f14
+                my = f3 - f4 + f7 - f8 - f13 + f14 + f15 - f16 + f17 - f18
+                mz = f5 - f6 + f9 - f10 - f11 + f12 + f15 - f16 - f17 + f18
+                Fx = Ft[0, uc]
+                Fy = Ft[1, uc]
+                Fz = Ft[2, uc]
+                r = ONE_f32 + drho
+                ir = ONE_f32 / r
+                ux = (mx + HALF_f32 * Fx) * ir
+                uy = (my + HALF_f32 * Fy) * ir
+                uz = (mz + HALF_f32 * Fz) * ir
+                rt[uc] = r
+                ut[0, uc] = ux
+                ut[1, uc] = uy
+                ut[2, uc] = uz
+                usq = ux * ux + uy * uy + uz * uz
+                uF = ux * Fx + uy * Fy + uz * Fz
+                eq0 = W0_f32 * (drho - C1_5_f32 * r * usq)
+                fd[0, up] = (f0 - wp * (f0 - eq0) - ap * C3_f32 * W0_f32 * uF) * m
+                cu = ux
+                cF = Fx
+                gp = wp * (HALF_f32 * (f1 + f2) - W1_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W1_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
+                gm = wm * (HALF_f32 * (f1 - f2) - W1_f32 * C3_f32 * r * cu) - am * W1_f32 * C3_f32 * cF
+                fd[1, up] = (f1 - gp - gm) * m
+                fd[2, up] = (f2 - gp + gm) * m
+                cu = uy
+                cF = Fy
+                gp = wp * (HALF_f32 * (f3 + f4) - W1_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W1_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
+                gm = wm * (HALF_f32 * (f3 - f4) - W1_f32 * C3_f32 * r * cu) - am * W1_f32 * C3_f32 * cF
+                fd[3, up] = (f3 - gp - gm) * m
+                fd[4, up] = (f4 - gp + gm) * m
+                cu = uz
+                cF = Fz
+                gp = wp * (HALF_f32 * (f5 + f6) - W1_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W1_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
+                gm = wm * (HALF_f32 * (f5 - f6) - W1_f32 * C3_f32 * r * cu) - am * W1_f32 * C3_f32 * cF
+                fd[5, up] = (f5 - gp - gm) * m
+                fd[6, up] = (f6 - gp + gm) * m
+                cu = ux + uy
+                cF = Fx + Fy
+                gp = wp * (HALF_f32 * (f7 + f8) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
+                gm = wm * (HALF_f32 * (f7 - f8) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
+                fd[7, up] = (f7 - gp - gm) * m
+                fd[8, up] = (f8 - gp + gm) * m
+                cu = ux + uz
+                cF = Fx + Fz
+                gp = wp * (HALF_f32 * (f9 + f10) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
+                gm = wm * (HALF_f32 * (f9 - f10) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
+                fd[9, up] = (f9 - gp - gm) * m
+                fd[10, up] = (f10 - gp + gm) * m
+                cu = ux - uz
+                cF = Fx - Fz
+                gp = wp * (HALF_f32 * (f11 + f12) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
+                gm = wm * (HALF_f32 * (f11 - f12) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
+                fd[11, up] = (f11 - gp - gm) * m
+                fd[12, up] = (f12 - gp + gm) * m
+                cu = ux - uy
+                cF = Fx - Fy
+                gp = wp * (HALF_f32 * (f13 + f14) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
+                gm = wm * (HALF_f32 * (f13 - f14) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
+                fd[13, up] = (f13 - gp - gm) * m
+                fd[14, up] = (f14 - gp + gm) * m
+                cu = uy + uz
+                cF = Fy + Fz
+                gp = wp * (HALF_f32 * (f15 + f16) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
+                gm = wm * (HALF_f32 * (f15 - f16) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
+                fd[15, up] = (f15 - gp - gm) * m
+                fd[16, up] = (f16 - gp + gm) * m
+                cu = uy - uz
+                cF = Fy - Fz
+                gp = wp * (HALF_f32 * (f17 + f18) - W2_f32 * (drho + r * (C4_5_f32 * cu * cu - C1_5_f32 * usq))) - ap * W2_f32 * (C9_f32 * cu * cF - C3_f32 * uF)
+                gm = wm * (HALF_f32 * (f17 - f18) - W2_f32 * C3_f32 * r * cu) - am * W2_f32 * C3_f32 * cF
+                fd[17, up] = (f17 - gp - gm) * m
+                fd[18, up] = (f18 - gp + gm) * m
+            for y in range(ny):
+                for z in range(nz):
+                    c = (x * ny + y) * nz + z
+                    k = y * sy + z + 1
+                    rho[c] = rt[k]
+                    u[0, c] = ut[0, k]
+                    u[1, c] = ut[1, k]
+                    u[2, c] = ut[2, k]
 
 
-@njit(parallel=True, cache=True)
-def fill_ghosts(fs, dst_q, dst_p, src_q, src_p):
-    """Halo of the pull scheme: bounce-back links (src = opposite population of the
-    fluid cell itself) and periodic links (src = same population, wrapped cell).  Every ghost is
-    written by one link and read by none (lbm.build_links), so the links run in parallel."""
-    for k in prange(dst_q.size):
-        fs[dst_q[k], dst_p[k]] = fs[src_q[k], src_p[k]]
+CX = (0, 1, -1, 0, 0, 0, 0, 1, -1, 1, -1, 1, -1, 1, -1, 0, 0, 0, 0)
+CY = (0, 0, 0, 1, -1, 0, 0, 1, -1, 0, 0, 0, 0, -1, 1, 1, -1, 1, -1)
+CZ = (0, 0, 0, 0, 0, 1, -1, 0, 0, 1, -1, -1, 1, 0, 0, 1, -1, -1, 1)
+OPPT = (0, 2, 1, 4, 3, 6, 5, 8, 7, 10, 9, 12, 11, 14, 13, 16, 15, 18, 17)
+
+
+@njit(cache=True)
+def halo(fs, x, nx, ny, nz, px, py, pz):
+    """The ghost entries that the fluid cells of slab x pull: population i of cell r pulls from
+    r - c_i; where that is outside the box it is the bounce-back value f_opp(i)(r) (a wall on any
+    axis it leaves the box by) or f_i of the wrapped cell (periodic on all of them).  A slab's
+    cells pull from ghosts only through the faces y, z = 0, n - 1 of the slab (all of it at
+    x = 0 and nx - 1), so these runs write every ghost entry the slab pulls; an entry on an edge
+    is written by both runs with the same value.  Each ghost entry is pulled by exactly one
+    cell, so slabs written in parallel never touch an entry another slab pulls (the same set as
+    lbm.build_links, tests/fullsim/test_lbm.py)."""
+    sy = nz + 2
+    sx = (ny + 2) * sy
+    walls = not (px or py or pz)
+    if walls:
+        _halo_walls(fs, x, nx, ny, nz, sx, sy)
+        return
+    for i in range(1, 19):
+        cx, cy, cz = CX[i], CY[i], CZ[i]
+        if (cx == 1 and x == 0) or (cx == -1 and x == nx - 1):
+            for y in range(ny):
+                for z in range(nz):
+                    _ghost(fs, i, x, y, z, nx, ny, nz, px, py, pz, sx, sy, walls)
+            continue
+        if cy != 0:
+            y = 0 if cy == 1 else ny - 1
+            for z in range(nz):
+                _ghost(fs, i, x, y, z, nx, ny, nz, px, py, pz, sx, sy, walls)
+        if cz != 0:
+            z = 0 if cz == 1 else nz - 1
+            for y in range(ny):
+                _ghost(fs, i, x, y, z, nx, ny, nz, px, py, pz, sx, sy, walls)
+
+
+@njit(cache=True)
+def _halo_walls(fs, x, nx, ny, nz, sx, sy):
+    """halo in a box with walls on every side: every ghost entry is the bounce-back value, copied
+    in runs along z (the faces y = 0, ny - 1 and the planes x = 0, nx - 1) or along y (z = 0, nz - 1)."""
+    for i in range(1, 19):
+        o = OPPT[i]
+        off = CX[i] * sx + CY[i] * sy + CZ[i]
+        r0 = (x + 1) * sx + sy + 1                     # cell (x, 0, 0)
+        if (CX[i] == 1 and x == 0) or (CX[i] == -1 and x == nx - 1):
+            for y in range(ny):
+                r = r0 + y * sy
+                for z in range(nz):
+                    fs[i, uint64(r + z - off)] = fs[o, uint64(r + z)]
+            continue
+        if CY[i] != 0:
+            r = r0 + (0 if CY[i] == 1 else ny - 1) * sy
+            for z in range(nz):
+                fs[i, uint64(r + z - off)] = fs[o, uint64(r + z)]
+        if CZ[i] != 0:
+            r = r0 + (0 if CZ[i] == 1 else nz - 1)
+            for y in range(ny):
+                fs[i, uint64(r + y * sy - off)] = fs[o, uint64(r + y * sy)]
+
+
+@njit(cache=True, inline="always")
+def _ghost(fs, i, x, y, z, nx, ny, nz, px, py, pz, sx, sy, walls):
+    """The pull source of population i of fluid cell (x, y, z), if it is a ghost entry."""
+    r = (x + 1) * sx + (y + 1) * sy + z + 1
+    g = r - CX[i] * sx - CY[i] * sy - CZ[i]
+    if walls:
+        fs[i, g] = fs[OPPT[i], r]
+        return
+    gx, gy, gz = x - CX[i], y - CY[i], z - CZ[i]
+    ox, oy, oz = not 0 <= gx < nx, not 0 <= gy < ny, not 0 <= gz < nz
+    if not (ox or oy or oz):
+        return
+    if (ox and not px) or (oy and not py) or (oz and not pz):
+        fs[i, g] = fs[OPPT[i], r]
+    else:
+        fs[i, g] = fs[i, ((gx % nx) + 1) * sx + ((gy % ny) + 1) * sy + (gz % nz) + 1]

@@ -29,6 +29,7 @@ correction); otherwise, or with `sim.jitted = False`, it runs `_one_step` n time
 import time
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 from numba import njit, prange
 
@@ -368,9 +369,9 @@ class Simulation:
             src = self.source if ns else j["conc_dummy"]
             steps, status, parity, cparity = stepper.advance(
                 k, self.time_step,
-                self._f.reshape(19, -1), self._f_new.reshape(19, -1), *self._step_fluid.links, self.rho, self.u,
-                self.body_force, self.dtype(self.omega_plus), self.dtype(self.omega_minus), ext,
-                bool(ext.any()),
+                self._f.reshape(19, -1), self._f_new.reshape(19, -1), self.rho, self.u,
+                self.body_force, self.dtype(self.omega_plus), self.dtype(self.omega_minus), numba.get_num_threads(),
+                ext, bool(ext.any()),
                 C, Cn, src, j["D"], j["scheme"], j["kinds"], j["cw"], incompressible, *self.periodic,
                 j["buoyancy"], j["beta"], j["C_ref"], float(self.gravity_lu), j["P"], j["mean"],
                 *j["walls"], *sheet_args, field, has_field, every, *self._every_buffers())

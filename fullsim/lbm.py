@@ -5,13 +5,14 @@ ghost layer on every side (shape (19, nx+2, ny+2, nz+2)); cell (i, j, k) sits at
 padded index (i+1, j+1, k+1) and has its centre at (i+0.5, j+0.5, k+0.5), so the
 bounce-back walls lie at x = 0 and x = nx (same for y, z).
 
-The stored populations are post-collision. One step = fill the ghost layer
-(bounce-back and periodic links), then the fused kernel pulls, takes moments,
-collides and stores. The numpy reference (`reference_step`) does the same on
-unpadded arrays with the plain textbook formulas.
+The stored populations are post-collision. One step = the fused kernel fills the
+ghost entries each x-slab pulls (bounce-back and periodic links, the set build_links
+lists), pulls, takes moments, collides and stores. The numpy reference
+(`reference_step`) does the same on unpadded arrays with the plain textbook formulas.
 """
 import functools
 
+import numba
 import numpy as np
 
 from . import _d3q19_kernels as K
@@ -99,26 +100,25 @@ def allow_kernel_vectorization():
 
 def make_fused_step(shape, precision="double", periodic=(False, False, False)):
     """Factory: returns step(fs, fd, rho, u, F, wp, wm) for padded fs/fd, unpadded rho (nx,ny,nz),
-    u and F (3,nx,ny,nz). Ghosts of fs are filled, then fd receives the new post-collision state."""
+    u and F (3,nx,ny,nz). The kernel writes the ghost entries of fs it pulls (bounce-back or periodic
+    wrap), then fd receives the new post-collision state."""
     if precision not in PRECISIONS:
         raise ValueError(f"precision = {precision!r}; allowed {tuple(PRECISIONS)}")
     dtype = PRECISIONS[precision]
     clear_stale()        # before anything jitted is loaded from the cache
     allow_kernel_vectorization()
     kernel = K.fused_step_f64 if dtype == np.float64 else K.fused_step_f32
-    links = build_links(shape, periodic)
     nx, ny, nz = shape
+    px, py, pz = (bool(p) for p in periodic)
     NP = int(np.prod(np.array(shape) + 2))
     N = nx * ny * nz
 
     def step(fs, fd, rho, u, F, wp, wm):
-        fs2 = fs.reshape(19, NP)
-        K.fill_ghosts(fs2, *links)
-        kernel(fs2, fd.reshape(19, NP), rho.reshape(N), u.reshape(3, N), F.reshape(3, N),
-               nx, ny, nz, dtype(wp), dtype(wm))
+        kernel(fs.reshape(19, NP), fd.reshape(19, NP), rho.reshape(N), u.reshape(3, N), F.reshape(3, N),
+               nx, ny, nz, dtype(wp), dtype(wm), px, py, pz, numba.get_num_threads())
 
     step.dtype = dtype
-    step.links = links
+    step.periodic = (px, py, pz)
     return step
 
 

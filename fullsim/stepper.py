@@ -37,15 +37,17 @@ CHECK_INSIDE_EVERY = 500     # the coupler's check_inside stride (time steps)
 lbm.allow_kernel_vectorization()   # before anything here is compiled (the row loops of adr.species_pass)
 
 
-def fluid_kernel(fs, fd, rho, u, F, nx, ny, nz, wp, wm):
+def fluid_kernel(fs, fd, rho, u, F, nx, ny, nz, wp, wm, px, py, pz, nblock):
     """Stub: the fused stream-collide kernel of the arrays' precision (resolved when compiled)."""
 
 
 @overload(fluid_kernel, jit_options={"cache": True})
-def _fluid_kernel(fs, fd, rho, u, F, nx, ny, nz, wp, wm):
+def _fluid_kernel(fs, fd, rho, u, F, nx, ny, nz, wp, wm, px, py, pz, nblock):
     if fs.dtype == types.float32:
-        return lambda fs, fd, rho, u, F, nx, ny, nz, wp, wm: K.fused_step_f32(fs, fd, rho, u, F, nx, ny, nz, wp, wm)
-    return lambda fs, fd, rho, u, F, nx, ny, nz, wp, wm: K.fused_step_f64(fs, fd, rho, u, F, nx, ny, nz, wp, wm)
+        return lambda fs, fd, rho, u, F, nx, ny, nz, wp, wm, px, py, pz, nblock: K.fused_step_f32(
+            fs, fd, rho, u, F, nx, ny, nz, wp, wm, px, py, pz, nblock)
+    return lambda fs, fd, rho, u, F, nx, ny, nz, wp, wm, px, py, pz, nblock: K.fused_step_f64(
+        fs, fd, rho, u, F, nx, ny, nz, wp, wm, px, py, pz, nblock)
 
 
 @njit(cache=True)
@@ -73,7 +75,7 @@ def _inside(pos, nx, ny, nz, periodic):
 @njit(cache=True)
 def advance(nsteps, t0,
             # fluid
-            fs, fd, links_dq, links_dp, links_sq, links_sp, rho, u, F, wp, wm, ext, has_ext,
+            fs, fd, rho, u, F, wp, wm, nblock, ext, has_ext,
             # species
             C, Cn, src, D, scheme, kinds, cw, incompressible, px, py, pz,
             buoyancy, beta, C_ref, g, P, mean,
@@ -93,6 +95,7 @@ def advance(nsteps, t0,
     OK or NODE_NOT_FINITE / NODE_OUTSIDE (the step it stopped in is not done); f parity 1 when the last
     step left the populations in fd, C parity 1 when the concentrations are in Cn (the caller swaps).
 
+    nblock: the fluid kernel's parallel blocks of x-slabs (the thread count, read by the caller).
     I0, W must hold the kernel weights of pos on entry (they are kept current); P the plane row
     sums of C (adr.plane_row_sums) if buoyancy is the plane mean; src must be zero.
 
@@ -189,8 +192,7 @@ def advance(nsteps, t0,
                     copy_into(fbase, F)
             kernel.spread_weighted(fnode, I0, W, F)               # the sheet's force
         # 6. fluid
-        K.fill_ghosts(fs, links_dq, links_dp, links_sq, links_sp)
-        fluid_kernel(fs, fd, rho1, u1, F1, nx, ny, nz, wp, wm)
+        fluid_kernel(fs, fd, rho1, u1, F1, nx, ny, nz, wp, wm, px, py, pz, nblock)
         fs, fd = fd, fs
         parity = 1 - parity
     if hold:

@@ -98,38 +98,40 @@ def spread_reference(values, positions, out, periodic=(False, False, False)):
     return out
 
 
-@numba.njit(cache=True)
-def _weights(x, n, periodic, w, idx):
-    """The 4 weights w and cell indices idx of a node at x: with d = x - 0.5 - floor(x - 0.5) in [0, 1)
-    the cells lie at distances 1 + d, d, 1 - d, 2 - d, and phi of all four shares one root,
-    sqrt(1 + 4 d - 4 d^2) (one sqrt instead of four; the weights then sum to 1 up to round-off).
-    On a periodic axis the indices wrap.  Else cells outside (0, n) are dropped and the rest
-    renormalised; a dropped cell's index is clamped into the box (its weight 0 adds +0.0)."""
+@numba.njit(cache=True, inline="always")
+def _weights(x, n, periodic, W, cells, p, d):
+    """The 4 weights W[p, d, :] and cell indices cells[p, d, :] of node p along axis d at coordinate x
+    (written in place: a slice per node and axis would cost a reference count each): with
+    t = x - 0.5 - floor(x - 0.5) in [0, 1) the cells lie at distances 1 + t, t, 1 - t, 2 - t, and phi
+    of all four shares one root, sqrt(1 + 4 t - 4 t^2) (one sqrt instead of four; the weights then
+    sum to 1 up to round-off).  On a periodic axis the indices wrap.  Else cells outside (0, n) are
+    dropped and the rest renormalised; a dropped cell's index is clamped into the box (its weight 0
+    adds +0.0)."""
     f = math.floor(x - 0.5)
     i0 = int(f) - 1
-    d = (x - 0.5) - f
-    q = math.sqrt(max(1.0 + 4.0 * d - 4.0 * d * d, 0.0))
-    w[0] = (3.0 - 2.0 * d - q) / 8.0
-    w[1] = (3.0 - 2.0 * d + q) / 8.0
-    w[2] = (1.0 + 2.0 * d + q) / 8.0
-    w[3] = (1.0 + 2.0 * d - q) / 8.0
+    t = (x - 0.5) - f
+    q = math.sqrt(max(1.0 + 4.0 * t - 4.0 * t * t, 0.0))
+    W[p, d, 0] = (3.0 - 2.0 * t - q) / 8.0
+    W[p, d, 1] = (3.0 - 2.0 * t + q) / 8.0
+    W[p, d, 2] = (1.0 + 2.0 * t + q) / 8.0
+    W[p, d, 3] = (1.0 + 2.0 * t - q) / 8.0
     if periodic:
         for a in range(SUPPORT):
-            idx[a] = (i0 + a) % n
+            cells[p, d, a] = (i0 + a) % n
         return
     if i0 >= 0 and i0 + SUPPORT <= n:
         for a in range(SUPPORT):
-            idx[a] = i0 + a
+            cells[p, d, a] = i0 + a
         return
     s = 0.0
     for a in range(SUPPORT):
         j = i0 + a
         if not (0 <= j < n):
-            w[a] = 0.0
-        idx[a] = min(max(j, 0), n - 1)
-        s += w[a]
+            W[p, d, a] = 0.0
+        cells[p, d, a] = min(max(j, 0), n - 1)
+        s += W[p, d, a]
     for a in range(SUPPORT):
-        w[a] /= s
+        W[p, d, a] /= s
 
 
 @numba.njit(cache=True, parallel=True)
@@ -138,9 +140,9 @@ def node_weights(positions, nx, ny, nz, periodic, cells, W):
     cells[p, d, :] = the SUPPORT cell indices along axis d (wrapped on a periodic axis, clamped into the
     box at a wall), W[p, d, :] = their 1D weights.  periodic: (3,) booleans, the domain's axes."""
     for p in numba.prange(positions.shape[0]):
-        _weights(positions[p, 0], nx, periodic[0], W[p, 0], cells[p, 0])
-        _weights(positions[p, 1], ny, periodic[1], W[p, 1], cells[p, 1])
-        _weights(positions[p, 2], nz, periodic[2], W[p, 2], cells[p, 2])
+        _weights(positions[p, 0], nx, periodic[0], W, cells, p, 0)
+        _weights(positions[p, 1], ny, periodic[1], W, cells, p, 1)
+        _weights(positions[p, 2], nz, periodic[2], W, cells, p, 2)
 
 
 @numba.njit(cache=True)
@@ -149,7 +151,7 @@ def interpolate_weighted(field, cells, W, out):
     Branch-free: a support cell outside the box has weight 0 and its index is clamped into the box,
     so its term adds +0.0, which leaves every sum bit for bit as if the term were skipped (a sum that
     starts at +0.0 never becomes -0.0).  The terms of each out[p, q] come in the cell order of
-    interpolate_reference."""
+    interpolate_reference (the 3-component path, _interpolate3, sums them in another order)."""
     ncomp, nx, ny, nz = field.shape
     if ncomp == 3:
         return _interpolate3(field, cells, W, out)
@@ -174,10 +176,13 @@ def interpolate_weighted(field, cells, W, out):
 
 @numba.njit(cache=True, parallel=True)
 def _interpolate3(field, cells, W, out):
-    """interpolate_weighted of a 3-component field (the velocity): the three sums side by side, each
-    with its terms in the same order (bit-identical), so that they are three independent chains of
-    additions instead of one three times as long (the loop is bound by the addition's latency)."""
+    """interpolate_weighted of a 3-component field (the velocity), the three sums side by side.  Each
+    sum adds the four z terms of a support row first, then the 16 row sums: four times shorter chains
+    of dependent additions than one running sum (the loop is bound by the addition's latency), the
+    same terms in another order (a round-off apart from interpolate_reference)."""
     _, nx, ny, nz = field.shape
+    fl = field.reshape((3, nx * ny * nz))
+    f0, f1, f2 = fl[0], fl[1], fl[2]
     for p in numba.prange(cells.shape[0]):   # each node's sums alone: the threads change no bit
         z0, z1, z2, z3 = cells[p, 2, 0], cells[p, 2, 1], cells[p, 2, 2], cells[p, 2, 3]
         w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
@@ -185,24 +190,15 @@ def _interpolate3(field, cells, W, out):
         a1 = 0.0
         a2 = 0.0
         for a in range(SUPPORT):
-            x = cells[p, 0, a]
+            xb = cells[p, 0, a] * ny
             wa = W[p, 0, a]
             for b in range(SUPPORT):
-                y = cells[p, 1, b]
+                k = (xb + cells[p, 1, b]) * nz
                 wab = wa * W[p, 1, b]
                 c0, c1, c2, c3 = wab * w0, wab * w1, wab * w2, wab * w3
-                a0 += c0 * field[0, x, y, z0]
-                a1 += c0 * field[1, x, y, z0]
-                a2 += c0 * field[2, x, y, z0]
-                a0 += c1 * field[0, x, y, z1]
-                a1 += c1 * field[1, x, y, z1]
-                a2 += c1 * field[2, x, y, z1]
-                a0 += c2 * field[0, x, y, z2]
-                a1 += c2 * field[1, x, y, z2]
-                a2 += c2 * field[2, x, y, z2]
-                a0 += c3 * field[0, x, y, z3]
-                a1 += c3 * field[1, x, y, z3]
-                a2 += c3 * field[2, x, y, z3]
+                a0 += (c0 * f0[k + z0] + c1 * f0[k + z1]) + (c2 * f0[k + z2] + c3 * f0[k + z3])
+                a1 += (c0 * f1[k + z0] + c1 * f1[k + z1]) + (c2 * f1[k + z2] + c3 * f1[k + z3])
+                a2 += (c0 * f2[k + z0] + c1 * f2[k + z1]) + (c2 * f2[k + z2] + c3 * f2[k + z3])
         out[p, 0] = a0
         out[p, 1] = a1
         out[p, 2] = a2

@@ -165,36 +165,47 @@ def _stretch(pos, bonds, rest, kappa_s, force, e_node):
 
 @numba.njit(cache=True)
 def _bend(pos, triplets, c, force, e_node):
-    """E = c |t1 - t2|^2 per triplet; c = kappa_b / (2 b0)."""
+    """E = c |t1 - t2|^2 per triplet; c = kappa_b / (2 b0).  Scalars only (no temporaries: this runs
+    every step)."""
     etot = 0.0
-    t1 = np.empty(3)
-    t2 = np.empty(3)
     for m in range(triplets.shape[0]):
         a, b, cc = triplets[m, 0], triplets[m, 1], triplets[m, 2]
-        L1 = 0.0
-        L2 = 0.0
-        for q in range(3):
-            t1[q] = pos[b, q] - pos[a, q]
-            t2[q] = pos[cc, q] - pos[b, q]
-            L1 += t1[q] * t1[q]
-            L2 += t2[q] * t2[q]
-        L1 = np.sqrt(L1)
-        L2 = np.sqrt(L2)
-        dot = 0.0
-        for q in range(3):
-            t1[q] /= L1
-            t2[q] /= L2
-            dot += t1[q] * t2[q]
+        t1x = pos[b, 0] - pos[a, 0]
+        t1y = pos[b, 1] - pos[a, 1]
+        t1z = pos[b, 2] - pos[a, 2]
+        t2x = pos[cc, 0] - pos[b, 0]
+        t2y = pos[cc, 1] - pos[b, 1]
+        t2z = pos[cc, 2] - pos[b, 2]
+        i1 = 1.0 / np.sqrt(t1x * t1x + t1y * t1y + t1z * t1z)   # two divisions a triplet, not twelve
+        i2 = 1.0 / np.sqrt(t2x * t2x + t2y * t2y + t2z * t2z)
+        t1x *= i1
+        t1y *= i1
+        t1z *= i1
+        t2x *= i2
+        t2y *= i2
+        t2z *= i2
+        dot = t1x * t2x + t1y * t2y + t1z * t2z
         e = c * 2.0 * (1.0 - dot)
         etot += e
         e_node[b] += e
         # dE/dd1 = -2c (I - t1 t1) t2 / L1 ; dE/dd2 = -2c (I - t2 t2) t1 / L2
-        for q in range(3):
-            g1 = -2.0 * c * (t2[q] - dot * t1[q]) / L1
-            g2 = -2.0 * c * (t1[q] - dot * t2[q]) / L2
-            force[a, q] += g1          # d1 = r_b - r_a: -dE/dr_a = +dE/dd1
-            force[b, q] += -g1 + g2
-            force[cc, q] -= g2
+        k1 = -2.0 * c * i1
+        k2 = -2.0 * c * i2
+        g1x = k1 * (t2x - dot * t1x)
+        g1y = k1 * (t2y - dot * t1y)
+        g1z = k1 * (t2z - dot * t1z)
+        g2x = k2 * (t1x - dot * t2x)
+        g2y = k2 * (t1y - dot * t2y)
+        g2z = k2 * (t1z - dot * t2z)
+        force[a, 0] += g1x          # d1 = r_b - r_a: -dE/dr_a = +dE/dd1
+        force[a, 1] += g1y
+        force[a, 2] += g1z
+        force[b, 0] += -g1x + g2x
+        force[b, 1] += -g1y + g2y
+        force[b, 2] += -g1z + g2z
+        force[cc, 0] -= g2x
+        force[cc, 1] -= g2y
+        force[cc, 2] -= g2z
     return etot
 
 
@@ -246,31 +257,62 @@ def _steric(pos, box, periodic, eps, omega, r0, r0w, force):
 @numba.njit(cache=True)
 def _steric_pairs(pos, r0):
     """All node pairs (a < b) closer than r0 (|r_a - r_b|^2 < r0^2, the test of _steric), sorted by
-    (a, b).  Sweep along x: nodes sorted by x, a pair is tested only if its x distance is <= r0 (a pair
-    farther apart in x cannot pass the test), so a flat or gently curved sheet costs O(n sqrt(n))
-    distance tests instead of the n^2/2 of the all-pairs loop."""
+    (a, b).  The nodes are binned on a grid in (x, y) of cells a little wider than r0 (a counting
+    sort, O(n)), and a node is tested only against the nodes of its own and the eight neighbouring
+    cells: a pair closer than r0 cannot lie farther apart.  A flat or gently curved sheet so costs
+    a few distance tests a node instead of the n/2 of the all-pairs loop."""
     n = pos.shape[0]
-    order = np.argsort(pos[:, 0])
-    r0sq = r0 * r0
     keys = np.empty(16, np.int64)
+    if n < 2:
+        return keys[:0]
+    h = r0 * (1.0 + 1e-9)        # wider than r0: rounding in the binning cannot split a close pair by 2 cells
+    x0, y0 = pos[0, 0], pos[0, 1]
+    x1, y1 = x0, y0
+    for a in range(n):
+        x0 = min(x0, pos[a, 0])
+        x1 = max(x1, pos[a, 0])
+        y0 = min(y0, pos[a, 1])
+        y1 = max(y1, pos[a, 1])
+    area = (x1 - x0) * (y1 - y0)
+    if area > 16.0 * n * h * h:   # nodes spread far apart (a periodic axis): coarser cells bound the grid
+        h = np.sqrt(area / (16.0 * n))
+    ih = 1.0 / h
+    nbx = int((x1 - x0) * ih) + 1
+    nby = int((y1 - y0) * ih) + 1
+    cx = np.empty(n, np.int64)
+    cy = np.empty(n, np.int64)
+    cell = np.empty(n, np.int64)
+    start = np.zeros(nbx * nby + 1, np.int64)
+    for a in range(n):
+        cx[a] = min(int((pos[a, 0] - x0) * ih), nbx - 1)
+        cy[a] = min(int((pos[a, 1] - y0) * ih), nby - 1)
+        cell[a] = cx[a] * nby + cy[a]
+        start[cell[a] + 1] += 1
+    for k in range(nbx * nby):
+        start[k + 1] += start[k]
+    fill = start[:-1].copy()
+    members = np.empty(n, np.int64)
+    for a in range(n):                # in node order: each cell lists its nodes ascending
+        members[fill[cell[a]]] = a
+        fill[cell[a]] += 1
+    r0sq = r0 * r0
     m = 0
-    for i in range(n):
-        a = order[i]
-        for jj in range(i + 1, n):
-            b = order[jj]
-            if pos[b, 0] - pos[a, 0] > r0:
-                break
-            lo, hi = (a, b) if a < b else (b, a)
-            dx = pos[lo, 0] - pos[hi, 0]
-            dy = pos[lo, 1] - pos[hi, 1]
-            dz = pos[lo, 2] - pos[hi, 2]
-            if dx * dx + dy * dy + dz * dz < r0sq:
-                if m == keys.size:
-                    bigger = np.empty(2 * m, np.int64)
-                    bigger[:m] = keys
-                    keys = bigger
-                keys[m] = lo * n + hi
-                m += 1
+    for a in range(n):
+        ylo, yhi = max(cy[a] - 1, 0), min(cy[a] + 1, nby - 1)
+        for ix in range(max(cx[a] - 1, 0), min(cx[a] + 2, nbx)):
+            # the three cells (ix, ylo..yhi) are one run of members: one loop, fewer mispredicted exits
+            for t in range(start[ix * nby + ylo], start[ix * nby + yhi + 1]):
+                b = members[t]
+                dx = pos[a, 0] - pos[b, 0]
+                dy = pos[a, 1] - pos[b, 1]
+                dz = pos[a, 2] - pos[b, 2]
+                if b > a and dx * dx + dy * dy + dz * dz < r0sq:
+                    if m == keys.size:
+                        bigger = np.empty(2 * m, np.int64)
+                        bigger[:m] = keys
+                        keys = bigger
+                    keys[m] = a * n + b
+                    m += 1
     return np.sort(keys[:m])
 
 

@@ -8,7 +8,7 @@ steps, i.e. the jitted driver of fullsim.stepper), after a warm-up whose time (N
 or cache loading) is reported apart.  Then each part alone, on the same arrays, in a compiled loop
 of the same kernels the driver calls:
 
-  lbm        ghost-layer fill + fused stream-collide (Guo forcing, writes rho and u)
+  lbm        fused halo + stream-collide (Guo forcing, writes rho and u)
   adr        adr.species_pass: ADR of every species, the incompressible correction, the buoyancy
              (per step: the pass's time / domain.species_every)
   ibm        kernel weights, interpolation of u, elastic / steric / gravity forces, spreading
@@ -38,7 +38,6 @@ import numba
 import numpy as np
 from numba import njit
 
-from .. import _d3q19_kernels as K
 from .. import adr, stepper
 from ..scene import load_scene, setup_run, total_steps
 from ..sheet import kernel, network, reactions
@@ -47,12 +46,12 @@ PAPER_CAPTION_MINUTES = 390.0
 
 
 @njit(cache=True)
-def _lbm_loop(n, fs, fd, dq, dp, sq, sp, rho, u, F, wp, wm):
+def _lbm_loop(n, fs, fd, rho, u, F, wp, wm, px, py, pz, nblock):
     nx, ny, nz = rho.shape
     N = nx * ny * nz
     for _ in range(n):
-        K.fill_ghosts(fs, dq, dp, sq, sp)
-        stepper.fluid_kernel(fs, fd, rho.reshape(N), u.reshape((3, N)), F.reshape((3, N)), nx, ny, nz, wp, wm)
+        stepper.fluid_kernel(fs, fd, rho.reshape(N), u.reshape((3, N)), F.reshape((3, N)), nx, ny, nz, wp, wm,
+                             px, py, pz, nblock)
         fs, fd = fd, fs
 
 
@@ -181,7 +180,7 @@ def _parts(sim, sheet, steps, repeats):
     nx, ny, nz = sim.shape
     fs, fd = sim._f.reshape(19, -1), sim._f_new.reshape(19, -1)
     wp, wm = sim.dtype(sim.omega_plus), sim.dtype(sim.omega_minus)
-    args = (fs, fd, *sim._step_fluid.links, sim.rho, sim.u, sim.body_force, wp, wm)
+    args = (fs, fd, sim.rho, sim.u, sim.body_force, wp, wm, *sim._step_fluid.periodic, numba.get_num_threads())
     _lbm_loop(1, *args)
     parts = {"lbm": _median_time(lambda: _lbm_loop(n, *args), repeats) / n}
     if sim.conc is not None:

@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+from fullsim import _d3q19_kernels as K
 from fullsim import codegen, lbm
 from fullsim.lattice import CS2, d3q19
 
@@ -29,9 +30,25 @@ def test_committed_kernel_is_what_the_generator_writes():
 
 @pytest.mark.parametrize("periodic", [(False, False, False), (True, False, False), (False, True, True)])
 def test_ghost_links_write_each_ghost_once_and_read_no_ghost(periodic):
-    """fill_ghosts runs its links in parallel: that needs every destination (population, cell) written
-    by one link only and no link reading a destination."""
+    """The links are the halo's reference: every destination (population, cell) written by one link only
+    and no link reading a destination."""
     dq, dp, sq, sp = lbm.build_links((7, 5, 4), periodic)
     dst = dq * 10 ** 9 + dp
     assert np.unique(dst).size == dst.size
     assert np.intersect1d(dst, sq * 10 ** 9 + sp).size == 0
+
+
+@pytest.mark.parametrize("periodic", [(False, False, False), (True, False, False), (False, True, True),
+                                      (True, True, True)])
+def test_halo_writes_what_the_links_say_and_nothing_else(periodic):
+    """The kernel's per-slab halo against lbm.build_links: every ghost entry a fluid cell pulls gets its
+    link's source value, and no fluid entry is touched."""
+    shape = (7, 5, 4)
+    rng = np.random.default_rng(3)
+    fs = rng.normal(size=(19, int(np.prod(np.array(shape) + 2))))
+    ref = fs.copy()
+    dq, dp, sq, sp = lbm.build_links(shape, periodic)
+    ref[dq, dp] = fs[sq, sp]
+    for x in range(shape[0]):
+        K.halo(fs, x, *shape, *periodic)
+    np.testing.assert_array_equal(fs, ref)
