@@ -101,6 +101,20 @@ def resolve_path(scene):
     raise SetupError(f"scene {scene!r} is neither a .toml file nor a built-in scene; built-ins: {known}")
 
 
+def key_parts(key):
+    """A dotted --set key as TOML reads it: 'species."(NH2)2CO".C_init' -> ['species', '(NH2)2CO', 'C_init']."""
+    try:
+        d = tomllib.loads(f"{key} = 0")
+    except tomllib.TOMLDecodeError:
+        raise SetupError(f"--set {key}: not a TOML key (quote a name with dots or brackets: "
+                         f'species."(NH2)2CO".C_init)') from None
+    parts = []
+    while isinstance(d, dict):
+        (k, d), = d.items()
+        parts.append(k)
+    return parts
+
+
 def apply_sets(cfg, sets):
     """--set KEY=VALUE: KEY is table.key (table.sub.key for named tables) or a bare key found in one table."""
     for item in sets or ():
@@ -108,12 +122,15 @@ def apply_sets(cfg, sets):
             key, value = parse_assignment(item)
         except ValueError as e:
             raise SetupError(str(e)) from None
-        parts = key.split(".")
+        parts = key_parts(key)
         if len(parts) == 1:
             owners = [t for t, tab in cfg.items() if isinstance(tab, dict) and parts[0] in tab]
             if len(owners) != 1:
                 raise SetupError(f"--set {key}: bare key found in tables {owners}; write TABLE.{key}")
             parts = [owners[0], parts[0]]
+        if len(parts) == 3 and parts[0] == "species" and parts[1] not in cfg.get("species", {}):
+            raise SetupError(f"--set {key}: the scene has no species {parts[1]!r}; its species: "
+                             f"{sorted(cfg.get('species', {}))}")
         d = cfg
         for k, p in enumerate(parts[:-1]):
             d = d.setdefault(p, {})

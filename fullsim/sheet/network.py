@@ -341,20 +341,33 @@ def _steric_sorted(pos, box, periodic, eps, omega, r0, r0w, force):
     return etot
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, periodic, eps, omega, r0, r0w, weight, f, es_node,
                  eb_node, energies):
     """Node forces into f (n, 3) (zeroed first), per-node stretch / bend energies, and
     energies[:] = (stretch, bend, steric).  c = kappa_b / (2 b0); r0 node-node, r0w node-wall Morse r0;
-    weight along -z."""
+    weight along -z.  Two tasks side by side: the elastic forces (stretch, then bend, into f) and the
+    steric ones (into their own array, added after), so the result does not depend on the threads."""
+    n = f.shape[0]
+    fs = np.zeros((n, 3))
     f[:] = 0.0
     es_node[:] = 0.0
     eb_node[:] = 0.0
-    energies[0] = _stretch(pos, bonds, rest, kappa_s, f, es_node)
-    energies[1] = _bend(pos, triplets, c, f, eb_node)
-    energies[2] = _steric_sorted(pos, box, periodic, eps, omega, r0, r0w, f)
-    for a in range(f.shape[0]):
+    e = np.zeros(3)
+    for task in numba.prange(2):
+        if task == 0:
+            e[0] = _stretch(pos, bonds, rest, kappa_s, f, es_node)
+            e[1] = _bend(pos, triplets, c, f, eb_node)
+        else:
+            e[2] = _steric_sorted(pos, box, periodic, eps, omega, r0, r0w, fs)
+    for a in range(n):
+        f[a, 0] += fs[a, 0]
+        f[a, 1] += fs[a, 1]
+        f[a, 2] += fs[a, 2]
         f[a, 2] -= weight
+    energies[0] = e[0]
+    energies[1] = e[1]
+    energies[2] = e[2]
 
 
 def make_sheet_forces(network, kappa_s, kappa_b, eps, omega, r0, box, weight, r0_wall=None, periodic=None):

@@ -41,7 +41,10 @@ keeps the fields it had, whatever the new value.  Such a key is refused unless `
 runs every value from t = 0 (``start`` = t0), in the order given, with no down branch.
 ``--fresh-species`` starts every point that follows another with the species at their initial values
 (the fluid and the sheet as the point before left them): then each point has the same fuel at its
-start and its drive is its own value's, not what the points before it left of the reactant.
+start and its drive is its own value's, not what the points before it left of the reactant.  With it a
+reactant's ``C_init`` is a branch parameter like a rate, up and down: each point starts its species at
+its own value.  ``--param K1+K2`` gives several keys the same value (the reactants of a scene with more
+than one, scaled together).
 ``--until`` stops after that many wall minutes with the point in progress checkpointed.  ``--precision``
 (default single; a ``--set fluid.precision`` wins) is recorded in branches.json; a branch written
 before the option, without it, is double unless its --set says otherwise.  A failed point
@@ -82,10 +85,28 @@ def points(values, down=True, down_only=False):
 INITIAL_STATE_KEYS = re.compile(r"^(species\.[^.]+\.C_init|sheet\.initial_height_r0|sheet\.centre_xy)$")
 
 
-def sets_initial_state(key):
+SPECIES_START = re.compile(r"^species\.[^.]+\.C_init$")
+
+
+def param_keys(key):
+    """The scene keys of a --param: one key, or several joined by '+' that all take the value (a common
+    drive of several reactants, e.g. 'species.H2O2.C_init+species.PNPP.C_init')."""
+    keys = [k.strip() for k in key.split("+")]
+    if not all(keys):
+        raise ValueError(f"--param {key!r}: an empty key; give KEY or KEY1+KEY2+...")
+    return keys
+
+
+def param_sets(key, value):
+    """The --set strings that give every key of `key` the value."""
+    return [f"{k}={value!r}" for k in param_keys(key)]
+
+
+def sets_initial_state(key, fresh=False):
     """True for a scene key that only sets the initial state (a branch point continued from the one before
-    would not see it)."""
-    return bool(INITIAL_STATE_KEYS.match(key))
+    would not see it).  With fresh species a reactant's C_init is not: every point starts its species at
+    the value (fresh_species), so it sets the point's drive."""
+    return any(INITIAL_STATE_KEYS.match(k) and not (fresh and SPECIES_START.match(k)) for k in param_keys(key))
 
 
 def point_id(k, direction, value):
@@ -165,7 +186,7 @@ def run_point(scene, sets, key, value, start, crit, out, until_at=None, ckpt_wal
     from ..sheet import plots, shape
 
     out.mkdir(parents=True, exist_ok=True)
-    cfg = load_scene(scene, list(sets) + [f"{key}={value!r}", "scene.progress=false"])
+    cfg = load_scene(scene, list(sets) + param_sets(key, value) + ["scene.progress=false"])
     sim, _ = setup_run(cfg)
     cp = next(c for c in sim.couplers if hasattr(c, "positions"))
     n_i, n_j = cp.spec.nodes
@@ -333,14 +354,15 @@ def branches(scene, key, values, sets=(), outdir="branches", crit=None, down=Tru
     if down_only and any(b >= a for a, b in zip(values, values[1:])):
         raise ValueError(f"--values {values!r}: with --down-only give them from the highest down, each below "
                          f"the one before")
-    if sets_initial_state(key) and not family:
+    if sets_initial_state(key, fresh) and not family:
         raise ValueError(f"--param {key} sets the initial state: a branch point goes on from the one before with "
-                         f"the fields it had, whatever {key} says; use --family (every value from t = 0)")
+                         f"the fields it had, whatever {key} says; use --family (every value from t = 0), or "
+                         f"--fresh-species for a reactant's C_init")
     if family and down_only:
         raise ValueError("--family and --down-only: a family has no down branch; give one of them")
     pts = points(values, down and not family, down_only)
     for v in sorted(set(values)):   # every point's scene is checked before the first step
-        validate_point(scene, list(sets) + [f"{key}={v!r}"])
+        validate_point(scene, list(sets) + param_sets(key, v))
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     spec = {"scene": scene, "param": key, "values": values, "sets": user_sets, "down": down, **crit.as_dict(),

@@ -196,3 +196,25 @@ def test_the_fuel_column_and_fresh_species(tmp_path, fresh):
         assert second == pytest.approx(2 * first, rel=0.1)
     with open(tmp_path / "b" / "branches.csv", newline="") as fh:
         assert [r["fuel"] for r in csv.DictReader(fh)] == [r["fuel"] for r in rows]
+
+
+def test_a_reactants_start_is_a_branch_parameter_with_fresh_species(tmp_path):
+    """With --fresh-species every point starts its species at the point's own C_init, so C_init is a drive
+    like a rate: the second point (40 after 20) ends with about all of its 40 left, not with the half that
+    the 20 of the point before would give."""
+    crit = branches.Criterion(window=1.0, tol=1e-9, cap=1.0, check=1.0)
+    key = "species.H2O2.C_init"
+    assert not branches.sets_initial_state(key, fresh=True) and branches.sets_initial_state(key)
+    rows = branches.branches("fig2b", key, [20.0, 40.0], CHEM + ["sheet.rates.CAT=1e-4"], tmp_path / "b", crit,
+                             down=False, log=lambda s: None, fresh=True)
+    left = [float(r["fuel"].split("=")[1]) for r in rows]
+    assert 0.8 < left[0] < 1.0 and 0.8 < left[1] < 1.0
+
+
+def test_a_param_of_several_keys_gives_each_the_value(tmp_path):
+    assert branches.param_sets("species.H2O2.C_init+species.PNPP.C_init", 5.0) == [
+        "species.H2O2.C_init=5.0", "species.PNPP.C_init=5.0"]
+    # every key is checked: one key of the initial state is enough to need --family (or fresh species)
+    assert branches.sets_initial_state("sheet.rates.CAT+sheet.centre_xy", fresh=True)
+    with pytest.raises(ValueError, match="empty key"):
+        branches.param_keys("species.H2O2.C_init+")
