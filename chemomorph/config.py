@@ -51,3 +51,32 @@ def jsonable(o):
 def dumps(obj, indent: int | None = 2) -> str:
     """json.dumps of jsonable(obj)."""
     return json.dumps(jsonable(obj), indent=indent, allow_nan=False)
+
+
+def toml_value(v) -> str:
+    """A Python value as the TOML literal that --set reads back to it."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        if isinstance(v, float) and not math.isfinite(v):
+            raise ValueError(f"{v!r} is not a finite number")
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    raise TypeError(f"{v!r}: a scene value is a number, a string, a bool or a list of them")
+
+
+def as_sets(sets) -> list[str]:
+    """Scene overrides as the --set strings: a list of 'KEY=VALUE', one such string, or a dict {KEY: value}."""
+    if sets is None:
+        return []
+    if isinstance(sets, str):
+        return [sets]
+    if isinstance(sets, dict):
+        return [f"{k}={toml_value(v)}" for k, v in sets.items()]
+    out = list(sets)
+    if not all(isinstance(s, str) for s in out):
+        raise TypeError(f"sets = {sets!r}: give 'KEY=VALUE' strings or a dict {{KEY: value}}")
+    return out

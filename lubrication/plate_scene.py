@@ -49,6 +49,19 @@ class PlateScene:
         """Cells per chamber length (the 1D scenes' name for it)."""
         return self.n
 
+    @property
+    def model(self) -> PlateModel:
+        from .scene import only_model
+        return only_model(self)
+
+    time_scale = "Ra"
+
+    @property
+    def physical(self):
+        """The Methods' physical list (Table 4's numbers, which the plate scenes run)."""
+        from .params import PhysicalParameters
+        return PhysicalParameters()
+
 
 def layout_from_3d(scene: str, enzyme: str | None = None) -> dict:
     """width, sheet, patches and masks (PlateModel keywords) of a 3D scene's sheet, and the enzyme."""

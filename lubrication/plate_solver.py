@@ -20,7 +20,7 @@ from chemomorph.trackers import finish_all, start_all
 from .options import SolverOptions
 from .plate import PlateModel
 from .plate_discretisation import PlateDiscretisation
-from .solution import STATUSES, TerminalEvent, run_attributes, write_netcdf
+from .solution import STATUSES, TerminalEvent, run_attributes, with_physical, write_netcdf
 from .solvers import StepState, _Run, validate_times
 
 __all__ = ["PlateSolution", "solve_plate"]
@@ -70,7 +70,14 @@ class PlateSolution:
             line += "; " + self.message
         return line
 
-    def to_xarray(self, model=None, **attrs):
+    def plot(self, title: str = "", max_rows: int = 4):
+        """h~ - 1 on the sheet and c~ on the chamber at up to max_rows output times (a matplotlib Figure)."""
+        from .plotting import plate_figure
+        return plate_figure(self, title, max_rows)
+
+    def to_xarray(self, model=None, physical=None, time_scale: str = "Ra", **attrs):
+        """As Solution.to_xarray, on (x, y) and (xc, yc); ``physical`` adds time_s, the lengths in m,
+        h_m and c_mol_m3."""
         import xarray as xr
 
         data = {"h": (("t", "x", "y"), self.h, {"long_name": "sheet height h/h0", "units": "1"}),
@@ -81,7 +88,8 @@ class PlateSolution:
                   "y": ("y", self.y, {"long_name": "sheet cell centre y/L", "units": "1"}),
                   "xc": ("xc", self.xc, {"long_name": "chamber cell centre x/L", "units": "1"}),
                   "yc": ("yc", self.yc, {"long_name": "chamber cell centre y/L", "units": "1"})}
-        return xr.Dataset(data, coords=coords, attrs=run_attributes(self, model, None, attrs))
+        ds = xr.Dataset(data, coords=coords, attrs=run_attributes(self, model, None, attrs))
+        return with_physical(ds, physical, time_scale)
 
     def to_netcdf(self, path, model=None, **attrs):
         return write_netcdf(self.to_xarray(model, **attrs), path)

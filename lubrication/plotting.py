@@ -214,6 +214,11 @@ def wrap_title(text: str, fig) -> str:
 
 
 def plot_profiles(sol: Solution, path: Path, title: str = "") -> None:
+    """profiles_figure saved to path."""
+    profiles_figure(sol, title).savefig(path, dpi=120)
+
+
+def profiles_figure(sol: Solution, title: str = ""):
     """Top: depletion c~(x) on the chamber; bottom: sheet profile h~(x); one line per output."""
     fig = _figure(figsize=(6.0, 5.5), layout="constrained")
     ax_c, ax_h = fig.subplots(2, 1, sharex=True)
@@ -229,7 +234,7 @@ def plot_profiles(sol: Solution, path: Path, title: str = "") -> None:
     ax_c.set_title(title or sol.method)
     if sol.status != "completed":
         ax_h.set_title(f"stopped: {sol.message}", fontsize=8)
-    fig.savefig(path, dpi=120)
+    return fig
 
 
 def plot_flow(flow: Flow, e: float, path: Path, title: str = "", sol: Solution | None = None) -> None:
@@ -251,14 +256,16 @@ def plot_sweep(results: list[tuple[str, Solution]], path: Path, title: str = "")
 
 
 def plot_plate(sol, path, title: str = "", max_rows: int = 4):
+    """plate_figure saved to path."""
+    plate_figure(sol, title, max_rows).savefig(path, dpi=90)
+
+
+def plate_figure(sol, title: str = "", max_rows: int = 4):
     """The plate's h~ - 1 (on the sheet) and c~ (on the chamber, the sheet outlined) at up to
     `max_rows` output times, one row each, every map with its own colour bar."""
-    import matplotlib as mpl
-    mpl.use("Agg")
-    import matplotlib.pyplot as plt
-
     idx = np.unique(np.linspace(1 if sol.t.size > 1 else 0, sol.t.size - 1, min(max_rows, sol.t.size)).astype(int))
-    fig, axes = plt.subplots(len(idx), 2, figsize=(8.0, 3.3 * len(idx)), squeeze=False)
+    fig = _figure(figsize=(8.0, 3.3 * len(idx)))
+    axes = fig.subplots(len(idx), 2, squeeze=False)
     dx = sol.xc[1] - sol.xc[0]
     sheet = (sol.x[0] - dx / 2, sol.x[-1] + dx / 2, sol.y[0] - dx / 2, sol.y[-1] + dx / 2)
     chamber = (0.0, sol.xc[-1] + dx / 2, 0.0, sol.yc[-1] + dx / 2)
@@ -282,5 +289,4 @@ def plot_plate(sol, path, title: str = "", max_rows: int = 4):
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    return fig

@@ -39,6 +39,33 @@ class Scene:
     runs: tuple[tuple[str, SheetModel], ...]       # (label, model); one for a plain scene
     config: dict = field(default_factory=dict)      # the resolved TOML, for meta.json
 
+    @property
+    def n(self) -> int:
+        """Cells per chamber length (the argument of lubrication.solve)."""
+        return self.n_chamber
+
+    @property
+    def model(self) -> SheetModel:
+        """The scene's model (a scene with a [sweep] has several: see ``runs``)."""
+        return only_model(self)
+
+    @property
+    def time_scale(self) -> str:
+        return str(self.config.get("time_scale", "Ra"))
+
+    @property
+    def physical(self) -> PhysicalParameters:
+        """The physical inputs behind the dimensionless numbers: the scene's [physical] table, else the
+        Methods' list (Table 4, from which the built-in scenes take their numbers)."""
+        return PhysicalParameters(**self.config.get("physical", {}))
+
+
+def only_model(scene):
+    if len(scene.runs) != 1:
+        raise ValueError(f"scene {scene.name!r} has {len(scene.runs)} runs ({[r[0] for r in scene.runs]}): "
+                         f"take one from scene.runs")
+    return scene.runs[0][1]
+
 
 def builtin_scenes() -> list[str]:
     return sorted(p.name[:-5] for p in resources.files("lubrication.scenes").iterdir()

@@ -76,7 +76,12 @@ class Solution:
             line += "; " + self.message
         return line
 
-    def to_xarray(self, model=None, solver=None, **attrs):
+    def plot(self, title: str = ""):
+        """c~ and h~ at every output time (a matplotlib Figure)."""
+        from .plotting import profiles_figure
+        return profiles_figure(self, title)
+
+    def to_xarray(self, model=None, solver=None, physical=None, time_scale: str = "Ra", **attrs):
         """The solution as an ``xarray.Dataset``: coordinates t (t~), x (sheet cells) and xc
         (chamber cells, both x/L); variables h(t, x) = h/h0 and c(t, xc) = c/C0, plus the
         solver's extra variables (``p`` of the IDA form) on the dimensions their shape matches.
@@ -86,6 +91,10 @@ class Solution:
         from the SheetModel given) and the solver options (``solver_*``, from the
         SolverOptions given, else from stats["options"]), and any keyword given.  A nested
         value (list, tuple, dict, dataclass) and None become JSON strings, a bool 0 or 1.
+
+        ``physical`` (a PhysicalParameters; a scene's ``scene.physical``) adds the physical values
+        beside the dimensionless ones: the coordinate ``time_s`` (t~ x tau on ``time_scale``),
+        ``x_m`` and ``xc_m`` (x/L x L), and the variables ``h_m`` (h~ x h0) and ``c_mol_m3`` (c~ x C0).
         """
         import xarray as xr
 
@@ -99,7 +108,8 @@ class Solution:
         coords = {"t": ("t", self.t, {"long_name": "time t~ (dimensionless)", "units": "1"}),
                   "x": ("x", self.x, {"long_name": "sheet cell centre x/L", "units": "1"}),
                   "xc": ("xc", self.xc, {"long_name": "chamber cell centre x/L", "units": "1"})}
-        return xr.Dataset(data, coords=coords, attrs=run_attributes(self, model, solver, attrs))
+        ds = xr.Dataset(data, coords=coords, attrs=run_attributes(self, model, solver, attrs))
+        return with_physical(ds, physical, time_scale)
 
     def to_netcdf(self, path, model=None, solver=None, **attrs):
         """Write :meth:`to_xarray` to ``path`` as netCDF3 (xarray's scipy engine); returns path.
@@ -108,6 +118,26 @@ class Solution:
         classic format that every netCDF reader opens; the fields are float64, which it holds.
         """
         return write_netcdf(self.to_xarray(model, solver, **attrs), path)
+
+
+def with_physical(ds, physical, time_scale: str = "Ra"):
+    """ds with the physical coordinates and fields beside the dimensionless ones (Solution.to_xarray);
+    ds itself when physical is None."""
+    if physical is None:
+        return ds
+    tau = physical.time_scale(time_scale)
+    coords = {"time_s": ("t", ds["t"].values * tau, {"long_name": f"time (t~ x tau_{time_scale})", "units": "s"})}
+    for name in ("x", "y", "xc", "yc"):
+        if name in ds.coords:
+            coords[f"{name}_m"] = (name, ds[name].values * physical.L, {"long_name": f"{name} x L", "units": "m"})
+    ds = ds.assign_coords(coords)
+    ds["h_m"] = ds["h"] * physical.h0
+    ds["h_m"].attrs = {"long_name": "sheet height h~ x h0", "units": "m"}
+    ds["c_mol_m3"] = ds["c"] * physical.concentration_scale
+    ds["c_mol_m3"].attrs = {"long_name": "chamber concentration c~ x C0", "units": "mol/m^3"}
+    ds.attrs["time_scale"] = time_scale
+    ds.attrs["tau_s"] = tau
+    return ds
 
 
 def run_attributes(sol, model=None, solver=None, attrs=None) -> dict:
