@@ -94,7 +94,7 @@ class PlateModel(DimensionlessNumbers):
         return replace_checked(self, changes)
 
     def growth_rate(self, k: float) -> float:
-        """Linear growth rate s(|k|) of a mode about h = 1, c = 0: the 1D one, isotropic in (x, y)."""
+        """Linear growth rate s(k), k = ``|k|``, of a mode about h = 1, c = 0: the 1D one, isotropic in (x, y)."""
         return self.as_strip().growth_rate(k)
 
     @classmethod
