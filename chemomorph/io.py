@@ -35,3 +35,14 @@ def savez_atomic(path, compressed: bool = False, **arrays) -> Path:
     """np.savez (or savez_compressed) of arrays to path, atomically (through a file object:
     numpy would append ".npz" to a bare temporary name)."""
     return _replace_with(path, "wb", lambda fh: (np.savez_compressed if compressed else np.savez)(fh, **arrays))
+
+
+def check_out_dir(path, option: str = "--out") -> Path | None:
+    """path as a results folder, checked before any work: None stays None, a folder or a missing path is
+    fine (it is created when written), an existing file is refused by name (ValueError)."""
+    if path is None:
+        return None
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{option} {path} is a file: give a folder (it is made if it does not exist)")
+    return path

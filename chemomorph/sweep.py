@@ -475,6 +475,15 @@ def drive(spec: SweepSpec, workers=None, scheduler=None, batch=None, progress=Tr
     """Validate every point, then run those not yet in DIR/results.csv on the cluster."""
     import time
 
+    from .io import check_out_dir
+
+    if workers is not None and not (isinstance(workers, int) and workers >= 1):
+        raise SweepError(f"--workers {workers!r} is not allowed: it must be an integer >= 1 (or left out: one "
+                         f"worker per core)")
+    try:
+        check_out_dir(spec.out)
+    except ValueError as e:
+        raise SweepError(str(e)) from None
     points = validate_points(spec)
     out = Path(spec.out)
     check_sweep_record(out, dict(kind=spec.kind, scene=str(spec.scene), sets=list(spec.sets)))

@@ -15,8 +15,13 @@ def main(argv=None):
                                    "--set scene.duration=23400 for 390 minutes) or scene.steps. --until "
                                    "ends it earlier after a wall-clock time; the run writes DIR/checkpoint.npz "
                                    "at its end either way, and --resume DIR continues it.")
-    r.add_argument("scene")
-    r.add_argument("--out", default=None, help="output directory (meta.json, requested fields)")
+    from .api import builtin_scenes
+    r.epilog = ("built-in scenes: " + ", ".join(builtin_scenes()) + ". --set takes TABLE.KEY of the scene's TOML "
+                "tables (domain, fluid, species.NAME, sheet, walls, scene, ...), e.g. --set domain.dt=3.34e-2 "
+                "--set species.H2O2.C_init=40 --set 'species.\"(NH2)2CO\".C_init=1.3'; the tables and keys: "
+                "fullsim/README.md, 'Scene tables'.")
+    r.add_argument("scene", help="a built-in scene (listed below) or a TOML path")
+    r.add_argument("--out", default=None, help="output directory (meta.json, requested fields; made if missing)")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a scene value")
     r.add_argument("--until", type=float, default=None, metavar="MINUTES",
                    help="wall-clock minutes after which the run stops (with DIR/checkpoint.npz); "
@@ -49,6 +54,11 @@ def main(argv=None):
             if a.until is not None and not (math.isfinite(a.until) and a.until > 0):
                 raise SetupError(f"--until {a.until!r} is not allowed: it must be a finite number > 0 "
                                  "(wall-clock minutes)")
+            from chemomorph.io import check_out_dir
+            try:
+                check_out_dir(a.out)
+            except ValueError as e:
+                raise SetupError(str(e)) from None
             cfg = load_scene(a.scene, a.set)
             _, meta = run(cfg, a.out, until_minutes=a.until, resume=a.resume,
                           progress=False if a.no_progress else None)

@@ -19,6 +19,7 @@ fullsim.sheet.SCENE_SECTION). Nothing is registered at import time.
 import importlib
 import json
 import math
+import sys
 import time
 import tomllib
 from pathlib import Path
@@ -480,6 +481,9 @@ def run(cfg, outdir=None, until_minutes=None, resume=None, progress=None):
     start_all(trackers, sim, sim.time_step)
     t1 = time.perf_counter()
     # the first step compiles / loads the cached kernels: timed apart
+    if cfg["scene"]["progress"] if progress is None else progress:
+        print("compiling the 3D step (the first run on a machine: about a minute; later runs load it from the "
+              "cache) ...", file=sys.stderr, flush=True)
     stopped_by = advance(sim, trackers, min(n_total, sim.time_step + 1))
     t_first = time.perf_counter() - t1
     t2 = time.perf_counter()

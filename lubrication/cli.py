@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import asdict
+from dataclasses import asdict, fields
 from pathlib import Path
 
 from chemomorph.config import dumps
@@ -118,10 +118,19 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m lubrication",
                                  description="Lubrication model of a chemically driven sheet")
     sub = ap.add_subparsers(dest="cmd", required=True)
-    r = sub.add_parser("run", help="run a scene (built-in name or TOML path)")
-    r.add_argument("scene")
-    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-    r.add_argument("--out", type=Path, default=None)
+    from .scene import MODEL_KEYS, SOLVER_KEYS, TOP_KEYS, builtin_scenes
+    r = sub.add_parser("run", help="run a scene (built-in name or TOML path)",
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       description="Run every model of a scene; DIR/solution.npz, meta.json and plots.",
+                       epilog="built-in scenes: " + ", ".join(builtin_scenes()) + "\n\n--set keys (bare, or as "
+                              "model.KEY / solver.KEY / physical.KEY):\n  scene: " + ", ".join(sorted(
+                                  TOP_KEYS - {"model", "solver", "physical", "sweep"})) + "\n  model: "
+                              + ", ".join(sorted(MODEL_KEYS)) + "\n  solver: " + ", ".join(sorted(SOLVER_KEYS))
+                              + "\n  physical (SI): see `python -m lubrication params --help`")
+    r.add_argument("scene", help="a built-in scene (listed below) or a TOML path")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scene value (keys below), e.g. --set Ra=2 --set patches=[[0.3,0.7]]")
+    r.add_argument("--out", type=Path, default=None, help="results folder (made if missing)")
     r.add_argument("--no-progress", action="store_true")
     r.add_argument("--format", choices=("npz", "netcdf"), default="npz",
                    help="netcdf: also DIR/solution.nc (xarray, netCDF3) beside solution.npz")
@@ -149,7 +158,10 @@ def main(argv=None) -> int:
 
     try:
         if args.cmd == "run":
+            from chemomorph.io import check_out_dir
+
             from .scene import load_scene
+            check_out_dir(args.out)
             scene = load_scene(args.scene, args.set)
             results = run_scene(scene, args.out, progress=not args.no_progress,
                                 netcdf=args.format == "netcdf")
@@ -163,6 +175,10 @@ def main(argv=None) -> int:
             from .model import replace_checked
             from .params import PhysicalParameters, from_3d_scene, table4
             kw = dict(parse_assignment(a) for a in args.set)
+            known = {f.name for f in fields(PhysicalParameters)}
+            if set(kw) - known:
+                raise ValueError(f"params --set {sorted(set(kw) - known)}: not a physical parameter; allowed: "
+                                 f"{sorted(known)} (SI units)")
             if args.from_3d is None:
                 print(table4(PhysicalParameters(**kw)))
                 return 0
@@ -172,6 +188,9 @@ def main(argv=None) -> int:
                 print(f"{k:>6} = {getattr(phys, k):.4g}   ({'--set' if k in kw else src})")
             print(table4(phys))
             return 0
+        if args.cmd in ("bench", "stability"):
+            from chemomorph.io import check_out_dir
+            check_out_dir(args.out)
         if args.cmd == "bench":
             from .studies.bench import main as bench_main
             return bench_main(args.out, quick=args.quick)

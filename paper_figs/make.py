@@ -29,7 +29,7 @@ __all__ = ["main", "LUBRICATION_FIGURES", "SCENES_3D", "make_lubrication", "make
 LUBRICATION_FIGURES = ("fig6", "fig7", "fig8", "figS5")
 SCENES_3D = ("fig1c", "fig1d", "fig2b", "fig2c", "fig2d", "fig3b", "fig3c", "fig3d",
              "fig4b", "fig4c", "fig4d")
-DEFAULT_RESULTS = Path("docs/results")
+DEFAULT_RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"   # the checkout's
 
 
 def make_lubrication(out: Path, results: Path = DEFAULT_RESULTS, figures=LUBRICATION_FIGURES) -> list[str]:
@@ -146,6 +146,11 @@ def main(argv=None) -> int:
         print(f"error: --with-3d = {args.with_3d} is not allowed: it must be > 0 minutes",
               file=sys.stderr)
         return 2
+    if args.rerun_3d is None and not args.results.is_dir():
+        print(f"error: --results {args.results} is not a folder: give --results PATH, the docs/results folder of a "
+              f"checkout (it holds the committed 3D runs of Figs 1-4, 6 and 8); --rerun-3d remakes them (hours a "
+              f"scene)", file=sys.stderr)
+        return 2
     rc = 0
     if args.rerun_3d is not None:
         from .three_d import rerun_3d
@@ -161,6 +166,10 @@ def main(argv=None) -> int:
     if notes:
         print("3D column left out (results missing, see above): " + ", ".join(n.split(" ")[0] for n in notes))
     print(f"wrote {args.out}")
+    if skipped or notes:
+        print(f"error: figures are incomplete: the 3D results are not in --results {args.results}; give --results "
+              f"PATH (a checkout's docs/results)", file=sys.stderr)
+        rc = max(rc, 4)
     if args.movies:
         from .three_d import make_movies
         for scene, what in make_movies(args.results, args.gif_dir):

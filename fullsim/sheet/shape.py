@@ -325,7 +325,10 @@ def main(argv=None):
     ap.add_argument("snapshot", help="snapshot .npz (positions in dx, floor at z = 0)")
     ap.add_argument("--nodes", type=int, nargs=2, metavar=("NI", "NJ"), default=None,
                     help="node counts (default: from the file or its run's meta.json, else inferred)")
-    ap.add_argument("--r0", type=float, default=None, help=f"floor rest height in dx (default {R0_DEFAULT})")
+    ap.add_argument("--r0", type=float, default=None,
+                    help="floor rest height in dx (default: the sheet table of the run beside the snapshot, "
+                         f"its meta.json or checkpoint, 3.0 for the built-in scenes; else {R0_DEFAULT})")
+    ap.add_argument("--json", action="store_true", help="the label and every number behind it as one JSON line")
     ap.add_argument("--b0", type=float, default=None, help=f"node spacing in dx (default {B0_DEFAULT})")
     a = ap.parse_args(argv)
     try:
@@ -338,8 +341,16 @@ def main(argv=None):
         ap.error(f"--nodes {nodes[0]} {nodes[1]}: the file has {len(pos)} nodes")
     res = classify(pos, nodes, r0, b0)
     res["nodes_from"] = src
-    sys.stdout.write(json.dumps(res) + "\n")
+    sys.stdout.write((json.dumps(res) if a.json else describe(res, a.snapshot)) + "\n")
     return 0
+
+
+def describe(res, name="") -> str:
+    """One readable line of a classify result."""
+    word = res["label"] + (f" ({res['peaks']} peak{'s' if res['peaks'] != 1 else ''})" if res.get("peaks") else "")
+    return (f"{name}: {word}; heights over the rest ({res['r0']:g} dx) {res['min_h']:.2f} to {res['max_h']:.2f} dx, "
+            f"{100 * res['floor_fraction']:.0f} % of the nodes on the floor; {res['nodes'][0]} x {res['nodes'][1]} "
+            f"nodes ({res['nodes_from']}); --json for the numbers behind it").lstrip(": ")
 
 
 if __name__ == "__main__":

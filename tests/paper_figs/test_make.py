@@ -66,7 +66,7 @@ def made(tmp_path_factory):
 
 def test_lubrication_figures_and_table4(made):
     rc, out, _, _ = made
-    assert rc == 0
+    assert rc == 4     # Figs 3, 4 and the fig8 column are missing: drawn what it could, and said so
     assert "tau_Ra" in (out / "table4.txt").read_text()
     md = (out / "table4.md").read_text()
     assert "| tau_Ra |" in md and "2.14e-07 (2.1e-07)" in md
@@ -82,7 +82,7 @@ def test_lubrication_figures_and_table4(made):
 
 def test_3d_figures_drawn_from_results_and_missing_ones_reported(made):
     rc, out, results, log = made
-    assert rc == 0
+    assert rc == 4
     assert (out / "fig1.png").exists() and (out / "fig2.png").exists()
     assert not (out / "fig3.png").exists() and not (out / "fig4.png").exists()
     for _, scene, minutes in three_d.FIGS_3D["fig3"] + three_d.FIGS_3D["fig4"]:
@@ -354,3 +354,12 @@ def test_a_movie_per_scene_with_the_flow_where_recorded(tmp_path):
     g = iio.imread(gifs / "fig2b.gif", index=None)
     assert g.shape == (3, 240, 320, 3)
     assert (d / "movie.mp4").stat().st_size > 1000
+
+
+def test_without_a_results_folder_it_stops_before_any_work_and_names_results(tmp_path, capsys):
+    """From outside a checkout (no docs/results there) the command once drew the 1D figures, skipped Figs
+    1-4 and exited 0, suggesting --rerun-3d (hours a scene) rather than --results."""
+    assert main(["--out", str(tmp_path / "o"), "--results", str(tmp_path / "none")]) == 2
+    err = capsys.readouterr().err
+    assert "--results" in err and "docs/results" in err
+    assert not (tmp_path / "o").exists()

@@ -204,25 +204,35 @@ def test_infer_nodes_from_bond_lengths():
     assert shape.infer_nodes(t) == (8, 60)
 
 
+def test_cli_prints_a_readable_line_by_default(tmp_path, capsys):
+    f = tmp_path / "snapshot_final.npz"
+    np.savez(f, positions=strip(2))
+    assert shape.main([str(f)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert len(out) == 1 and "wave (2 peaks)" in out[0] and "60 x 8 nodes" in out[0]
+    with pytest.raises(json.JSONDecodeError):
+        json.loads(out[0])
+
+
 def test_cli_prints_one_json_line_and_nodes_overrides(tmp_path, capsys):
     f = tmp_path / "snapshot_final.npz"
     np.savez(f, time_s=60.0, time_step=10, positions=strip(2))
-    assert shape.main([str(f)]) == 0
+    assert shape.main([str(f), "--json"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert len(lines) == 1
     r = json.loads(lines[0])
     assert (r["label"], r["peaks"], r["nodes"], r["nodes_from"]) == ("wave", 2, [60, 8], "bond lengths")
     # counts in the file are used, and --nodes overrides them
     np.savez(f, positions=strip(2), nodes=np.array([60, 8]))
-    shape.main([str(f)])
+    shape.main([str(f), "--json"])
     assert json.loads(capsys.readouterr().out)["nodes_from"] == "file"
-    shape.main([str(f), "--nodes", "8", "60"])
+    shape.main([str(f), "--nodes", "8", "60", "--json"])
     r = json.loads(capsys.readouterr().out)
     assert r["nodes"] == [8, 60] and r["nodes_from"] == "--nodes"
     # the run's meta.json beside the snapshot gives counts, r0 and b0
     np.savez(f, positions=square("bowl"))
     (tmp_path / "meta.json").write_text(json.dumps({"config": {"sheet": {"nodes": [N, N], "r0_dx": 1.3}}}))
-    shape.main([str(f)])
+    shape.main([str(f), "--json"])
     r = json.loads(capsys.readouterr().out)
     assert (r["label"], r["nodes_from"], r["r0"]) == ("bowl", "meta.json", 1.3)
     # a run still going: its checkpoint's configuration (the rest height 3 dx lifts nothing)
@@ -230,7 +240,7 @@ def test_cli_prints_one_json_line_and_nodes_overrides(tmp_path, capsys):
     np.savez(f, positions=square("bowl") + np.array([0.0, 0.0, 1.7]))
     np.savez(tmp_path / "checkpoint.npz", scene_config_json=np.array(json.dumps(
         {"sheet": {"nodes": [N, N], "wall_r0_dx": 3.0}})))
-    shape.main([str(f)])
+    shape.main([str(f), "--json"])
     r = json.loads(capsys.readouterr().out)
     assert (r["label"], r["nodes_from"], r["r0"]) == ("bowl", "checkpoint.npz", 3.0)
     with pytest.raises(SystemExit):
