@@ -105,13 +105,17 @@ def _timed(case, method, n, rtol, repeats, budget):
 def run_bench(out: Path, quick: bool = False, repeats: int = 5, log=print) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     compile_seconds = compile_kernels()
-    tols = [1e-4, 1e-6, 1e-8] if quick else [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
-    budget = 20.0 if quick else 60.0      # seconds for the repeats of one point
+    # quick (a smoke run, under a minute): the two paper cases, our three solvers and scipy's BDF as the
+    # baseline, two tolerances, two repeats, three grids for the observed order
+    tols = [1e-4, 1e-7] if quick else [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
+    budget = 2.0 if quick else 60.0      # seconds for the repeats of one point
+    repeats = min(repeats, 2) if quick else repeats
+    methods = (*OURS, "scipy-bdf") if quick else tuple(METHODS)
     points, spatial = [], []
-    for case in cases():
+    for case in cases()[:2] if quick else cases():
         ref, ref_rtol = _reference(case, case.n_chamber)
         log(f"[{case.name}] reference: n_chamber {case.n_chamber}, rtol {ref_rtol:g}")
-        for method in METHODS:
+        for method in methods:
             for rtol in tols:
                 sol, times, single = _timed(case, method, case.n_chamber, rtol, repeats, budget)
                 eh, ec = _errors(sol, ref)
@@ -126,13 +130,13 @@ def run_bench(out: Path, quick: bool = False, repeats: int = 5, log=print) -> di
                     f"{rec['seconds']:9.4f} s ({len(times)} runs{', over budget: 1 run' if single else ''})")
                 if single and rtol < 1e-5:
                     break      # tighter tolerances only cost more
-        spatial.extend(_spatial(case, ref_rtol, log))
+        spatial.extend(_spatial(case, ref_rtol, log, quick))
     _write(out, points, spatial, compile_seconds)
     return dict(points=points, spatial=spatial, compile_seconds=compile_seconds)
 
 
-def _spatial(case: Case, rtol: float, log) -> list[dict]:
-    grids = [case.n_chamber // 2, case.n_chamber, 2 * case.n_chamber, 4 * case.n_chamber]
+def _spatial(case: Case, rtol: float, log, quick: bool = False) -> list[dict]:
+    grids = [case.n_chamber // 2, case.n_chamber, 2 * case.n_chamber] + ([] if quick else [4 * case.n_chamber])
     grids = [g for g in grids if _aligned(case.model, g)]
     sols = {}
     for g in grids:

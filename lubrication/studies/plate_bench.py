@@ -68,7 +68,8 @@ def run_plate_bench(out: Path, quick: bool = False, repeats: int = 3, log=print)
 
     model = load_scene("fig2b-2d").runs[0][1]
     t = 0.004
-    grids = (32, 64) if quick else (32, 64, 128)
+    grids = (32,) if quick else (32, 64, 128)
+    repeats = 1 if quick else repeats
     rows = []
     sols = {}
     for n in grids:
@@ -90,7 +91,7 @@ def run_plate_bench(out: Path, quick: bool = False, repeats: int = 3, log=print)
             r["order_h"], r["order_c"] = np.log2(a[0] / b[0]), np.log2(a[1] / b[1])
     n = 64 if not quick else 32
     ref = _solve(model, n, t, 1e-10)
-    for rtol in (1e-4, 1e-6, 1e-8):
+    for rtol in (1e-4, 1e-8) if quick else (1e-4, 1e-6, 1e-8):
         sol, med, _ = _timed(model, n, t, rtol, repeats)
         eh, ec = _errors(sol, ref)
         rows.append(dict(study="rtol", n=n, rtol=rtol, n_state=sol.stats["n_state"], steps=sol.stats["steps"],
