@@ -129,9 +129,6 @@ def apply_sets(cfg, sets):
             if len(owners) != 1:
                 raise SetupError(f"--set {key}: bare key found in tables {owners}; write TABLE.{key}")
             parts = [owners[0], parts[0]]
-        if len(parts) == 3 and parts[0] == "species" and parts[1] not in cfg.get("species", {}):
-            raise SetupError(f"--set {key}: the scene has no species {parts[1]!r}; its species: "
-                             f"{sorted(cfg.get('species', {}))}")
         d = cfg
         for k, p in enumerate(parts[:-1]):
             d = d.setdefault(p, {})

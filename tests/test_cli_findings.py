@@ -45,3 +45,20 @@ def test_run_help_lists_the_scenes_and_the_set_keys(capsys):
         fs_main(["run", "--help"])
     out = capsys.readouterr().out
     assert "fig4d" in out and "species.H2O2.C_init" in out
+
+
+def test_the_first_3d_step_says_it_is_compiling(tmp_path, capfd):
+    """The first run on a machine sits a minute in the first step: a line says why before it."""
+    import fullsim
+    cfg = fullsim.load_scene("lift", {"domain.shape": [12, 12, 8], "sheet.nodes": [4, 4], "sheet.snapshots": [],
+                                      "scene.steps": 3, "scene.threads": 1})
+    fullsim.run(cfg, progress=True)
+    assert "compiling the 3D step (the first run on a machine" in capfd.readouterr().err
+
+
+def test_shape_help_gives_the_scenes_rest_height(capsys):
+    from fullsim.sheet import shape
+    with pytest.raises(SystemExit):
+        shape.main(["--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert "3.0 for the built-in scenes" in out and "--json" in out

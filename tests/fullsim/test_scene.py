@@ -36,9 +36,9 @@ def test_sheet_samples_survive_a_stride_that_the_interval_does_not_divide(tmp_pa
 
 def test_a_quoted_species_name_in_a_set_key_reaches_that_species():
     """species."(NH2)2CO".C_init is TOML's dotted key with a quoted part: it sets the urea of fig4d (it once
-    made a second species named with the quotes), and a species the scene does not have is refused."""
-    from fullsim.scene import SetupError, load_scene
+    made a second species named with the quotes, which the run then refused for want of its D and beta)."""
     cfg = load_scene("fig4d", ['species."(NH2)2CO".C_init=1.3'])
     assert list(cfg["species"]) == ["(NH2)2CO"] and cfg["species"]["(NH2)2CO"]["C_init"] == 1.3
-    with pytest.raises(SetupError, match="no species 'UREA'.*'\\(NH2\\)2CO'"):
-        load_scene("fig4d", ["species.UREA.C_init=1.3"])
+    assert scene.key_parts('species."(NH2)2CO".C_init') == ["species", "(NH2)2CO", "C_init"]
+    with pytest.raises(scene.SetupError, match="not a TOML key"):
+        scene.key_parts("species.(NH2)2CO.C_init")
