@@ -3,7 +3,7 @@
 
 Why here: the two models do not import each other (``fullsim`` never imports
 ``lubrication``), and ``chemomorph`` is the package of pieces both share without knowing
-the physics.  This module imports neither model, so ``lubrication.sweep`` and
+the physics.  This module imports neither model, so ``lubrication.sweeps`` and
 ``fullsim.sweep`` both build on it with no dependency between the model packages.
 
 Pieces

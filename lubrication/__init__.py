@@ -12,7 +12,6 @@ their discretisations (``lubrication.discretisation``, ``lubrication.plate_discr
 vector's layout), the solvers (:func:`solve`, :class:`SolverOptions`) and the results
 (:class:`Solution`, :class:`PlateSolution`).
 """
-from . import sweep as _sweep_module  # noqa: F401  (loaded first: the function below keeps the name)
 from .api import as_options, load_scene, run_scene, solve, sweep
 from .model import Patch, SheetModel, mobility
 from .options import SolverOptions

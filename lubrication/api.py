@@ -86,7 +86,7 @@ def sweep(scene: str, grids, sets=(), out=None, workers: int | None = None, prog
     results.csv is written under ``out`` (default out/sweeps/SCENE)."""
     import pandas as pd
 
-    from .sweep import sweep as _sweep
+    from .sweeps import sweep as _sweep
     if isinstance(grids, dict):
         grids = [f"{k}={','.join(toml_value(v) for v in vals)}" for k, vals in grids.items()]
     elif isinstance(grids, str):

@@ -134,7 +134,7 @@ def main(argv=None) -> int:
     r.add_argument("--no-progress", action="store_true")
     r.add_argument("--format", choices=("npz", "netcdf"), default="npz",
                    help="netcdf: also DIR/solution.nc (xarray, netCDF3) beside solution.npz")
-    from .sweep import add_arguments as sweep_arguments
+    from .sweeps import add_arguments as sweep_arguments
     w = sub.add_parser("sweep", help="parameter sweep on Dask (every combination of --grid values)",
                        description="Run SCENE at every combination of the --grid values on a Dask "
                                    "cluster; DIR/results.csv, phase.png (docs/sweeps.md).")
@@ -167,7 +167,7 @@ def main(argv=None) -> int:
                                 netcdf=args.format == "netcdf")
             return 3 if any(s.status == "failed" for _, s in results) else 0
         if args.cmd == "sweep":
-            from .sweep import main as sweep_main
+            from .sweeps import main as sweep_main
             return sweep_main(args)
         if args.cmd == "params":
             from chemomorph.config import parse_assignment

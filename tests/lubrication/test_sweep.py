@@ -7,7 +7,7 @@ import pytest
 
 from chemomorph import sweep as engine
 from lubrication import solvers
-from lubrication import sweep as S
+from lubrication import sweeps as S
 from lubrication.cli import main
 
 SHORT = ["t_end=0.004", "outputs=[0.002,0.004]", "n_chamber=64"]
