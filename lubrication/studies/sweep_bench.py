@@ -35,7 +35,7 @@ def serial(side: int, limit: int | None = None) -> dict:
     """The same points in a plain loop in this process (solve + write, as a worker does)."""
     from chemomorph import sweep as engine
 
-    from .. import sweep as S
+    from .. import sweeps as S
 
     S.warm()
     pts = engine.expand([engine.parse_grid(g) for g in grids(side)])[:limit]
@@ -50,7 +50,7 @@ def serial(side: int, limit: int | None = None) -> dict:
 
 
 def on_cluster(side: int, workers: int, batch: int | None = None) -> dict:
-    from .. import sweep as S
+    from .. import sweeps as S
 
     tmp = Path(tempfile.mkdtemp(prefix="sweep_bench_"))
     try:
