@@ -26,7 +26,13 @@ def load_scene(scene, sets=()):
 
 def shape_of(sim) -> dict:
     """The sheet's shape now, in the paper's words (fullsim.sheet.shape.classify on the nodes of the
-    run's sheet, with its rest height and node spacing); raises ValueError for a run without a sheet."""
+    run's sheet, with its rest height and node spacing); raises ValueError for a run without a sheet.
+
+    Example::
+
+        sim, meta = fullsim.run(fullsim.load_scene("fig2b", {"scene.duration": 600.0}))
+        fullsim.shape_of(sim)["label"]       # 'flat' after 10 minutes
+    """
     from .sheet.shape import classify
     sheet = next((cp for cp in sim.couplers if hasattr(cp, "positions") and hasattr(cp, "spec")), None)
     if sheet is None:

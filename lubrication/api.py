@@ -26,7 +26,11 @@ __all__ = ["as_options", "load_scene", "run_scene", "solve", "sweep"]
 
 def as_options(options, plate: bool = False) -> SolverOptions:
     """SolverOptions from None (the geometry's default), a SolverOptions, or a dict of its fields (an
-    unknown key is refused by name)."""
+    unknown key is refused by name).
+
+    >>> as_options({"method": "ida", "rtol": 1e-8}).rtol
+    1e-08
+    """
     if options is None:
         return SolverOptions(method="ida", linsolver="gmres") if plate else SolverOptions()
     if isinstance(options, SolverOptions):
@@ -69,7 +73,12 @@ def solve(model, n: int, t_out, options=None, trackers=()):
 
 def run_scene(scene, sets=(), out=None, progress: bool = False, netcdf: bool = False) -> list:
     """Every run of a scene (a name, a path or a loaded scene): [(label, solution)], written under
-    ``out`` as ``python -m lubrication run`` writes them when given."""
+    ``out`` as ``python -m lubrication run`` writes them when given.
+
+    Example::
+
+        (label, sol), = run_scene("fig6", {"Ra": 2.0}, out="out/fig6-Ra2")   # solution.npz, meta.json, plots
+    """
     from .cli import run_scene as _run
     if isinstance(scene, (str, Path)):
         scene = load_scene(scene, sets)
@@ -83,7 +92,13 @@ def sweep(scene: str, grids, sets=(), out=None, workers: int | None = None, prog
     """A parameter sweep (``python -m lubrication sweep``) on threads in this process, so a plain script
     needs no ``if __name__ == "__main__":`` guard.  ``grids``: 'KEY=V1,V2,...' strings, or a dict
     {KEY: [values]}.  Returns a pandas DataFrame, one row per point (its inputs, status and measures);
-    results.csv is written under ``out`` (default out/sweeps/SCENE)."""
+    results.csv is written under ``out`` (default out/sweeps/SCENE).
+
+    Example::
+
+        df = sweep("fig6", {"Ra": [0.5, 1.0, 2.0]}, sets={"n_chamber": 128})
+        df.plot(x="Ra", y="max_abs_h_minus_1", logx=True)
+    """
     import pandas as pd
 
     from .sweeps import sweep as _sweep
