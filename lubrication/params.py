@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields, replace
 
 __all__ = ["PhysicalParameters", "TIME_SCALES", "from_3d_scene", "table4"]
@@ -79,6 +80,31 @@ class PhysicalParameters:
 
     def with_(self, **changes) -> PhysicalParameters:
         return replace(self, **changes)
+
+    def from_numbers(self, numbers: dict, which: str = "Ra") -> PhysicalParameters:
+        """The inverse of numbers(): the physical inputs that give these dimensionless numbers on the time
+        scale ``which``, keeping this one's L, H, mu, rho, g, D and r (C0 = r L^2 / D, so Q = D~ and r
+        are fixed together).  The numbers set h0 (h0_over_H), the time scale (D~ = tau D / L^2), then F (B),
+        beta (Ra), c_ini (cini_over_C0) and K_M (KM_over_C0).  Raises ValueError when D~ and Q disagree
+        (no r gives them with C0 = r L^2 / D) or a number is missing."""
+        need = ("B", "Ra", "D", "Q", "h0_over_H", "cini_over_C0", "KM_over_C0")
+        missing = [k for k in need if k not in numbers]
+        if missing:
+            raise ValueError(f"from_numbers: {missing} missing; give all of {list(need)}")
+        p = self if self.C0 is None else replace(self, C0=None)
+        C0 = p.concentration_scale
+        tau = numbers["D"] * p.L**2 / p.D
+        if not math.isclose(numbers["Q"], numbers["D"], rel_tol=1e-9):
+            raise ValueError(f"from_numbers: Q = {numbers['Q']:g} and D = {numbers['D']:g} differ; with C0 = r L^2 / D "
+                             f"they are equal on every time scale")
+        h0 = numbers["h0_over_H"] * p.H
+        F = numbers["B"] * 12 * p.mu * p.L**6 / (tau * h0**3)
+        beta = numbers["Ra"] * 24 * p.mu * p.L**2 / (tau * p.g * p.rho * C0 * h0**2 * p.H)
+        out = replace(p, h0=h0, F=F, beta=beta, c_ini=numbers["cini_over_C0"] * C0, K_M=numbers["KM_over_C0"] * C0)
+        if not math.isclose(out.time_scale(which), tau, rel_tol=1e-9):
+            raise ValueError(f"from_numbers: the numbers are not on the time scale tau_{which} (D~ = {numbers['D']:g} "
+                             f"gives tau = {tau:.4g} s, tau_{which} of the result is {out.time_scale(which):.4g} s)")
+        return out
 
 
 def table4(p: PhysicalParameters | None = None) -> str:

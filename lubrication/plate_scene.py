@@ -28,7 +28,9 @@ from .plate import PlateModel, Rect
 
 __all__ = ["PlateScene", "layout_from_3d", "plate_scene_from_config"]
 
-TOP_KEYS = {"kind", "name", "description", "layout", "enzyme", "n", "t_end", "outputs", "model", "solver"}
+TOP_KEYS = {"kind", "name", "description", "layout", "enzyme", "inputs", "time_scale", "n", "t_end", "outputs", "model",
+            "solver"}
+INPUTS = ("numbers", "3d")   # the [model] numbers as given, or converted from the layout's 3D scene
 MODEL_KEYS = {f.name for f in fields(PlateModel)}
 NUMBER_KEYS = ("Ra", "B", "D", "Q", "h0_over_H", "cini_over_C0", "KM_over_C0", "width")
 
@@ -54,13 +56,16 @@ class PlateScene:
         from .scene import only_model
         return only_model(self)
 
-    time_scale = "Ra"
+    @property
+    def time_scale(self) -> str:
+        return str(self.config.get("time_scale", "Ra"))
 
     @property
     def physical(self):
-        """The Methods' physical list (Table 4's numbers, which the plate scenes run)."""
+        """The physical inputs behind the numbers: the layout's 3D scene's (inputs = "3d"), else the Methods'
+        list (Table 4's numbers, which the plate scenes run by default)."""
         from .params import PhysicalParameters
-        return PhysicalParameters()
+        return PhysicalParameters(**self.config.get("physical_from_3d", {}))
 
 
 def layout_from_3d(scene: str, enzyme: str | None = None) -> dict:
@@ -170,10 +175,33 @@ def plate_scene_from_config(cfg: dict) -> PlateScene:
     times = tuple(sorted({float(t) for t in outs if 0 < t < t_end} | {float(t_end)}))
     kw = {}
     enzyme = cfg.get("enzyme")
+    inputs = cfg.get("inputs", "numbers")
+    if inputs not in INPUTS:
+        raise ValueError(f"inputs = {inputs!r} is not allowed: it must be one of {INPUTS}")
+    if inputs == "3d" and "layout" not in cfg:
+        raise ValueError('inputs = "3d" needs layout = SCENE: the 3D scene whose box, sheet, rates and species '
+                         'give the numbers')
+    given = sorted(k for k in NUMBER_KEYS if k in model_cfg and k != "width")
+    if inputs == "3d" and given:
+        raise ValueError(f'inputs = "3d" takes the dimensionless numbers from the 3D scene {cfg["layout"]!r}; the '
+                         f"scene also gives model.{given}: remove them, or use inputs = \"numbers\"")
     if "layout" in cfg:
         lay = layout_from_3d(cfg["layout"], enzyme)
         enzyme = lay.pop("enzyme")
         kw.update(lay)
+    extra = {}
+    if inputs == "3d":   # the one conversion the 1D uses too (lubrication params --from-3d)
+        from dataclasses import asdict
+
+        from .params import TIME_SCALES, from_3d_scene
+        ts = cfg.get("time_scale", "Ra")
+        if ts not in TIME_SCALES:
+            raise ValueError(f"time_scale = {ts!r} is not allowed: it must be one of {TIME_SCALES}")
+        phys, _ = from_3d_scene(cfg["layout"], (), enzyme)
+        numbers = phys.numbers(ts)
+        numbers.pop("tau")
+        kw.update(numbers)
+        extra["physical_from_3d"] = asdict(phys)
     for k in NUMBER_KEYS:
         if k in model_cfg:
             _number(f"model.{k}", model_cfg[k])
@@ -186,4 +214,4 @@ def plate_scene_from_config(cfg: dict) -> PlateScene:
     model = PlateModel(**kw)
     return PlateScene(name=str(cfg.get("name", "plate")), description=str(cfg.get("description", "")), n=n,
                       times=times, solver=solver, runs=(("run", model),),
-                      config={**cfg, "enzyme": enzyme} if enzyme else cfg)
+                      config={**cfg, **extra, **({"enzyme": enzyme} if enzyme else {})})

@@ -54,3 +54,42 @@ def test_bad_plate_keys_are_refused_by_name(capsys):
         load_scene("fig2b-2d", ["n=7"])
     assert main(["run", "fig2b-2d", "--set", "n=40"]) == 2     # 0.21875 x 40 is not a whole cell
     assert "sheet" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("scene", ["fig2b", "fig3c"])
+@pytest.mark.parametrize("which", ["Ra", "B", "D"])
+def test_the_physical_conversion_goes_back(scene, which):
+    """numbers() and from_numbers() are inverses: a 3D scene's inputs -> the seven numbers -> the inputs."""
+    from dataclasses import asdict
+
+    from lubrication.params import from_3d_scene
+    p, _ = from_3d_scene(scene)
+    numbers = p.numbers(which)
+    numbers.pop("tau")
+    back = p.from_numbers(numbers, which)
+    for k, v in asdict(p).items():
+        if v is not None:
+            assert getattr(back, k) == pytest.approx(v, rel=1e-12), k
+    again = back.numbers(which)
+    assert all(again[k] == pytest.approx(v, rel=1e-12) for k, v in numbers.items())
+    with pytest.raises(ValueError, match="Q = .* and D = .* differ"):
+        p.from_numbers({**numbers, "Q": 2 * numbers["Q"]}, which)
+
+
+def test_a_plate_scene_takes_its_numbers_from_its_3d_scene(tmp_path):
+    """inputs = "3d": the plate runs the numbers of the one conversion the 1D uses (params --from-3d), and its
+    physical units are the 3D scene's; numbers given beside it are refused by name."""
+    from lubrication.params import from_3d_scene
+    f = tmp_path / "twin.toml"
+    f.write_text('kind = "plate"\nlayout = "fig2b"\ninputs = "3d"\nn = 64\nt_end = 0.01\n')
+    sc = load_scene(str(f))
+    phys, _ = from_3d_scene("fig2b", (), sc.config["enzyme"])
+    want = phys.numbers("Ra")
+    for k in ("Ra", "B", "D", "Q", "h0_over_H", "cini_over_C0", "KM_over_C0"):
+        assert getattr(sc.model, k) == pytest.approx(want[k], rel=1e-12), k
+    assert sc.physical == phys and sc.physical.time_scale("Ra") == pytest.approx(want["tau"])
+    assert load_scene("fig2b-2d").model.B == 2.1e-7            # Table 4's numbers stay the default
+    with pytest.raises(ValueError, match=r"takes the dimensionless numbers from the 3D scene 'fig2b'.*'B'"):
+        load_scene("fig2b-2d", ["inputs=3d"])
+    with pytest.raises(ValueError, match="inputs = 'xyz' is not allowed"):
+        load_scene("fig2b-2d", ["inputs=xyz"])
