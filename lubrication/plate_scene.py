@@ -184,7 +184,7 @@ def plate_scene_from_config(cfg: dict) -> PlateScene:
     given = sorted(k for k in NUMBER_KEYS if k in model_cfg and k != "width")
     if inputs == "3d" and given:
         raise ValueError(f'inputs = "3d" takes the dimensionless numbers from the 3D scene {cfg["layout"]!r}; the '
-                         f"scene also gives model.{given}: remove them, or use inputs = \"numbers\"")
+                         f'scene also gives model.{given}: remove them, or use inputs = "numbers"')
     if "layout" in cfg:
         lay = layout_from_3d(cfg["layout"], enzyme)
         enzyme = lay.pop("enzyme")
