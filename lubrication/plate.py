@@ -6,7 +6,7 @@ above the sheet.  With g = H/h0 - h (the gap to the ceiling) and e = h0/H (docs/
 
     p^- - p^+ = B lap^2 h                                   (the plate: bending pressure)
     q^- = -h^3 grad p^-,   q^+ = -g^3 (grad p^+ + G)        (the two layers' fluxes)
-    G   = Ra ( 2 e (c_ini/C0 - c) grad h + (1 - e h) grad c )
+    G   = Ra ( 2 e (b - c) grad h + (1 - e h) grad c ),  b the sheet's buoyancy (c_ini/C0 unless given)
     h_t = -div q^-                                          (kinematic condition)
     0   = div (q^- + q^+)                                   (incompressible: P is algebraic)
     c_t = D lap c + Q (c_ini/C0 - c) / ((K_M + c_ini)/C0 - c) f(x, y)
@@ -60,6 +60,9 @@ class PlateModel(DimensionlessNumbers):
     sheet: Rect = field(default_factory=lambda: Rect(0.21875, 0.78125, 0.21875, 0.78125))
     patches: tuple[Rect, ...] = field(default_factory=lambda: (Rect(0.3, 0.7, 0.3, 0.7),))
     masks: tuple[Rect, ...] = ()     # enzyme-free rectangles painted over the patches (an AP rim: sheet - centre)
+    # the sheet's own buoyancy in the drive 2 e (b - c) grad h, over C0; None: c_ini/C0 (the paper's sheet, with the
+    # density of solvent); negative for a sheet heavier than the solution (SheetModel's, in 2D)
+    sheet_buoyancy_over_C0: float | None = None
 
     def __post_init__(self):
         for n in ("Ra", "B", "D", "Q", "cini_over_C0", "KM_over_C0"):
@@ -79,6 +82,14 @@ class PlateModel(DimensionlessNumbers):
         if self.KM_over_C0 == 0 and self.cini_over_C0 == 0 and self.Q > 0:
             raise ValueError("KM_over_C0 = 0 and cini_over_C0 = 0 make the reaction rate 0/0: "
                              "KM_over_C0 + cini_over_C0 must be > 0")
+        sb = self.sheet_buoyancy_over_C0
+        _require(sb is None or (isinstance(sb, (int, float)) and not isinstance(sb, bool) and math.isfinite(sb)),
+                 "sheet_buoyancy_over_C0", "None (the paper's: cini_over_C0) or a finite number", sb)
+
+    @property
+    def buoyancy_over_C0(self) -> float:
+        """The sheet's buoyancy in the drive: sheet_buoyancy_over_C0, or c_ini/C0 (the paper's)."""
+        return self.cini_over_C0 if self.sheet_buoyancy_over_C0 is None else float(self.sheet_buoyancy_over_C0)
 
     @property
     def contact_strength(self) -> float:
@@ -104,7 +115,7 @@ class PlateModel(DimensionlessNumbers):
         _require(m.contact_strength == 0, "contact_strength", "0 for a plate (not built in 2D)",
                  m.contact_strength)
         return cls(Ra=m.Ra, B=m.B, D=m.D, Q=m.Q, h0_over_H=m.h0_over_H, cini_over_C0=m.cini_over_C0,
-                   KM_over_C0=m.KM_over_C0, width=width,
+                   KM_over_C0=m.KM_over_C0, width=width, sheet_buoyancy_over_C0=m.sheet_buoyancy_over_C0,
                    sheet=Rect(m.sheet_start, m.sheet_end, 0.0, width),
                    patches=tuple(Rect(p.start, p.end, 0.0, width) for p in m.patches))
 
@@ -113,5 +124,6 @@ class PlateModel(DimensionlessNumbers):
         from .model import Patch
         return SheetModel(Ra=self.Ra, B=self.B, D=self.D, Q=self.Q, h0_over_H=self.h0_over_H,
                           cini_over_C0=self.cini_over_C0, KM_over_C0=self.KM_over_C0,
+                          sheet_buoyancy_over_C0=self.sheet_buoyancy_over_C0,
                           sheet_start=self.sheet.x0, sheet_end=self.sheet.x1,
                           patches=tuple(Patch(p.x0, p.x1) for p in self.patches))

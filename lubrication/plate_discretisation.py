@@ -136,6 +136,7 @@ class PlateDiscretisation:
                            "y": tuple("wall" if j in (0, self.Ny) else "free" for j in (self.ja, jb))}
         m = model
         self.e, self.ci, self.kmci, self.G = m.h0_over_H, m.cini_over_C0, m.KM_over_C0 + m.cini_over_C0, m.ceiling
+        self.sb = m.buoyancy_over_C0   # the sheet's buoyancy in the drive (c_ini/C0 unless the sheet's weight is given)
         self._build()
 
     # ------------------------------------------------------------------ operators
@@ -222,7 +223,7 @@ class PlateDiscretisation:
         cL, cR = ax["CL"] @ c, ax["CR"] @ c
         cf, dc = 0.5 * (cL + cR), (cR - cL) / self.dx
         hf, dh = 0.5 * (hL + hR), (hR - hL) / self.dx
-        Gf = m.Ra * (2 * self.e * (self.ci - cf) * dh + (1 - self.e * hf) * dc)
+        Gf = m.Ra * (2 * self.e * (self.sb - cf) * dh + (1 - self.e * hf) * dc)
         dW = ax["GWL"] @ h
         dP = ax["GP"] @ P
         edge, inner = ax["edge"], ax["inner"]
@@ -293,8 +294,8 @@ class PlateDiscretisation:
             dM_a = (mup**2 * dmlo_a + mlo**2 * dmup_a) / S
             dM_b = (mup**2 * dmlo_b + mlo**2 * dmup_b) / S
             e, Ra, dx = self.e, m.Ra, self.dx
-            gam_L = -2 * Ra * e * (self.ci - f["cf"]) / dx - Ra * e * f["dc"] / 2   # dG/dhL
-            gam_R = 2 * Ra * e * (self.ci - f["cf"]) / dx - Ra * e * f["dc"] / 2    # dG/dhR
+            gam_L = -2 * Ra * e * (self.sb - f["cf"]) / dx - Ra * e * f["dc"] / 2   # dG/dhL
+            gam_R = 2 * Ra * e * (self.sb - f["cf"]) / dx - Ra * e * f["dc"] / 2    # dG/dhR
             kap_L = -Ra * e * f["dh"] - Ra * (1 - e * f["hf"]) / dx                 # dG/dcL
             kap_R = -Ra * e * f["dh"] + Ra * (1 - e * f["hf"]) / dx                 # dG/dcR
             edge, inner = ax["edge"], ax["inner"]

@@ -64,7 +64,8 @@ def _random_state(d, rng):
 def test_jacobian_is_exact(sheet):
     """The assembled Jacobian against central differences of the residual, at a random state, for free
     edges and for edges on the chamber walls; and every nonzero inside the declared pattern."""
-    m = PlateModel(Ra=50.0, B=2.1e-4, sheet=sheet, patches=(Rect(0.375, 0.625, 0.375, 0.625),))
+    m = PlateModel(Ra=50.0, B=2.1e-4, sheet=sheet, patches=(Rect(0.375, 0.625, 0.375, 0.625),),
+                   sheet_buoyancy_over_C0=-0.4)   # the sheet's weight apart from c_ini: its own terms checked
     d = PlateDiscretisation(m, 16)
     rng = np.random.default_rng(3)
     y, yp, cj = _random_state(d, rng), rng.standard_normal(d.size), 2.5
@@ -195,3 +196,39 @@ def test_stiff_bending_relaxes_a_bump_without_overshoot():
     top = sol.h[:, 8, 8]
     assert top[-1] < top[1] < top[0]
     assert sol.h.min() > 0.98 and np.all(np.isfinite(sol.h))
+
+
+def _growth_weighted(n, mode, sb):
+    m = PlateModel(Ra=1.0, B=2.1e-7, Q=0.0, sheet=Rect(0.0, 1.0, 0.0, 1.0), patches=(), sheet_buoyancy_over_C0=sb)
+    d = PlateDiscretisation(m, n)
+    X, Y = np.meshgrid(d.x, d.y, indexing="ij")
+    shape = np.cos(mode[0] * np.pi * X) * np.cos(mode[1] * np.pi * Y)
+    eps = 1e-7
+    ht, _ = d.rates(d.consistent(1.0 + eps * shape, np.zeros((d.Nx, d.Ny))))
+    return float(ht @ shape.ravel() / (eps * shape.ravel() @ shape.ravel())), m.growth_rate(np.pi * np.hypot(*mode))
+
+
+@pytest.mark.parametrize("sb", [-1.0, 0.3, 2.0])
+def test_the_sheets_own_weight_sets_the_growth_rate(sb):
+    """s(k) = M(1) (2 Ra e b k^2 - B k^6) with b the sheet's buoyancy (SheetModel's sheet_buoyancy_over_C0, in
+    2D): the discrete rate converges to it at second order; a heavy sheet (b < 0) with no reaction damps the
+    mode that a buoyant one (b = 2) grows."""
+    errs = []
+    for n in (32, 64):
+        s, exact = _growth_weighted(n, (3, 2), sb)
+        errs.append(abs(s - exact) / abs(exact))
+    assert errs[1] < 0.005 and 1.8 < np.log2(errs[0] / errs[1]) < 2.3
+    assert (s < 0) == (sb < 0)
+
+
+def test_a_weighted_sheet_with_no_drive_stays_flat():
+    """No reaction, a sheet heavier than the solution, started with a bump: it relaxes back to flat."""
+    m = PlateModel(Ra=1.0, B=2.1e-7, Q=0.0, sheet=Rect(0.0, 1.0, 0.0, 1.0), patches=(), sheet_buoyancy_over_C0=-1.0)
+    d = PlateDiscretisation(m, 32)
+    X, Y = np.meshgrid(d.x, d.y, indexing="ij")
+    bump = 1e-3 * np.cos(3 * np.pi * X) * np.cos(2 * np.pi * Y)
+    sol = solve_plate(m, 32, [0.05, 0.2], TIGHT, initial=d.consistent(1.0 + bump, np.zeros((d.Nx, d.Ny))))
+    assert sol.status == "completed"
+    amp = [np.abs(sol.h[k] - 1.0).max() for k in range(sol.t.size)]
+    assert amp[2] < amp[1] < amp[0] and amp[2] < 0.5 * amp[0]
+    assert np.abs(sol.c).max() < 1e-15       # no source: the chamber stays at c = 0 to round-off

@@ -88,6 +88,10 @@ def test_a_plate_scene_takes_its_numbers_from_its_3d_scene(tmp_path):
     for k in ("Ra", "B", "D", "Q", "h0_over_H", "cini_over_C0", "KM_over_C0"):
         assert getattr(sc.model, k) == pytest.approx(want[k], rel=1e-12), k
     assert sc.physical == phys and sc.physical.time_scale("Ra") == pytest.approx(want["tau"])
+    from fullsim.scene import load_scene as load_3d
+    excess = load_3d("fig2b")["sheet"]["excess_density"]           # the 3D sheet's weight, as a buoyancy
+    assert sc.model.sheet_buoyancy_over_C0 == pytest.approx(-excess / (phys.rho * phys.beta * phys.concentration_scale))
+    assert sc.model.sheet_buoyancy_over_C0 < 0 < sc.model.cini_over_C0
     assert load_scene("fig2b-2d").model.B == 2.1e-7            # Table 4's numbers stay the default
     with pytest.raises(ValueError, match=r"takes the dimensionless numbers from the 3D scene 'fig2b'.*'B'"):
         load_scene("fig2b-2d", ["inputs=3d"])
