@@ -63,10 +63,21 @@ class PlateModel(DimensionlessNumbers):
     # the sheet's own buoyancy in the drive 2 e (b - c) grad h, over C0; None: c_ini/C0 (the paper's sheet, with the
     # density of solvent); negative for a sheet heavier than the solution (SheetModel's, in 2D)
     sheet_buoyancy_over_C0: float | None = None
+    # the floor's contact (SheetModel's, in 2D): a Morse repulsion U = contact_strength (1 - exp(-contact_width
+    # (h - contact_range)))^2 for h < contact_range, its disjoining pressure -dU/dh added to the sheet's pressure;
+    # off at contact_strength = 0 (then a touchdown event ends the run)
+    contact_strength: float = 0.0
+    contact_range: float = 0.1
+    contact_width: float = 40.0
 
     def __post_init__(self):
-        for n in ("Ra", "B", "D", "Q", "cini_over_C0", "KM_over_C0"):
+        for n in ("Ra", "B", "D", "Q", "cini_over_C0", "KM_over_C0", "contact_strength"):
             _finite_nonneg(n, getattr(self, n))
+        for n in ("contact_range", "contact_width"):
+            v = getattr(self, n)
+            _require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n, "a finite number > 0", v)
+        if self.contact_strength > 0:
+            _require(self.contact_range < 1, "contact_range", "< 1 (below the initial height h0)", self.contact_range)
         e = self.h0_over_H
         _require(isinstance(e, (int, float)) and math.isfinite(e) and 0 < e < 1,
                  "h0_over_H", "in the open interval (0, 1)", e)
@@ -92,11 +103,6 @@ class PlateModel(DimensionlessNumbers):
         return self.cini_over_C0 if self.sheet_buoyancy_over_C0 is None else float(self.sheet_buoyancy_over_C0)
 
     @property
-    def contact_strength(self) -> float:
-        """The 1D model's contact regularisation is not built for the plate: always 0."""
-        return 0.0
-
-    @property
     def ceiling(self) -> float:
         """H/h0: the height of the chamber ceiling in units of h0."""
         return 1.0 / self.h0_over_H
@@ -112,10 +118,9 @@ class PlateModel(DimensionlessNumbers):
     def strip(cls, m: SheetModel, width: float = 0.25) -> PlateModel:
         """The 1D model `m` as a y-uniform plate: the sheet and patches span the chamber's width."""
         _require(m.sheet_ends == "free", "sheet_ends", "'free' for a plate", m.sheet_ends)
-        _require(m.contact_strength == 0, "contact_strength", "0 for a plate (not built in 2D)",
-                 m.contact_strength)
         return cls(Ra=m.Ra, B=m.B, D=m.D, Q=m.Q, h0_over_H=m.h0_over_H, cini_over_C0=m.cini_over_C0,
                    KM_over_C0=m.KM_over_C0, width=width, sheet_buoyancy_over_C0=m.sheet_buoyancy_over_C0,
+                   contact_strength=m.contact_strength, contact_range=m.contact_range, contact_width=m.contact_width,
                    sheet=Rect(m.sheet_start, m.sheet_end, 0.0, width),
                    patches=tuple(Rect(p.start, p.end, 0.0, width) for p in m.patches))
 
@@ -124,6 +129,7 @@ class PlateModel(DimensionlessNumbers):
         from .model import Patch
         return SheetModel(Ra=self.Ra, B=self.B, D=self.D, Q=self.Q, h0_over_H=self.h0_over_H,
                           cini_over_C0=self.cini_over_C0, KM_over_C0=self.KM_over_C0,
-                          sheet_buoyancy_over_C0=self.sheet_buoyancy_over_C0,
+                          sheet_buoyancy_over_C0=self.sheet_buoyancy_over_C0, contact_strength=self.contact_strength,
+                          contact_range=self.contact_range, contact_width=self.contact_width,
                           sheet_start=self.sheet.x0, sheet_end=self.sheet.x1,
                           patches=tuple(Patch(p.x0, p.x1) for p in self.patches))

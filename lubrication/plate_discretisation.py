@@ -193,7 +193,7 @@ class PlateDiscretisation:
             CR = sp.csr_matrix((np.ones(nf), (np.arange(nf), cr.ravel())), shape=(nf, self.n_chamber))
             B = self.model.B
             self.axes.append(dict(SL=SL.tocsr(), SR=SR.tocsr(), GWL=(GW @ (B * self.L4)).tocsr(), GP=GP.tocsr(),
-                                  DIV=DIV.tocsr(), CL=CL, CR=CR, edge=free, inner=inner))
+                                  GW0=GW.tocsr(), DIV=DIV.tocsr(), CL=CL, CR=CR, edge=free, inner=inner))
         self.lap_c = (sp.kron(_neumann_laplacian(self.Nx, dx), sp.identity(self.Ny))
                       + sp.kron(sp.identity(self.Nx), _neumann_laplacian(self.Ny, dx))).tocsr()
         self._build_pattern()
@@ -225,6 +225,8 @@ class PlateDiscretisation:
         hf, dh = 0.5 * (hL + hR), (hR - hL) / self.dx
         Gf = m.Ra * (2 * self.e * (self.sb - cf) * dh + (1 - self.e * hf) * dc)
         dW = ax["GWL"] @ h
+        if m.contact_strength > 0:   # the floor's disjoining pressure in the sheet's pressure: W = B lap^2 h - Pi(h)
+            dW = dW - ax["GW0"] @ self.contact_pressure(h)
         dP = ax["GP"] @ P
         edge, inner = ax["edge"], ax["inner"]
         qlo = -inner * mlo * (dP + dW) - edge * M * (dW - Gf)
@@ -248,6 +250,17 @@ class PlateDiscretisation:
         out[self.p_index] = rp
         out[self.c_index] = yp[self.c_index] - (m.D * (self.lap_c @ c) + self.reaction(c))
         return out
+
+    def contact_pressure(self, h, derivative=False):
+        """Pi(h) = -dU/dh of the floor's Morse repulsion (lubrication.kernels.contact_pressure, the 1D's), or
+        dPi/dh; 0 above contact_range."""
+        m = self.model
+        eps, r0, om = m.contact_strength, m.contact_range, m.contact_width
+        s = np.exp(-om * (np.minimum(h, r0) - r0))
+        on = h < r0
+        if derivative:
+            return np.where(on, -2.0 * eps * om * om * s * (2.0 * s - 1.0), 0.0)
+        return np.where(on, 2.0 * eps * om * s * (s - 1.0), 0.0)
 
     def reaction(self, c):
         m = self.model
@@ -301,6 +314,8 @@ class PlateDiscretisation:
             edge, inner = ax["edge"], ax["inner"]
             dPW, dPG, dWG = f["dP"] + f["dW"], f["dP"] + f["Gf"], f["dW"] - f["Gf"]
             SL, SR, GWL, GP, CL, CR, DIV = (ax[k] for k in ("SL", "SR", "GWL", "GP", "CL", "CR", "DIV"))
+            if m.contact_strength > 0:   # d(dW)/dh with the contact pressure
+                GWL = GWL - ax["GW0"] @ d(self.contact_pressure(h, derivative=True))
             qlo_h = (d(-inner * dPW * dmlo_a - edge * (dWG * dM_a - M * gam_L)) @ SL
                      + d(-inner * dPW * dmlo_b - edge * (dWG * dM_b - M * gam_R)) @ SR
                      - d(inner * mlo + edge * M) @ GWL)
@@ -335,7 +350,7 @@ class PlateDiscretisation:
         hc = sp.csr_matrix((ns, nc))
         hp = sp.csr_matrix((ns, ns))
         for ax in self.axes:
-            hh = hh + A(ax["DIV"]) @ (A(ax["SL"]) + A(ax["SR"]) + A(ax["GWL"]))
+            hh = hh + A(ax["DIV"]) @ (A(ax["SL"]) + A(ax["SR"]) + A(ax["GWL"]) + A(ax["GW0"]))
             hp = hp + A(ax["DIV"]) @ A(ax["GP"])
             hc = hc + A(ax["DIV"]) @ (A(ax["CL"]) + A(ax["CR"]))
         pp = hp + sp.identity(ns, format="csr")

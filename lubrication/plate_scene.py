@@ -32,7 +32,8 @@ TOP_KEYS = {"kind", "name", "description", "layout", "enzyme", "inputs", "time_s
             "solver"}
 INPUTS = ("numbers", "3d")   # the [model] numbers as given, or converted from the layout's 3D scene
 MODEL_KEYS = {f.name for f in fields(PlateModel)}
-NUMBER_KEYS = ("Ra", "B", "D", "Q", "h0_over_H", "cini_over_C0", "KM_over_C0", "width", "sheet_buoyancy_over_C0")
+NUMBER_KEYS = ("Ra", "B", "D", "Q", "h0_over_H", "cini_over_C0", "KM_over_C0", "width", "sheet_buoyancy_over_C0",
+               "contact_strength", "contact_range", "contact_width")
 
 
 @dataclass(frozen=True)
@@ -181,7 +182,8 @@ def plate_scene_from_config(cfg: dict) -> PlateScene:
     if inputs == "3d" and "layout" not in cfg:
         raise ValueError('inputs = "3d" needs layout = SCENE: the 3D scene whose box, sheet, rates and species '
                          'give the numbers')
-    given = sorted(k for k in NUMBER_KEYS if k in model_cfg and k not in ("width", "sheet_buoyancy_over_C0"))
+    given = sorted(k for k in NUMBER_KEYS if k in model_cfg and k not in ("width", "sheet_buoyancy_over_C0",
+               "contact_strength", "contact_range", "contact_width"))
     if inputs == "3d" and given:
         raise ValueError(f'inputs = "3d" takes the dimensionless numbers from the 3D scene {cfg["layout"]!r}; the '
                          f'scene also gives model.{given}: remove them, or use inputs = "numbers"')

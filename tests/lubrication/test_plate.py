@@ -59,13 +59,16 @@ def _random_state(d, rng):
     return y
 
 
+@pytest.mark.parametrize("contact", [0.0, 1e-3], ids=["no-contact", "contact"])
 @pytest.mark.parametrize("sheet", [Rect(0.25, 0.75, 0.25, 0.75), Rect(0.0, 0.75, 0.25, 1.0)],
                          ids=["free-edges", "two-walls"])
-def test_jacobian_is_exact(sheet):
+def test_jacobian_is_exact(sheet, contact):
     """The assembled Jacobian against central differences of the residual, at a random state, for free
-    edges and for edges on the chamber walls; and every nonzero inside the declared pattern."""
+    edges and for edges on the chamber walls, with and without the floor's contact (its range 0.99 puts
+    about half the random heights inside it); and every nonzero inside the declared pattern."""
     m = PlateModel(Ra=50.0, B=2.1e-4, sheet=sheet, patches=(Rect(0.375, 0.625, 0.375, 0.625),),
-                   sheet_buoyancy_over_C0=-0.4)   # the sheet's weight apart from c_ini: its own terms checked
+                   sheet_buoyancy_over_C0=-0.4,   # the sheet's weight apart from c_ini: its own terms checked
+                   contact_strength=contact, contact_range=0.99)
     d = PlateDiscretisation(m, 16)
     rng = np.random.default_rng(3)
     y, yp, cj = _random_state(d, rng), rng.standard_normal(d.size), 2.5
@@ -232,3 +235,5 @@ def test_a_weighted_sheet_with_no_drive_stays_flat():
     amp = [np.abs(sol.h[k] - 1.0).max() for k in range(sol.t.size)]
     assert amp[2] < amp[1] < amp[0] and amp[2] < 0.5 * amp[0]
     assert np.abs(sol.c).max() < 1e-15       # no source: the chamber stays at c = 0 to round-off
+
+
