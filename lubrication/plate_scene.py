@@ -25,6 +25,7 @@ from dataclasses import dataclass, field, fields
 
 from .options import SolverOptions
 from .plate import PlateModel, Rect
+from .scene_common import SceneRuns
 
 __all__ = ["PlateScene", "layout_from_3d", "plate_scene_from_config"]
 
@@ -37,7 +38,7 @@ NUMBER_KEYS = ("Ra", "B", "D", "Q", "h0_over_H", "cini_over_C0", "KM_over_C0", "
 
 
 @dataclass(frozen=True)
-class PlateScene:
+class PlateScene(SceneRuns):
     name: str
     description: str
     n: int
@@ -51,15 +52,6 @@ class PlateScene:
     def n_chamber(self) -> int:
         """Cells per chamber length (the 1D scenes' name for it)."""
         return self.n
-
-    @property
-    def model(self) -> PlateModel:
-        from .scene import only_model
-        return only_model(self)
-
-    @property
-    def time_scale(self) -> str:
-        return str(self.config.get("time_scale", "Ra"))
 
     @property
     def physical(self):

@@ -17,6 +17,7 @@ from chemomorph.config import parse_assignment
 from .model import Patch, SheetModel
 from .options import SolverOptions
 from .params import TIME_SCALES, PhysicalParameters
+from .scene_common import SceneRuns
 
 __all__ = ["Scene", "load_scene", "builtin_scenes"]
 
@@ -29,7 +30,7 @@ NUMBER_KEYS = ("Ra", "B", "D", "Q", "h0_over_H", "cini_over_C0", "KM_over_C0")
 
 
 @dataclass(frozen=True)
-class Scene:
+class Scene(SceneRuns):
     name: str
     description: str
     n_chamber: int
@@ -45,26 +46,10 @@ class Scene:
         return self.n_chamber
 
     @property
-    def model(self) -> SheetModel:
-        """The scene's model (a scene with a [sweep] has several: see ``runs``)."""
-        return only_model(self)
-
-    @property
-    def time_scale(self) -> str:
-        return str(self.config.get("time_scale", "Ra"))
-
-    @property
     def physical(self) -> PhysicalParameters:
         """The physical inputs behind the dimensionless numbers: the scene's [physical] table, else the
         Methods' list (Table 4, from which the built-in scenes take their numbers)."""
         return PhysicalParameters(**self.config.get("physical", {}))
-
-
-def only_model(scene):
-    if len(scene.runs) != 1:
-        raise ValueError(f"scene {scene.name!r} has {len(scene.runs)} runs ({[r[0] for r in scene.runs]}): "
-                         f"take one from scene.runs")
-    return scene.runs[0][1]
 
 
 def builtin_scenes() -> list[str]:
