@@ -237,3 +237,23 @@ def test_a_weighted_sheet_with_no_drive_stays_flat():
     assert np.abs(sol.c).max() < 1e-15       # no source: the chamber stays at c = 0 to round-off
 
 
+
+
+def test_the_floors_contact_pushes_the_sheet_out_of_its_layer():
+    """A dip of the sheet into the repulsive layer (h~ = 0.053 < contact_range 0.1), no drive: its bottom rises
+    faster with the contact than under bending alone (the disjoining pressure is repulsive), and a dip that stays
+    above the layer does not feel it."""
+    rates = {}
+    for depth in (0.97, 0.8):
+        for eps in (0.0, 1e-3):
+            m = PlateModel(Ra=0.0, B=2.1e-5, Q=0.0, sheet=Rect(0.25, 0.75, 0.25, 0.75), patches=(),
+                           contact_strength=eps, contact_range=0.1)
+            d = PlateDiscretisation(m, 32)
+            X, Y = np.meshgrid(d.x, d.y, indexing="ij")
+            h = 1.0 - depth * np.exp(-((X - 0.5) ** 2 + (Y - 0.5) ** 2) / 0.02)
+            ht, _ = d.rates(d.consistent(h, np.zeros((d.Nx, d.Ny))))
+            k = int(np.argmin(h))
+            rates[depth, eps] = (h.ravel()[k], ht[k])
+    (low, bare), (_, pushed) = rates[0.97, 0.0], rates[0.97, 1e-3]
+    assert low < 0.1 and pushed > 2 * bare > 0
+    assert rates[0.8, 1e-3][1] == rates[0.8, 0.0][1]     # above the layer (h~ = 0.24): no contact force
