@@ -57,6 +57,10 @@ def write_plate_solution(sol, model, scene, out: Path, plots: bool = True, netcd
                 solve_seconds=sol.stats["solve_seconds"], stats=sol.stats, model=asdict(model), n=scene.n,
                 times=list(scene.times), solver=asdict(scene.solver), config=scene.config, versions=_versions(),
                 sign_convention="eqn (24) with +Q (depletion grows where the enzyme works)")
+    if "layout" in scene.config:   # the sheet in the 3D words, on the layout scene's nodes (lubrication.plate_shape)
+        from .plate_shape import shape_of
+        meta["shape_3d_words"] = {f"{t:g}": shape_of(sol, scene.config["layout"], k)["label"]
+                                  for k, t in enumerate(sol.t)}
     write_text_atomic(out / "meta.json", dumps(meta))
     if netcdf:
         sol.to_netcdf(out / "solution.nc", model=model, scene=scene.name, n=scene.n)

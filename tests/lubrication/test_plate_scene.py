@@ -41,6 +41,7 @@ def test_cli_runs_a_plate_scene_and_writes_its_fields(tmp_path):
         assert np.abs(z["h"][-1] - 1).max() > 0
     meta = json.loads((out / "meta.json").read_text())
     assert meta["kind"] == "plate" and meta["status"] == "completed"
+    assert list(meta["shape_3d_words"]) == ["0", "0.001", "0.002"] and meta["shape_3d_words"]["0"] == "flat"
     import xarray as xr
     with xr.open_dataset(out / "solution.nc", engine="scipy") as ds:
         assert ds["h"].dims == ("t", "x", "y") and ds["c"].dims == ("t", "xc", "yc")
@@ -97,3 +98,34 @@ def test_a_plate_scene_takes_its_numbers_from_its_3d_scene(tmp_path):
         load_scene("fig2b-2d", ["inputs=3d"])
     with pytest.raises(ValueError, match="inputs = 'xyz' is not allowed"):
         load_scene("fig2b-2d", ["inputs=xyz"])
+
+
+def _plate_solution(h_of):
+    """A PlateSolution of the fig2b layout's sheet at n = 64 with h~ = h_of(x, y) (x, y in L) at one output."""
+    from lubrication.plate_solver import PlateSolution
+    lay = layout_from_3d("fig2b")
+    sheet, n = lay["sheet"], 64
+    x = (np.arange(round(sheet.x0 * n), round(sheet.x1 * n)) + 0.5) / n
+    y = (np.arange(round(sheet.y0 * n), round(sheet.y1 * n)) + 0.5) / n
+    X, Y = np.meshgrid(x, y, indexing="ij")
+    xc = (np.arange(n) + 0.5) / n
+    h = h_of(X, Y)[None]
+    return PlateSolution(t=np.array([0.01]), x=x, y=y, h=h, xc=xc, yc=xc, c=np.zeros((1, n, n)), P=np.zeros_like(h),
+                         status="completed", message="", stats={}), sheet
+
+
+@pytest.mark.parametrize("word, h_of", [
+    ("flat", lambda X, Y: np.ones_like(X)),
+    ("dome", lambda X, Y: 1.0 + 2.0 * np.clip(1 - ((X - 0.5) ** 2 + (Y - 0.5) ** 2) / 0.06, 0, None) ** 2),
+    ("bowl", lambda X, Y: 1.0 + 2.0 * np.clip(((X - 0.5) ** 2 + (Y - 0.5) ** 2) / 0.06 - 0.3, 0, None)),
+])
+def test_the_plate_sheet_is_named_in_the_3d_words(word, h_of):
+    """h~ on the 3D sheet's 16 x 16 nodes, named by fullsim.sheet.shape: a flat sheet, a raised centre over
+    corners at rest, raised corners over a centre at rest."""
+    from lubrication.plate_shape import node_positions, shape_of
+    sol, sheet = _plate_solution(h_of)
+    pos, nodes, r0, b0 = node_positions(sol, "fig2b")
+    assert nodes == (16, 16) and b0 == 1.5 and r0 == pytest.approx(3.6)
+    # the nodes span the 2D sheet (in dx: L = 40 dx)
+    assert pos[:, 0].min() == pytest.approx(sheet.x0 * 40) and pos[:, 0].max() == pytest.approx(sheet.x1 * 40)
+    assert shape_of(sol, "fig2b")["label"] == word
