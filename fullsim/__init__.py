@@ -13,6 +13,14 @@ The layers: the scene (``fullsim.scene``: TOML tables, every check before a step
 from .api import builtin_scenes, load_scene, shape_of
 from .engine import Simulation
 from .scene import run, setup_run
-from .sheet.shape import classify, label
 
 __all__ = ["Simulation", "builtin_scenes", "classify", "label", "load_scene", "run", "setup_run", "shape_of"]
+
+
+def __getattr__(name):
+    """classify and label of fullsim.sheet.shape, imported on first use (not with the package, so that
+    `python -m fullsim.sheet.shape` runs its module once)."""
+    if name in ("classify", "label"):
+        from .sheet import shape
+        return getattr(shape, name)
+    raise AttributeError(f"module 'fullsim' has no attribute {name!r}")
