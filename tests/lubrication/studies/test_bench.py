@@ -30,3 +30,18 @@ def test_fastest_picks_the_cheapest_run_within_the_error_level(tmp_path: Path):
     text = (tmp_path / "summary.md").read_text()
     assert "| 1e-03 | cvode-band | 1.0000 | cvode-band | 2.0 |" in text
     assert (tmp_path / "points.csv").exists() and (tmp_path / "work_precision.png").exists()
+
+
+def test_the_quick_bench_is_a_small_study_with_every_output(tmp_path: Path):
+    """bench --quick (once still running after 150 s): two cases, our three solvers and scipy's BDF, two
+    tolerances, and the same outputs as the full study; the spatial order comes from three grids."""
+    from lubrication.studies import bench
+    res = bench.run_bench(tmp_path, quick=True, log=lambda s: None)
+    pts = res["points"]
+    assert {p["case"] for p in pts} == {"fig6", "fig8"}
+    assert {p["method"] for p in pts} == {"cvode-band", "cvode-sparse", "ida-band", "scipy-bdf"}
+    assert {p["rtol"] for p in pts} == {1e-4, 1e-7} and len(pts) <= 16
+    assert all(p["repeats"] <= 2 for p in pts)
+    assert {r["case"] for r in res["spatial"]} <= {"fig6", "fig8"} and len(res["spatial"]) <= 4
+    assert all(p["err"] < 1e-2 for p in pts if p["rtol"] == 1e-7)
+    assert any(tmp_path.glob("*.md")) and any(tmp_path.glob("*.png"))
