@@ -346,8 +346,7 @@ def halo(fs, x, nx, ny, nz, px, py, pz):
     lbm.build_links, tests/fullsim/test_lbm.py)."""
     sy = nz + 2
     sx = (ny + 2) * sy
-    walls = not (px or py or pz)
-    if walls:
+    if not (px or py or pz):
         _halo_walls(fs, x, nx, ny, nz, sx, sy)
         return
     for i in range(1, 19):
@@ -355,16 +354,16 @@ def halo(fs, x, nx, ny, nz, px, py, pz):
         if (cx == 1 and x == 0) or (cx == -1 and x == nx - 1):
             for y in range(ny):
                 for z in range(nz):
-                    _ghost(fs, i, x, y, z, nx, ny, nz, px, py, pz, sx, sy, walls)
+                    _ghost(fs, i, x, y, z, nx, ny, nz, px, py, pz, sx, sy)
             continue
         if cy != 0:
             y = 0 if cy == 1 else ny - 1
             for z in range(nz):
-                _ghost(fs, i, x, y, z, nx, ny, nz, px, py, pz, sx, sy, walls)
+                _ghost(fs, i, x, y, z, nx, ny, nz, px, py, pz, sx, sy)
         if cz != 0:
             z = 0 if cz == 1 else nz - 1
             for y in range(ny):
-                _ghost(fs, i, x, y, z, nx, ny, nz, px, py, pz, sx, sy, walls)
+                _ghost(fs, i, x, y, z, nx, ny, nz, px, py, pz, sx, sy)
 
 
 @njit(cache=True)
@@ -392,13 +391,10 @@ def _halo_walls(fs, x, nx, ny, nz, sx, sy):
 
 
 @njit(cache=True, inline="always")
-def _ghost(fs, i, x, y, z, nx, ny, nz, px, py, pz, sx, sy, walls):
+def _ghost(fs, i, x, y, z, nx, ny, nz, px, py, pz, sx, sy):
     """The pull source of population i of fluid cell (x, y, z), if it is a ghost entry."""
     r = (x + 1) * sx + (y + 1) * sy + z + 1
     g = r - CX[i] * sx - CY[i] * sy - CZ[i]
-    if walls:
-        fs[i, g] = fs[OPPT[i], r]
-        return
     gx, gy, gz = x - CX[i], y - CY[i], z - CZ[i]
     ox, oy, oz = not 0 <= gx < nx, not 0 <= gy < ny, not 0 <= gz < nz
     if not (ox or oy or oz):
