@@ -12,8 +12,11 @@ above the sheet.  With g = H/h0 - h (the gap to the ceiling) and e = h0/H (docs/
     c_t = D lap c + Q (c_ini/C0 - c) / ((K_M + c_ini)/C0 - c) f(x, y)
 
 with P = p^+.  In one lateral dimension q^- + q^+ = 0 and the first four lines give eqn (23).
-Free sheet edges: h_nn = h_nnn = 0, p^+ = p^- (lap^2 h = 0) and no net flux through the edge
-(the fluid drawn under the edge leaves above it); no flux of c at the chamber walls.
+Beside the sheet (chamber = "whole") the chamber is one open layer of depth H: q = -(H/h0)^3 (grad P + Ra
+grad c), P the floor's pressure, 0 = div q.  Free sheet edges: h_nn = h_nnn = 0, p^+ = p^- (lap^2 h = 0),
+the pressure continuous into the open layer and the flux conserved; chamber = "edge_closure" instead has
+no net flux through the edge (the 1D closure: the fluid drawn under the edge leaves above it).  No flux
+of c or of fluid at the chamber walls.
 
 This module holds the model's parameters and their validation: no grids, no solvers.
 """
@@ -25,7 +28,9 @@ from dataclasses import dataclass, field
 
 from .model import DimensionlessNumbers, SheetModel, _finite_nonneg, _require, replace_checked
 
-__all__ = ["Rect", "PlateModel"]
+__all__ = ["Rect", "PlateModel", "CHAMBERS"]
+
+CHAMBERS = ("whole", "edge_closure")
 
 
 def _finite(name, v):
@@ -69,8 +74,12 @@ class PlateModel(DimensionlessNumbers):
     contact_strength: float = 0.0
     contact_range: float = 0.1
     contact_width: float = 40.0
+    # "whole": beside the sheet the chamber is one open layer of depth H with its own flux and buoyancy, the pressure
+    # continuous and the flux conserved at a free edge; "edge_closure": no net flux through a free edge (the 1D's)
+    chamber: str = "whole"
 
     def __post_init__(self):
+        _require(self.chamber in CHAMBERS, "chamber", f"one of {CHAMBERS}", self.chamber)
         for n in ("Ra", "B", "D", "Q", "cini_over_C0", "KM_over_C0", "contact_strength"):
             _finite_nonneg(n, getattr(self, n))
         for n in ("contact_range", "contact_width"):

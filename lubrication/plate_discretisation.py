@@ -128,9 +128,20 @@ class PlateDiscretisation:
         self.n_chamber, self.n_sheet = self.Nx * self.Ny, self.nx * self.ny
         self.c_index = np.arange(self.n_chamber)
         self.h_index = self.n_chamber + np.arange(self.n_sheet)
-        self.p_index = self.n_chamber + self.n_sheet + np.arange(self.n_sheet)
-        self.size = self.n_chamber + 2 * self.n_sheet
-        self.gauge = 0                       # the sheet cell whose P is 0
+        self.p_index = self.n_chamber + self.n_sheet + np.arange(self.n_chamber)
+        self.size = 2 * self.n_chamber + self.n_sheet
+        on = np.zeros((self.Nx, self.Ny), bool)
+        on[self.ia:ib, self.ja:jb] = True
+        self.on_sheet = on.ravel()           # chamber cells under the sheet
+        self.gauge = self.ia * self.Ny + self.ja   # the chamber cell (the sheet's first) whose P is 0
+        # the open chamber's conductance (H/h0)^3; 0 with the edge closure, whose P lives on the sheet only
+        self.whole = model.chamber == "whole"
+        self.O = model.ceiling ** 3 if self.whole else 0.0
+        pinned = np.zeros(self.n_chamber, bool)
+        pinned[self.gauge] = True
+        if not self.whole:
+            pinned |= ~self.on_sheet
+        self.pinned = pinned                 # P rows replaced by P = 0
         # a sheet edge on a chamber wall is a plane of symmetry (no flux through it); elsewhere free
         self.edge_kinds = {"x": tuple("wall" if i in (0, self.Nx) else "free" for i in (self.ia, ib)),
                            "y": tuple("wall" if j in (0, self.Ny) else "free" for j in (self.ja, jb))}
@@ -191,61 +202,143 @@ class PlateDiscretisation:
             nf = free.size
             CL = sp.csr_matrix((np.ones(nf), (np.arange(nf), cl.ravel())), shape=(nf, self.n_chamber))
             CR = sp.csr_matrix((np.ones(nf), (np.arange(nf), cr.ravel())), shape=(nf, self.n_chamber))
+            # the side of a free edge face that is open chamber: +1 on the right, -1 on the left
+            sJ = free * np.where(self.on_sheet[cr.ravel()], -1.0, 1.0)
             B = self.model.B
             self.axes.append(dict(SL=SL.tocsr(), SR=SR.tocsr(), GWL=(GW @ (B * self.L4)).tocsr(), GP=GP.tocsr(),
-                                  GW0=GW.tocsr(), DIV=DIV.tocsr(), CL=CL, CR=CR, edge=free, inner=inner))
+                                  GW0=GW.tocsr(), DIV=DIV.tocsr(), CL=CL, CR=CR, edge=free, inner=inner, sJ=sJ,
+                                  DIVC=((CL.T - CR.T) / dx).tocsr()))
+        self.open_faces = [self._open_faces(axis) for axis in ("x", "y")] if self.whole else []
         self.lap_c = (sp.kron(_neumann_laplacian(self.Nx, dx), sp.identity(self.Ny))
                       + sp.kron(sp.identity(self.Nx), _neumann_laplacian(self.Ny, dx))).tocsr()
         self._build_pattern()
 
+    def _open_faces(self, axis):
+        """The chamber's inner faces of `axis` away from the sheet (neither side under it): (CL, CR, DIVC)."""
+        Nx, Ny = self.Nx, self.Ny
+        if axis == "x":
+            f, j = np.meshgrid(np.arange(1, Nx), np.arange(Ny), indexing="ij")
+            cl, cr = (f - 1) * Ny + j, f * Ny + j
+        else:
+            i, g = np.meshgrid(np.arange(Nx), np.arange(1, Ny), indexing="ij")
+            cl, cr = i * Ny + g - 1, i * Ny + g
+        keep = ~(self.on_sheet[cl.ravel()] | self.on_sheet[cr.ravel()])
+        cl, cr = cl.ravel()[keep], cr.ravel()[keep]
+        nf = cl.size
+        CL = sp.csr_matrix((np.ones(nf), (np.arange(nf), cl)), shape=(nf, self.n_chamber))
+        CR = sp.csr_matrix((np.ones(nf), (np.arange(nf), cr)), shape=(nf, self.n_chamber))
+        return dict(CL=CL, CR=CR, DIVC=((CL.T - CR.T) / self.dx).tocsr())
+
     # ------------------------------------------------------------------ layout
     def initial_state(self) -> np.ndarray:
+        """The rest state h~ = 1, c~ = 0, no flow: P = 0 above the sheet, and beside it the floor's pressure
+        P = J = 2 Ra e b, the weight of the fluid under the sheet's level (0 with the edge closure)."""
         y = np.zeros(self.size)
         y[self.h_index] = 1.0
+        if self.whole:
+            y[self.p_index[~self.on_sheet]] = 2 * self.model.Ra * self.e * self.sb
         return y
 
     def unpack(self, Y):
-        """(h, c, P) from one state (size,) or a stack (n_t, size): h, P (.., nx, ny), c (.., Nx, Ny)."""
+        """(h, c, P) from one state (size,) or a stack (n_t, size): h (.., nx, ny), c and P (.., Nx, Ny)."""
         Y = np.asarray(Y)
         lead = Y.shape[:-1]
         return (Y[..., self.h_index].reshape(lead + (self.nx, self.ny)),
                 Y[..., self.c_index].reshape(lead + (self.Nx, self.Ny)),
-                Y[..., self.p_index].reshape(lead + (self.nx, self.ny)))
+                Y[..., self.p_index].reshape(lead + (self.Nx, self.Ny)))
 
     # ------------------------------------------------------------------ residual
-    def _faces(self, ax, h, c, P):
+    def _faces(self, ax, h, c, P, partials=False):
+        """The fluxes through the sheet's faces of one axis: q^- (qlo) and q^- + q^+ (qsum), and with
+        `partials` their derivatives in the face's local unknowns (hL, hR, cL, cR, PL, PR, dW).
+
+        Inner faces: q^- = -m^- (dP + dW), q^+ = -m^+ (dP + G).  A free edge face joins three half cells,
+        the two layers on the sheet's side and the open chamber (conductance O = (H/h0)^3) on the other, at
+        one pressure p_e (p^+ = p^- there).  The open side's P is the floor's pressure; at the edge it is
+        p^+ + J, J = 2 Ra e (b - c) h, the hydrostatic weight of the fluid under the sheet's level.  With
+        X = P_R - P_L - sJ J (both sides at the sheet's level), delta = 2/dx, A = m^- + m^+, S = A + O,
+        eliminating p_e from q^- + q^+ = q_open gives
+            q^- + q^+ = -O (A delta X + A Ra dc + m^- dW + m^+ G) / S,
+            q^-       = -m^- ((O delta X + O Ra dc - m^- dW - m^+ G) / S + dW);
+        O = 0 (the edge closure) leaves q^- + q^+ = 0 and q^- = -M (dW - G), 1/M = 1/m^- + 1/m^+."""
         m = self.model
+        dx, e, Ra, O = self.dx, self.e, m.Ra, self.O
         hL, hR = ax["SL"] @ h, ax["SR"] @ h
         gL, gR = self.G - hL, self.G - hR
         mlo = 2 * hL**2 * hR**2 / (hL + hR)
         mup = 2 * gL**2 * gR**2 / (gL + gR)
-        M = mlo * mup / (mlo + mup)
         cL, cR = ax["CL"] @ c, ax["CR"] @ c
-        cf, dc = 0.5 * (cL + cR), (cR - cL) / self.dx
-        hf, dh = 0.5 * (hL + hR), (hR - hL) / self.dx
-        Gf = m.Ra * (2 * self.e * (self.sb - cf) * dh + (1 - self.e * hf) * dc)
+        PL, PR = ax["CL"] @ P, ax["CR"] @ P
+        cf, dc = 0.5 * (cL + cR), (cR - cL) / dx
+        hf, dh = 0.5 * (hL + hR), (hR - hL) / dx
+        Gf = Ra * (2 * e * (self.sb - cf) * dh + (1 - e * hf) * dc)
         dW = ax["GWL"] @ h
         if m.contact_strength > 0:   # the floor's disjoining pressure in the sheet's pressure: W = B lap^2 h - Pi(h)
             dW = dW - ax["GW0"] @ self.contact_pressure(h)
-        dP = ax["GP"] @ P
-        edge, inner = ax["edge"], ax["inner"]
-        qlo = -inner * mlo * (dP + dW) - edge * M * (dW - Gf)
-        qsum = inner * (-mlo * (dP + dW) - mup * (dP + Gf))
-        return dict(hL=hL, hR=hR, gL=gL, gR=gR, mlo=mlo, mup=mup, M=M, cf=cf, dc=dc, hf=hf, dh=dh, Gf=Gf,
-                    dW=dW, dP=dP, qlo=qlo, qsum=qsum)
+        dP = (PR - PL) / dx
+        edge, inner, sJ = ax["edge"], ax["inner"], ax["sJ"]
+        J = 2 * Ra * e * (self.sb - cf) * hf
+        X = PR - PL - sJ * J
+        delta = 2.0 / dx
+        A = mlo + mup
+        S = A + O
+        N = A * delta * X + A * Ra * dc + mlo * dW + mup * Gf
+        K = O * delta * X + O * Ra * dc - mlo * dW - mup * Gf
+        qlo = inner * (-mlo * (dP + dW)) + edge * (-mlo * (K / S + dW))
+        qsum = inner * (-mlo * (dP + dW) - mup * (dP + Gf)) + edge * (-O * N / S)
+        f = dict(qlo=qlo, qsum=qsum)
+        if not partials:
+            return f
+        # d/d(intermediate) of each flux: mobilities, G, dc, dP, X, dW
+        z = np.zeros_like(qlo)
+        lo = dict(mlo=inner * -(dP + dW) + edge * (-(K / S + dW) - mlo * (-dW / S - K / S**2)),
+                  mup=edge * (-mlo * (-Gf / S - K / S**2)),
+                  Gf=edge * (mlo * mup / S), dc=edge * (-mlo * O * Ra / S), dP=inner * -mlo,
+                  X=edge * (-mlo * O * delta / S), dW=inner * -mlo + edge * (-mlo * (1 - mlo / S)))
+        sm = dict(mlo=inner * -(dP + dW) + edge * (-(O / S) * (delta * X + Ra * dc + dW) + O * N / S**2),
+                  mup=inner * -(dP + Gf) + edge * (-(O / S) * (delta * X + Ra * dc + Gf) + O * N / S**2),
+                  Gf=inner * -mup + edge * (-(O / S) * mup), dc=edge * (-(O / S) * A * Ra),
+                  dP=inner * -(mlo + mup), X=edge * (-(O / S) * A * delta),
+                  dW=inner * -mlo + edge * (-(O / S) * mlo))
+        a, b = hL, hR
+        s2 = (a + b) ** 2
+        dmlo = (2 * a * b**2 * (a + 2 * b) / s2, 2 * b * a**2 * (b + 2 * a) / s2)
+        t2 = (gL + gR) ** 2
+        dmup = (-2 * gL * gR**2 * (gL + 2 * gR) / t2, -2 * gR * gL**2 * (gR + 2 * gL) / t2)
+        gam = (-2 * Ra * e * (self.sb - cf) / dx - Ra * e * dc / 2,      # dG/dhL, dG/dhR
+               2 * Ra * e * (self.sb - cf) / dx - Ra * e * dc / 2)
+        kap = (-Ra * e * dh - Ra * (1 - e * hf) / dx,                   # dG/dcL, dG/dcR
+               -Ra * e * dh + Ra * (1 - e * hf) / dx)
+        dJ_h, dJ_c = Ra * e * (self.sb - cf), -Ra * e * hf              # dJ/dhL = dJ/dhR, dJ/dcL = dJ/dcR
+        for name, q in (("lo", lo), ("sum", sm)):
+            dXs = q["X"] * -sJ
+            f["d" + name] = dict(
+                hL=q["mlo"] * dmlo[0] + q["mup"] * dmup[0] + q["Gf"] * gam[0] + dXs * dJ_h,
+                hR=q["mlo"] * dmlo[1] + q["mup"] * dmup[1] + q["Gf"] * gam[1] + dXs * dJ_h,
+                cL=q["Gf"] * kap[0] - q["dc"] / dx + dXs * dJ_c,
+                cR=q["Gf"] * kap[1] + q["dc"] / dx + dXs * dJ_c,
+                PL=-q["dP"] / dx - q["X"], PR=q["dP"] / dx + q["X"], dW=q["dW"] + z)
+        return f
+
+    def _open_flux(self, of, c, P):
+        """q = -O (grad P + Ra grad c) through the open chamber's faces (the floor's pressure P)."""
+        return -self.O * ((of["CR"] @ P - of["CL"] @ P) + self.model.Ra * (of["CR"] @ c - of["CL"] @ c)) / self.dx
 
     def residual(self, y, yp, out=None):
-        """F(y, y') of the DAE: h' + div q^-, div(q^- + q^+) (P = 0 in the gauge cell), c' - (D lap c + R)."""
+        """F(y, y') of the DAE: h' + div q^-, div(q^- + q^+) over the chamber (P = 0 in the pinned cells),
+        c' - (D lap c + R)."""
         m = self.model
         c, h, P = y[self.c_index], y[self.h_index], y[self.p_index]
         out = np.empty(self.size) if out is None else out
         rh = np.array(yp[self.h_index], dtype=float)
-        rp = np.zeros(self.n_sheet)
+        rp = np.zeros(self.n_chamber)
         for ax in self.axes:
             f = self._faces(ax, h, c, P)
             rh += ax["DIV"] @ f["qlo"]
-            rp += ax["DIV"] @ f["qsum"]
-        rp[self.gauge] = P[self.gauge]
+            rp += ax["DIVC"] @ f["qsum"]
+        for of in self.open_faces:
+            rp += of["DIVC"] @ self._open_flux(of, c, P)
+        rp[self.pinned] = P[self.pinned]
         out[self.h_index] = rh
         out[self.p_index] = rp
         out[self.c_index] = yp[self.c_index] - (m.D * (self.lap_c @ c) + self.reaction(c))
@@ -285,62 +378,42 @@ class PlateDiscretisation:
 
     # ------------------------------------------------------------------ Jacobian
     def jacobian(self, y, cj) -> sp.csc_matrix:
-        """The exact dF/dy + cj dF/dy' (sparse, CSC)."""
+        """The exact dF/dy + cj dF/dy' (sparse, CSC): the faces' local derivatives (_faces) chained through
+        the fixed stencil operators."""
         m = self.model
         c, h, P = y[self.c_index], y[self.h_index], y[self.p_index]
         ns, nc = self.n_sheet, self.n_chamber
         Jhh = sp.identity(ns, format="csr") * cj
-        Jhp = sp.csr_matrix((ns, ns))
-        Jhc = sp.csr_matrix((ns, nc))
-        Jph, Jpp, Jpc = sp.csr_matrix((ns, ns)), sp.csr_matrix((ns, ns)), sp.csr_matrix((ns, nc))
+        Jhp, Jhc = sp.csr_matrix((ns, nc)), sp.csr_matrix((ns, nc))
+        Jph, Jpp, Jpc = sp.csr_matrix((nc, ns)), sp.csr_matrix((nc, nc)), sp.csr_matrix((nc, nc))
         d = sp.diags
         for ax in self.axes:
-            f = self._faces(ax, h, c, P)
-            a, b = f["hL"], f["hR"]
-            s2 = (a + b) ** 2
-            dmlo_a, dmlo_b = 2 * a * b**2 * (a + 2 * b) / s2, 2 * b * a**2 * (b + 2 * a) / s2
-            ga, gb = f["gL"], f["gR"]
-            t2 = (ga + gb) ** 2
-            dmup_a, dmup_b = -2 * ga * gb**2 * (ga + 2 * gb) / t2, -2 * gb * ga**2 * (gb + 2 * ga) / t2
-            mlo, mup, M = f["mlo"], f["mup"], f["M"]
-            S = (mlo + mup) ** 2
-            dM_a = (mup**2 * dmlo_a + mlo**2 * dmup_a) / S
-            dM_b = (mup**2 * dmlo_b + mlo**2 * dmup_b) / S
-            e, Ra, dx = self.e, m.Ra, self.dx
-            gam_L = -2 * Ra * e * (self.sb - f["cf"]) / dx - Ra * e * f["dc"] / 2   # dG/dhL
-            gam_R = 2 * Ra * e * (self.sb - f["cf"]) / dx - Ra * e * f["dc"] / 2    # dG/dhR
-            kap_L = -Ra * e * f["dh"] - Ra * (1 - e * f["hf"]) / dx                 # dG/dcL
-            kap_R = -Ra * e * f["dh"] + Ra * (1 - e * f["hf"]) / dx                 # dG/dcR
-            edge, inner = ax["edge"], ax["inner"]
-            dPW, dPG, dWG = f["dP"] + f["dW"], f["dP"] + f["Gf"], f["dW"] - f["Gf"]
-            SL, SR, GWL, GP, CL, CR, DIV = (ax[k] for k in ("SL", "SR", "GWL", "GP", "CL", "CR", "DIV"))
+            f = self._faces(ax, h, c, P, partials=True)
+            GWL = ax["GWL"]
             if m.contact_strength > 0:   # d(dW)/dh with the contact pressure
                 GWL = GWL - ax["GW0"] @ d(self.contact_pressure(h, derivative=True))
-            qlo_h = (d(-inner * dPW * dmlo_a - edge * (dWG * dM_a - M * gam_L)) @ SL
-                     + d(-inner * dPW * dmlo_b - edge * (dWG * dM_b - M * gam_R)) @ SR
-                     - d(inner * mlo + edge * M) @ GWL)
-            qlo_p = -d(inner * mlo) @ GP
-            qlo_c = d(edge * M * kap_L) @ CL + d(edge * M * kap_R) @ CR
-            qs_h = (d(inner * (-dPW * dmlo_a - dPG * dmup_a - mup * gam_L)) @ SL
-                    + d(inner * (-dPW * dmlo_b - dPG * dmup_b - mup * gam_R)) @ SR
-                    - d(inner * mlo) @ GWL)
-            qs_p = -d(inner * (mlo + mup)) @ GP
-            qs_c = -(d(inner * mup * kap_L) @ CL + d(inner * mup * kap_R) @ CR)
-            Jhh = Jhh + DIV @ qlo_h
-            Jhp = Jhp + DIV @ qlo_p
-            Jhc = Jhc + DIV @ qlo_c
-            Jph = Jph + DIV @ qs_h
-            Jpp = Jpp + DIV @ qs_p
-            Jpc = Jpc + DIV @ qs_c
-        g = self.gauge
-        keep = np.ones(ns)
-        keep[g] = 0.0
+            SL, SR, CL, CR = ax["SL"], ax["SR"], ax["CL"], ax["CR"]
+            for q, div, rows in (("dlo", ax["DIV"], "h"), ("dsum", ax["DIVC"], "p")):
+                g = f[q]
+                dq_h = d(g["hL"]) @ SL + d(g["hR"]) @ SR + d(g["dW"]) @ GWL
+                dq_c = d(g["cL"]) @ CL + d(g["cR"]) @ CR
+                dq_p = d(g["PL"]) @ CL + d(g["PR"]) @ CR
+                if rows == "h":
+                    Jhh, Jhc, Jhp = Jhh + div @ dq_h, Jhc + div @ dq_c, Jhp + div @ dq_p
+                else:
+                    Jph, Jpc, Jpp = Jph + div @ dq_h, Jpc + div @ dq_c, Jpp + div @ dq_p
+        for of in self.open_faces:
+            grad = (of["CR"] - of["CL"]) / self.dx
+            Jpp = Jpp - self.O * (of["DIVC"] @ grad)
+            Jpc = Jpc - self.O * m.Ra * (of["DIVC"] @ grad)
+        keep = (~self.pinned).astype(float)
+        pin = self.pinned.astype(float)
         Jph, Jpc = d(keep) @ Jph, d(keep) @ Jpc
-        Jpp = d(keep) @ Jpp + sp.csr_matrix(([1.0], ([g], [g])), shape=(ns, ns))
+        Jpp = d(keep) @ Jpp + d(pin)
         dR = m.Q * self.patch_fraction * (self.ci - self.kmci) / (self.kmci - c) ** 2
         Jcc = sp.identity(nc, format="csr") * cj - m.D * self.lap_c - d(dR)
-        zero_ch = sp.csr_matrix((nc, ns))
-        return sp.bmat([[Jcc, zero_ch, zero_ch], [Jhc, Jhh, Jhp], [Jpc, Jph, Jpp]], format="csc")
+        return sp.bmat([[Jcc, sp.csr_matrix((nc, ns)), sp.csr_matrix((nc, nc))], [Jhc, Jhh, Jhp], [Jpc, Jph, Jpp]],
+                       format="csc")
 
     def _build_pattern(self):
         """The Jacobian's structure, from the operators' structures (no cancellation can drop an entry)."""
@@ -348,14 +421,19 @@ class PlateDiscretisation:
         ns, nc = self.n_sheet, self.n_chamber
         hh = sp.identity(ns, format="csr")
         hc = sp.csr_matrix((ns, nc))
-        hp = sp.csr_matrix((ns, ns))
+        ph, pc = sp.csr_matrix((nc, ns)), sp.csr_matrix((nc, nc))
         for ax in self.axes:
-            hh = hh + A(ax["DIV"]) @ (A(ax["SL"]) + A(ax["SR"]) + A(ax["GWL"]) + A(ax["GW0"]))
-            hp = hp + A(ax["DIV"]) @ A(ax["GP"])
-            hc = hc + A(ax["DIV"]) @ (A(ax["CL"]) + A(ax["CR"]))
-        pp = hp + sp.identity(ns, format="csr")
+            face_h = A(ax["SL"]) + A(ax["SR"]) + A(ax["GWL"]) + A(ax["GW0"])
+            face_c = A(ax["CL"]) + A(ax["CR"])
+            hh = hh + A(ax["DIV"]) @ face_h
+            hc = hc + A(ax["DIV"]) @ face_c
+            ph = ph + A(ax["DIVC"]) @ face_h
+            pc = pc + A(ax["DIVC"]) @ face_c
+        for of in self.open_faces:
+            pc = pc + A(of["DIVC"]) @ (A(of["CL"]) + A(of["CR"]))
+        pp = pc + sp.identity(nc, format="csr")
         cc = sp.identity(nc, format="csr") + A(self.lap_c)
-        pat = sp.bmat([[cc, None, None], [hc, hh, hp], [hc, hh, pp]], format="csc")
+        pat = sp.bmat([[cc, None, None], [hc, hh, hc], [pc, ph, pp]], format="csc")
         pat.data[:] = 1.0
         pat.sum_duplicates()
         pat.sort_indices()

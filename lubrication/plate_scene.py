@@ -209,6 +209,8 @@ def plate_scene_from_config(cfg: dict) -> PlateScene:
     for k in ("patches", "masks"):
         if k in model_cfg:
             kw[k] = _rects(k, model_cfg[k])
+    if "chamber" in model_cfg:   # PlateModel names the allowed values
+        kw["chamber"] = model_cfg["chamber"]
     model = PlateModel(**kw)
     return PlateScene(name=str(cfg.get("name", "plate")), description=str(cfg.get("description", "")), n=n,
                       times=times, solver=solver, runs=(("run", model),),

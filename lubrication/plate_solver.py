@@ -28,8 +28,9 @@ __all__ = ["PlateSolution", "solve_plate"]
 
 @dataclass
 class PlateSolution:
-    """t [n_t]; x [nx], y [ny] sheet cell centres, h [n_t, nx, ny] and the pressure P [n_t, nx, ny];
-    xc [Nx], yc [Ny] chamber cell centres and c [n_t, Nx, Ny] (x, y in units of L).  ``status`` and
+    """t [n_t]; x [nx], y [ny] sheet cell centres and h [n_t, nx, ny]; xc [Nx], yc [Ny] chamber cell
+    centres, c [n_t, Nx, Ny] and the pressure P [n_t, Nx, Ny] (above the sheet on its cells, the floor's
+    beside it; 0 beside it with the edge closure) (x, y in units of L).  ``status`` and
     ``message`` as in lubrication.solution.Solution."""
 
     t: np.ndarray
@@ -81,7 +82,8 @@ class PlateSolution:
         import xarray as xr
 
         data = {"h": (("t", "x", "y"), self.h, {"long_name": "sheet height h/h0", "units": "1"}),
-                "P": (("t", "x", "y"), self.P, {"long_name": "pressure above the sheet (dimensionless)"}),
+                "P": (("t", "xc", "yc"), self.P, {"long_name": "pressure: above the sheet, the floor's beside it "
+                                                      "(dimensionless)"}),
                 "c": (("t", "xc", "yc"), self.c, {"long_name": "chamber concentration c/C0", "units": "1"})}
         coords = {"t": ("t", self.t, {"long_name": "time t~ (dimensionless)", "units": "1"}),
                   "x": ("x", self.x, {"long_name": "sheet cell centre x/L", "units": "1"}),

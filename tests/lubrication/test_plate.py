@@ -55,20 +55,22 @@ def _random_state(d, rng):
     y = d.initial_state()
     y[d.h_index] += 0.05 * rng.standard_normal(d.n_sheet)
     y[d.c_index] = 0.1 * rng.random(d.n_chamber)
-    y[d.p_index] = rng.standard_normal(d.n_sheet)
+    y[d.p_index] = rng.standard_normal(d.p_index.size)
     return y
 
 
+@pytest.mark.parametrize("chamber", ["whole", "edge_closure"])
 @pytest.mark.parametrize("contact", [0.0, 1e-3], ids=["no-contact", "contact"])
 @pytest.mark.parametrize("sheet", [Rect(0.25, 0.75, 0.25, 0.75), Rect(0.0, 0.75, 0.25, 1.0)],
                          ids=["free-edges", "two-walls"])
-def test_jacobian_is_exact(sheet, contact):
+def test_jacobian_is_exact(sheet, contact, chamber):
     """The assembled Jacobian against central differences of the residual, at a random state, for free
     edges and for edges on the chamber walls, with and without the floor's contact (its range 0.99 puts
-    about half the random heights inside it); and every nonzero inside the declared pattern."""
+    about half the random heights inside it), with the open chamber and with the edge closure; and every
+    nonzero inside the declared pattern."""
     m = PlateModel(Ra=50.0, B=2.1e-4, sheet=sheet, patches=(Rect(0.375, 0.625, 0.375, 0.625),),
                    sheet_buoyancy_over_C0=-0.4,   # the sheet's weight apart from c_ini: its own terms checked
-                   contact_strength=contact, contact_range=0.99)
+                   contact_strength=contact, contact_range=0.99, chamber=chamber)
     d = PlateDiscretisation(m, 16)
     rng = np.random.default_rng(3)
     y, yp, cj = _random_state(d, rng), rng.standard_normal(d.size), 2.5
@@ -257,3 +259,44 @@ def test_the_floors_contact_pushes_the_sheet_out_of_its_layer():
     (low, bare), (_, pushed) = rates[0.97, 0.0], rates[0.97, 1e-3]
     assert low < 0.1 and pushed > 2 * bare > 0
     assert rates[0.8, 1e-3][1] == rates[0.8, 0.0][1]     # above the layer (h~ = 0.24): no contact force
+
+
+@pytest.mark.parametrize("chamber", ["whole", "edge_closure"])
+def test_a_weighted_sheet_with_free_edges_rests_where_it_lies(chamber):
+    """No reaction, a sheet heavier than the solution with four free edges, at h~ = 1: no flow.  With the
+    open chamber this holds only if the floor's pressure beside the sheet carries the weight of the fluid
+    under the sheet's level (the edge's pressure continuity), so a wrong sign or factor there moves it."""
+    m = PlateModel(Ra=3.0, B=2.1e-7, Q=0.0, sheet=Rect(0.25, 0.75, 0.25, 0.75), patches=(),
+                   sheet_buoyancy_over_C0=-0.7, chamber=chamber)
+    d = PlateDiscretisation(m, 32)
+    y = d.initial_state()
+    J = 2 * m.Ra * m.h0_over_H * abs(m.sheet_buoyancy_over_C0)   # the edge's hydrostatic jump
+    flux_scale = max(d.O, 1.0) * (2 / d.dx) * J / d.dx           # a balance that misses it at one face
+    assert np.abs(d.residual(y, np.zeros(d.size))).max() < 1e-14 * flux_scale
+    sol = solve_plate(m, 32, [0.05, 0.2], TIGHT)
+    assert sol.status == "completed" and np.abs(sol.h - 1.0).max() < 1e-12
+
+
+def _edge_flux(d, y):
+    """The largest flux of both layers together through one face of the sheet's free edges."""
+    c, h, P = y[d.c_index], y[d.h_index], y[d.p_index]
+    return max(np.abs(ax["edge"] * d._faces(ax, h, c, P)["qsum"]).max() for ax in d.axes)
+
+
+def test_the_open_chamber_carries_flux_through_the_sheets_edges():
+    """A patch in one corner of a free square sheet.  With the edge closure no fluid crosses an edge; with the
+    open chamber it enters at some edges and leaves at others (the net is zero in both: the sheet's footprint
+    holds a fixed volume), circulating through the open layer."""
+    kw = dict(Ra=20.0, B=2.1e-5, Q=0.5, sheet=Rect(0.25, 0.75, 0.25, 0.75), patches=(Rect(0.25, 0.5, 0.25, 0.5),))
+    out = {}
+    for chamber in ("whole", "edge_closure"):
+        m = PlateModel(**kw, chamber=chamber)
+        d = PlateDiscretisation(m, 32)
+        sol = solve_plate(m, 32, [0.01], TIGHT)
+        assert sol.status == "completed"
+        y = d.consistent(sol.h[-1], sol.c[-1])
+        out[chamber] = (_edge_flux(d, y), sol.h[-1])
+    lower = max(np.abs(ax["edge"] * d._faces(ax, y[d.h_index], y[d.c_index], y[d.p_index])["qlo"]).max()
+                for ax in d.axes)                           # the lower layer's edge flux, for scale
+    assert out["edge_closure"][0] == 0.0
+    assert out["whole"][0] > 1e-2 * lower
