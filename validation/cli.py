@@ -55,6 +55,11 @@ def main(argv=None):
     pl.add_argument("--dt-factor", type=float, default=1.0,
                     help="the 3D time step in units of the paper's 1.67e-3 s (default 1)")
     pl.add_argument("--threads", type=int, default=1, help="numba threads of the 3D run (default 1)")
+    tw = sub.add_parser("twin", help="the plate model as the 3D's twin: the caption scenes' words in 2D and 3D")
+    tw.add_argument("--out", default="docs/results/validation/twin", help="output folder")
+    tw.add_argument("--scenes", nargs="+", default=None, help="caption scenes (default: the seven of the twin)")
+    tw.add_argument("--n", type=int, default=64, help="plate cells per chamber length (default 64)")
+    tw.add_argument("--results", default="docs/results", help="the 3D caption runs' folder")
     a = sub.add_parser("aspect", help="the lubrication limit: the Fig 6 pair at fixed H against the chamber length L")
     a.add_argument("--out", default="out/validation/aspect", help="output folder (default out/validation/aspect)")
     a.add_argument("--layout", choices=["fig6", "fig8"], default="fig6",
@@ -137,6 +142,17 @@ def main(argv=None):
         except ValueError as e:
             ap.error(str(e))
         print(Path(args.out, f"aspect_{args.layout}.md").read_text())
+        return 0
+    if args.command == "twin":
+        from .twin import TWIN_SCENES, run_twin
+        scenes = tuple(args.scenes or TWIN_SCENES)
+        bad = [s for s in scenes if s not in TWIN_SCENES]
+        if bad:
+            ap.error(f"--scenes {bad}: unknown; known {list(TWIN_SCENES)}")
+        if args.n < 8:
+            ap.error(f"--n = {args.n}; must be >= 8")
+        run_twin(Path(args.out), scenes, args.n, Path(args.results))
+        print(Path(args.out, "twin.md").read_text())
         return 0
     if args.command == "plate":
         from .plate_pairs import PLATE_PAIRS, run_plate_comparison
