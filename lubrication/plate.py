@@ -4,7 +4,7 @@ Unknowns (dimensionless as in eqns (23)-(24), x and y in units of the chamber le
 height h(x, y) on the sheet, the depletion c(x, y) on the whole chamber, and the pressure P(x, y)
 above the sheet.  With g = H/h0 - h (the gap to the ceiling) and e = h0/H (docs/lubrication-2d.md)::
 
-    p^- - p^+ = B lap^2 h                                   (the plate: bending pressure)
+    p^- - p^+ = B lap^2 h + w                               (the plate: bending pressure and its weight)
     q^- = -h^3 grad p^-,   q^+ = -g^3 (grad p^+ + G)        (the two layers' fluxes)
     G   = Ra ( 2 e (b - c) grad h + (1 - e h) grad c ),  b the sheet's buoyancy (c_ini/C0 unless given)
     h_t = -div q^-                                          (kinematic condition)
@@ -74,13 +74,16 @@ class PlateModel(DimensionlessNumbers):
     contact_strength: float = 0.0
     contact_range: float = 0.1
     contact_width: float = 40.0
+    # the sheet's weight per area as a normal load, p^- - p^+ = B lap^2 h + sheet_weight, over the pressure scale
+    # 12 mu L^2 / (tau h0^2); 0: a sheet of the solution's weight (the paper's)
+    sheet_weight: float = 0.0
     # "whole": beside the sheet the chamber is one open layer of depth H with its own flux and buoyancy, the pressure
     # continuous and the flux conserved at a free edge; "edge_closure": no net flux through a free edge (the 1D's)
     chamber: str = "whole"
 
     def __post_init__(self):
         _require(self.chamber in CHAMBERS, "chamber", f"one of {CHAMBERS}", self.chamber)
-        for n in ("Ra", "B", "D", "Q", "cini_over_C0", "KM_over_C0", "contact_strength"):
+        for n in ("Ra", "B", "D", "Q", "cini_over_C0", "KM_over_C0", "contact_strength", "sheet_weight"):
             _finite_nonneg(n, getattr(self, n))
         for n in ("contact_range", "contact_width"):
             v = getattr(self, n)

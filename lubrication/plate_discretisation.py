@@ -206,7 +206,8 @@ class PlateDiscretisation:
             sJ = free * np.where(self.on_sheet[cr.ravel()], -1.0, 1.0)
             B = self.model.B
             self.axes.append(dict(SL=SL.tocsr(), SR=SR.tocsr(), GWL=(GW @ (B * self.L4)).tocsr(), GP=GP.tocsr(),
-                                  GW0=GW.tocsr(), DIV=DIV.tocsr(), CL=CL, CR=CR, edge=free, inner=inner, sJ=sJ,
+                                  GW0=GW.tocsr(), GW0_ones=GW @ np.ones(GW.shape[1]), DIV=DIV.tocsr(), CL=CL, CR=CR,
+                                  edge=free, inner=inner, sJ=sJ,
                                   DIVC=((CL.T - CR.T) / dx).tocsr()))
         self.open_faces = [self._open_faces(axis) for axis in ("x", "y")] if self.whole else []
         self.lap_c = (sp.kron(_neumann_laplacian(self.Nx, dx), sp.identity(self.Ny))
@@ -235,6 +236,8 @@ class PlateDiscretisation:
         P = J = 2 Ra e b, the weight of the fluid under the sheet's level (0 with the edge closure)."""
         y = np.zeros(self.size)
         y[self.h_index] = 1.0
+        if self.model.sheet_weight > 0:   # the weight squeezes fluid out at the free edges: P from the balance
+            return self.consistent(np.ones((self.nx, self.ny)), np.zeros((self.Nx, self.Ny)))
         if self.whole:
             y[self.p_index[~self.on_sheet]] = 2 * self.model.Ra * self.e * self.sb
         return y
@@ -275,6 +278,8 @@ class PlateDiscretisation:
         dW = ax["GWL"] @ h
         if m.contact_strength > 0:   # the floor's disjoining pressure in the sheet's pressure: W = B lap^2 h - Pi(h)
             dW = dW - ax["GW0"] @ self.contact_pressure(h)
+        if m.sheet_weight > 0:       # W = B lap^2 h + w: uniform, it acts at the free edges (W = 0 on their faces)
+            dW = dW + m.sheet_weight * ax["GW0_ones"]
         dP = (PR - PL) / dx
         edge, inner, sJ = ax["edge"], ax["inner"], ax["sJ"]
         J = 2 * Ra * e * (self.sb - cf) * hf

@@ -33,8 +33,10 @@ TOP_KEYS = {"kind", "name", "description", "layout", "enzyme", "inputs", "time_s
             "solver"}
 INPUTS = ("numbers", "3d")   # the [model] numbers as given, or converted from the layout's 3D scene
 MODEL_KEYS = {f.name for f in fields(PlateModel)}
+CONTACT_3D = {"contact_strength": 1e-3, "contact_range": 0.95}   # inputs = "3d": the floor the 3D sheet rests on
+SHEET_SPEC_KEYS = ("nodes", "spacing_dx", "thickness", "excess_density")   # what the weight per area needs
 NUMBER_KEYS = ("Ra", "B", "D", "Q", "h0_over_H", "cini_over_C0", "KM_over_C0", "width", "sheet_buoyancy_over_C0",
-               "contact_strength", "contact_range", "contact_width")
+               "contact_strength", "contact_range", "contact_width", "sheet_weight")
 
 
 @dataclass(frozen=True)
@@ -175,7 +177,7 @@ def plate_scene_from_config(cfg: dict) -> PlateScene:
         raise ValueError('inputs = "3d" needs layout = SCENE: the 3D scene whose box, sheet, rates and species '
                          'give the numbers')
     given = sorted(k for k in NUMBER_KEYS if k in model_cfg and k not in ("width", "sheet_buoyancy_over_C0",
-               "contact_strength", "contact_range", "contact_width"))
+               "contact_strength", "contact_range", "contact_width", "sheet_weight"))
     if inputs == "3d" and given:
         raise ValueError(f'inputs = "3d" takes the dimensionless numbers from the 3D scene {cfg["layout"]!r}; the '
                          f'scene also gives model.{given}: remove them, or use inputs = "numbers"')
@@ -199,6 +201,16 @@ def plate_scene_from_config(cfg: dict) -> PlateScene:
         from fullsim.scene import load_scene as load_3d
         excess = float(load_3d(cfg["layout"])["sheet"]["excess_density"])
         kw["sheet_buoyancy_over_C0"] = -excess / (phys.rho * phys.beta * phys.concentration_scale)
+        # and its weight per area, excess g thickness, as a normal load over the pressure scale 12 mu L^2 / (tau h0^2)
+        from fullsim.sheet.spec import G as gravity
+        from fullsim.sheet.spec import parse_sheet
+        sheet_cfg = load_3d(cfg["layout"])["sheet"]
+        thickness = parse_sheet({k: v for k, v in sheet_cfg.items() if k in SHEET_SPEC_KEYS}).thickness
+        p_scale = 12 * phys.mu * phys.L**2 / (phys.time_scale(ts) * phys.h0**2)
+        kw["sheet_weight"] = excess * gravity * thickness / p_scale
+        # the 3D sheet rests on the floor's contact at h0 (wall_r0_dx): the same floor under the plate, its
+        # repulsion from just below h~ = 1; chosen so the weight presses it in by under 1 % of h0
+        kw.update(contact_strength=CONTACT_3D["contact_strength"], contact_range=CONTACT_3D["contact_range"])
         extra["physical_from_3d"] = asdict(phys)
     for k in NUMBER_KEYS:
         if k in model_cfg:

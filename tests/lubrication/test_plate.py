@@ -70,7 +70,7 @@ def test_jacobian_is_exact(sheet, contact, chamber):
     nonzero inside the declared pattern."""
     m = PlateModel(Ra=50.0, B=2.1e-4, sheet=sheet, patches=(Rect(0.375, 0.625, 0.375, 0.625),),
                    sheet_buoyancy_over_C0=-0.4,   # the sheet's weight apart from c_ini: its own terms checked
-                   contact_strength=contact, contact_range=0.99, chamber=chamber)
+                   contact_strength=contact, contact_range=0.99, chamber=chamber, sheet_weight=0.3)
     d = PlateDiscretisation(m, 16)
     rng = np.random.default_rng(3)
     y, yp, cj = _random_state(d, rng), rng.standard_normal(d.size), 2.5
@@ -300,3 +300,34 @@ def test_the_open_chamber_carries_flux_through_the_sheets_edges():
                 for ax in d.axes)                           # the lower layer's edge flux, for scale
     assert out["edge_closure"][0] == 0.0
     assert out["whole"][0] > 1e-2 * lower
+
+
+def test_a_heavy_sheet_sinks_from_its_free_edges():
+    """The sheet's weight as a normal load, no drive: with four free edges the fluid is squeezed out at the
+    edges, so the edges sink first (below the centre) and the volume under the sheet falls; a sheet that spans
+    the chamber (no free edge) carries the same weight on its pressure jump and does not move."""
+    kw = dict(Ra=1.0, B=2.1e-6, Q=0.0, patches=(), sheet_weight=1e-3)
+    m = PlateModel(**kw, sheet=Rect(0.25, 0.75, 0.25, 0.75))
+    sol = solve_plate(m, 32, [0.01, 0.02], TIGHT)
+    assert sol.status == "completed"
+    h = sol.h[-1]
+    edge, centre = h[0, h.shape[1] // 2], h[h.shape[0] // 2, h.shape[1] // 2]
+    assert edge < 1.0 and edge < centre
+    assert sol.h[2].mean() < sol.h[1].mean() < 1.0
+    span = PlateModel(**kw, sheet=Rect(0.0, 1.0, 0.0, 1.0))
+    still = solve_plate(span, 32, [0.01, 0.02], TIGHT)
+    assert still.status == "completed" and np.abs(still.h - 1.0).max() < 1e-12
+
+
+def test_a_heavy_sheet_rests_on_the_floor_at_its_contact_height():
+    """A sheet with its weight w as a load and the floor's Morse repulsion, no drive: it sinks onto the floor
+    and rests, flat, where the disjoining pressure carries the weight, 2 eps om s (s - 1) = w with
+    s = exp(om (r0 - h)): h = r0 - ln((1 + sqrt(1 + 2 w / (eps om))) / 2) / om, whatever its start."""
+    w, eps, r0, om = 0.1, 0.1, 0.5, 40.0
+    m = PlateModel(Ra=1.0, B=2.1e-5, Q=0.0, patches=(), sheet_weight=w, sheet=Rect(0.25, 0.75, 0.25, 0.75),
+                   contact_strength=eps, contact_range=r0, contact_width=om)
+    sol = solve_plate(m, 16, [1.0, 3.0], TIGHT)
+    assert sol.status == "completed"
+    rest = r0 - np.log((1 + np.sqrt(1 + 2 * w / (eps * om))) / 2) / om
+    assert r0 - rest > 1e-4                                   # it is pressed into the layer, measurably
+    np.testing.assert_allclose(sol.h[-1], rest, rtol=0, atol=1e-3 * (r0 - rest))
