@@ -158,9 +158,24 @@ def main(argv=None) -> int:
     s = sub.add_parser("stability", help="stiff and extreme cases suite")
     s.add_argument("--out", type=Path, default=Path("out/stability"))
     s.add_argument("--quick", action="store_true")
+    d = sub.add_parser("design", help="inverse design: the patch layout (and free keys) that make a target h~",
+                       description="Search the patch layout of a 1D scene (and the --free keys) whose sheet at the "
+                                   "scene's t_end matches --target; DIR/design.json, design.toml, design.png.")
+    d.add_argument("scene", help="a built-in 1D scene or a TOML path (its t_end is the target's time)")
+    d.add_argument("--target", type=Path, required=True, help="FILE.npz with h and x on the scene's sheet grid")
+    d.add_argument("--out", type=Path, required=True)
+    d.add_argument("--patches", type=int, default=1, help="number of patches (1-8, default 1)")
+    d.add_argument("--free", action="append", default=[], metavar="KEY=LO:HI", help="a free model key and bounds")
+    d.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a scene override")
+    d.add_argument("--seed", type=int, default=0)
+    d.add_argument("--maxiter", type=int, default=60, help="differential evolution's generations (default 60)")
+    d.add_argument("--goal", type=float, default=1e-3, help="stop the global search at this rms (default 1e-3)")
     args = ap.parse_args(argv)
 
     try:
+        if args.cmd == "design":
+            from .design_cli import main as design_main
+            return design_main(args)
         if args.cmd == "run":
             from chemomorph.io import check_out_dir
 
