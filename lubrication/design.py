@@ -206,8 +206,6 @@ def scene_toml(config: dict, result: DesignResult, name: str) -> str:
 
 
 def figure(x, target, design_h, result: DesignResult, path):
-    import matplotlib
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     ax.plot(x, target - 1.0, "k-", lw=2, label="target")

@@ -4,8 +4,6 @@ from __future__ import annotations
 import json
 import sys
 
-import numpy as np
-
 from chemomorph.io import check_out_dir, write_text_atomic
 
 

@@ -265,7 +265,7 @@ class PlateDiscretisation:
             q^-       = -m^- ((O delta X + O Ra dc - m^- dW - m^+ G) / S + dW);
         O = 0 (the edge closure) leaves q^- + q^+ = 0 and q^- = -M (dW - G), 1/M = 1/m^- + 1/m^+."""
         m = self.model
-        dx, e, Ra, O = self.dx, self.e, m.Ra, self.O
+        dx, e, Ra, Oo = self.dx, self.e, m.Ra, self.O
         hL, hR = ax["SL"] @ h, ax["SR"] @ h
         gL, gR = self.G - hL, self.G - hR
         mlo = 2 * hL**2 * hR**2 / (hL + hR)
@@ -286,11 +286,11 @@ class PlateDiscretisation:
         X = PR - PL - sJ * J
         delta = 2.0 / dx
         A = mlo + mup
-        S = A + O
+        S = A + Oo
         N = A * delta * X + A * Ra * dc + mlo * dW + mup * Gf
-        K = O * delta * X + O * Ra * dc - mlo * dW - mup * Gf
+        K = Oo * delta * X + Oo * Ra * dc - mlo * dW - mup * Gf
         qlo = inner * (-mlo * (dP + dW)) + edge * (-mlo * (K / S + dW))
-        qsum = inner * (-mlo * (dP + dW) - mup * (dP + Gf)) + edge * (-O * N / S)
+        qsum = inner * (-mlo * (dP + dW) - mup * (dP + Gf)) + edge * (-Oo * N / S)
         f = dict(qlo=qlo, qsum=qsum)
         if not partials:
             return f
@@ -298,13 +298,13 @@ class PlateDiscretisation:
         z = np.zeros_like(qlo)
         lo = dict(mlo=inner * -(dP + dW) + edge * (-(K / S + dW) - mlo * (-dW / S - K / S**2)),
                   mup=edge * (-mlo * (-Gf / S - K / S**2)),
-                  Gf=edge * (mlo * mup / S), dc=edge * (-mlo * O * Ra / S), dP=inner * -mlo,
-                  X=edge * (-mlo * O * delta / S), dW=inner * -mlo + edge * (-mlo * (1 - mlo / S)))
-        sm = dict(mlo=inner * -(dP + dW) + edge * (-(O / S) * (delta * X + Ra * dc + dW) + O * N / S**2),
-                  mup=inner * -(dP + Gf) + edge * (-(O / S) * (delta * X + Ra * dc + Gf) + O * N / S**2),
-                  Gf=inner * -mup + edge * (-(O / S) * mup), dc=edge * (-(O / S) * A * Ra),
-                  dP=inner * -(mlo + mup), X=edge * (-(O / S) * A * delta),
-                  dW=inner * -mlo + edge * (-(O / S) * mlo))
+                  Gf=edge * (mlo * mup / S), dc=edge * (-mlo * Oo * Ra / S), dP=inner * -mlo,
+                  X=edge * (-mlo * Oo * delta / S), dW=inner * -mlo + edge * (-mlo * (1 - mlo / S)))
+        sm = dict(mlo=inner * -(dP + dW) + edge * (-(Oo / S) * (delta * X + Ra * dc + dW) + Oo * N / S**2),
+                  mup=inner * -(dP + Gf) + edge * (-(Oo / S) * (delta * X + Ra * dc + Gf) + Oo * N / S**2),
+                  Gf=inner * -mup + edge * (-(Oo / S) * mup), dc=edge * (-(Oo / S) * A * Ra),
+                  dP=inner * -(mlo + mup), X=edge * (-(Oo / S) * A * delta),
+                  dW=inner * -mlo + edge * (-(Oo / S) * mlo))
         a, b = hL, hR
         s2 = (a + b) ** 2
         dmlo = (2 * a * b**2 * (a + 2 * b) / s2, 2 * b * a**2 * (b + 2 * a) / s2)
