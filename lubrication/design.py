@@ -135,6 +135,7 @@ class Design1D:
         return self.model.replace(patches=tuple(Patch(a, b) for a, b in patches), **free)
 
     def model_for_result(self, result: DesignResult):
+        """The scene's model with a result's patches and free values."""
         from .model import Patch
         return self.model.replace(patches=tuple(Patch(a, b) for a, b in result.patches), **result.free)
 
@@ -149,6 +150,7 @@ class Design1D:
         return sol.h[-1] if sol.success else None
 
     def objective(self, z) -> float:
+        """RMS of h~ - h~_target over the RMS of h~_target - 1 for the unknowns z (FAILED if the solve fails)."""
         h = self.sheet(z)
         if h is None:
             return FAILED

@@ -89,6 +89,7 @@ def _branch_window_3d(folder: Path, param: str) -> dict:
 
 
 def run_twin(out: Path, scenes=TWIN_SCENES, n: int = 64, results: Path = Path("docs/results")) -> dict:
+    """Every scene's twin entry and the branches' 3D points; writes out/twin.json and out/twin.md."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     data = {"n": n, "scenes": {}, "branches": {}}
