@@ -169,7 +169,6 @@ class PlateDiscretisation:
             return G.tocsr() / dx
 
         grad_w = lambda n: face_diff(n, 2.0)   # noqa: E731  ghost W = -W at the edges
-        grad_p = lambda n: face_diff(n, 0.0)   # noqa: E731  interior faces only
 
         def div(n):      # (n, n+1): cells from faces
             return (_band(n, n + 1, [1], [1.0]) - _band(n, n + 1, [0], [1.0])) / dx
@@ -186,7 +185,7 @@ class PlateDiscretisation:
             if axis == "x":
                 SL = sp.kron(_band(nx + 1, nx + 4, [1], [1.0]), sel(ny)) @ E
                 SR = sp.kron(_band(nx + 1, nx + 4, [2], [1.0]), sel(ny)) @ E
-                GW, GP, DIV = sp.kron(grad_w(nx), Iy), sp.kron(grad_p(nx), Iy), sp.kron(div(nx), Iy)
+                GW, DIV = sp.kron(grad_w(nx), Iy), sp.kron(div(nx), Iy)
                 free, inner = (np.kron(v, np.ones(ny)) for v in edge(nx, self.edge_kinds["x"]))
                 f, j = np.meshgrid(np.arange(nx + 1), np.arange(ny), indexing="ij")
                 cl = np.clip(self.ia + f - 1, 0, self.Nx - 1) * self.Ny + self.ja + j
@@ -194,7 +193,7 @@ class PlateDiscretisation:
             else:
                 SL = sp.kron(sel(nx), _band(ny + 1, ny + 4, [1], [1.0])) @ E
                 SR = sp.kron(sel(nx), _band(ny + 1, ny + 4, [2], [1.0])) @ E
-                GW, GP, DIV = sp.kron(Ix, grad_w(ny)), sp.kron(Ix, grad_p(ny)), sp.kron(Ix, div(ny))
+                GW, DIV = sp.kron(Ix, grad_w(ny)), sp.kron(Ix, div(ny))
                 free, inner = (np.kron(np.ones(nx), v) for v in edge(ny, self.edge_kinds["y"]))
                 i, g = np.meshgrid(np.arange(nx), np.arange(ny + 1), indexing="ij")
                 cl = (self.ia + i) * self.Ny + np.clip(self.ja + g - 1, 0, self.Ny - 1)
@@ -205,17 +204,18 @@ class PlateDiscretisation:
             # the side of a free edge face that is open chamber: +1 on the right, -1 on the left
             sJ = free * np.where(self.on_sheet[cr.ravel()], -1.0, 1.0)
             B = self.model.B
-            self.axes.append(dict(SL=SL.tocsr(), SR=SR.tocsr(), GWL=(GW @ (B * self.L4)).tocsr(), GP=GP.tocsr(),
+            self.axes.append(dict(SL=SL.tocsr(), SR=SR.tocsr(), GWL=(GW @ (B * self.L4)).tocsr(),
                                   GW0=GW.tocsr(), GW0_ones=GW @ np.ones(GW.shape[1]), DIV=DIV.tocsr(), CL=CL, CR=CR,
                                   edge=free, inner=inner, sJ=sJ,
                                   DIVC=((CL.T - CR.T) / dx).tocsr()))
-        self.open_faces = [self._open_faces(axis) for axis in ("x", "y")] if self.whole else []
+        # the open layer's div(grad .) over its faces away from the sheet (both axes): q = -O (grad P + Ra grad c)
+        self.open_lap = (self._open_lap("x") + self._open_lap("y")).tocsr() if self.whole else None
         self.lap_c = (sp.kron(_neumann_laplacian(self.Nx, dx), sp.identity(self.Ny))
                       + sp.kron(sp.identity(self.Nx), _neumann_laplacian(self.Ny, dx))).tocsr()
         self._build_pattern()
 
-    def _open_faces(self, axis):
-        """The chamber's inner faces of `axis` away from the sheet (neither side under it): (CL, CR, DIVC)."""
+    def _open_lap(self, axis):
+        """div(grad .) through the chamber's inner faces of `axis` away from the sheet (neither side under it)."""
         Nx, Ny = self.Nx, self.Ny
         if axis == "x":
             f, j = np.meshgrid(np.arange(1, Nx), np.arange(Ny), indexing="ij")
@@ -228,7 +228,7 @@ class PlateDiscretisation:
         nf = cl.size
         CL = sp.csr_matrix((np.ones(nf), (np.arange(nf), cl)), shape=(nf, self.n_chamber))
         CR = sp.csr_matrix((np.ones(nf), (np.arange(nf), cr)), shape=(nf, self.n_chamber))
-        return dict(CL=CL, CR=CR, DIVC=((CL.T - CR.T) / self.dx).tocsr())
+        return ((CL.T - CR.T) @ (CR - CL) / self.dx**2).tocsr()
 
     # ------------------------------------------------------------------ layout
     def initial_state(self) -> np.ndarray:
@@ -295,7 +295,6 @@ class PlateDiscretisation:
         if not partials:
             return f
         # d/d(intermediate) of each flux: mobilities, G, dc, dP, X, dW
-        z = np.zeros_like(qlo)
         lo = dict(mlo=inner * -(dP + dW) + edge * (-(K / S + dW) - mlo * (-dW / S - K / S**2)),
                   mup=edge * (-mlo * (-Gf / S - K / S**2)),
                   Gf=edge * (mlo * mup / S), dc=edge * (-mlo * Oo * Ra / S), dP=inner * -mlo,
@@ -322,12 +321,8 @@ class PlateDiscretisation:
                 hR=q["mlo"] * dmlo[1] + q["mup"] * dmup[1] + q["Gf"] * gam[1] + dXs * dJ_h,
                 cL=q["Gf"] * kap[0] - q["dc"] / dx + dXs * dJ_c,
                 cR=q["Gf"] * kap[1] + q["dc"] / dx + dXs * dJ_c,
-                PL=-q["dP"] / dx - q["X"], PR=q["dP"] / dx + q["X"], dW=q["dW"] + z)
+                PL=-q["dP"] / dx - q["X"], PR=q["dP"] / dx + q["X"], dW=q["dW"])
         return f
-
-    def _open_flux(self, of, c, P):
-        """q = -O (grad P + Ra grad c) through the open chamber's faces (the floor's pressure P)."""
-        return -self.O * ((of["CR"] @ P - of["CL"] @ P) + self.model.Ra * (of["CR"] @ c - of["CL"] @ c)) / self.dx
 
     def residual(self, y, yp, out=None):
         """F(y, y') of the DAE: h' + div q^-, div(q^- + q^+) over the chamber (P = 0 in the pinned cells),
@@ -341,8 +336,8 @@ class PlateDiscretisation:
             f = self._faces(ax, h, c, P)
             rh += ax["DIV"] @ f["qlo"]
             rp += ax["DIVC"] @ f["qsum"]
-        for of in self.open_faces:
-            rp += of["DIVC"] @ self._open_flux(of, c, P)
+        if self.whole:   # the open layer: div q, q = -O (grad P + Ra grad c), P the floor's pressure
+            rp -= self.O * (self.open_lap @ (P + m.Ra * c))
         rp[self.pinned] = P[self.pinned]
         out[self.h_index] = rh
         out[self.p_index] = rp
@@ -407,10 +402,9 @@ class PlateDiscretisation:
                     Jhh, Jhc, Jhp = Jhh + div @ dq_h, Jhc + div @ dq_c, Jhp + div @ dq_p
                 else:
                     Jph, Jpc, Jpp = Jph + div @ dq_h, Jpc + div @ dq_c, Jpp + div @ dq_p
-        for of in self.open_faces:
-            grad = (of["CR"] - of["CL"]) / self.dx
-            Jpp = Jpp - self.O * (of["DIVC"] @ grad)
-            Jpc = Jpc - self.O * m.Ra * (of["DIVC"] @ grad)
+        if self.whole:
+            Jpp = Jpp - self.O * self.open_lap
+            Jpc = Jpc - self.O * m.Ra * self.open_lap
         keep = (~self.pinned).astype(float)
         pin = self.pinned.astype(float)
         Jph, Jpc = d(keep) @ Jph, d(keep) @ Jpc
@@ -434,8 +428,8 @@ class PlateDiscretisation:
             hc = hc + A(ax["DIV"]) @ face_c
             ph = ph + A(ax["DIVC"]) @ face_h
             pc = pc + A(ax["DIVC"]) @ face_c
-        for of in self.open_faces:
-            pc = pc + A(of["DIVC"]) @ (A(of["CL"]) + A(of["CR"]))
+        if self.whole:
+            pc = pc + A(self.open_lap)
         pp = pc + sp.identity(nc, format="csr")
         cc = sp.identity(nc, format="csr") + A(self.lap_c)
         pat = sp.bmat([[cc, None, None], [hc, hh, hc], [pc, ph, pp]], format="csc")
