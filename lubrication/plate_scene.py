@@ -33,8 +33,9 @@ TOP_KEYS = {"kind", "name", "description", "layout", "enzyme", "inputs", "time_s
             "solver"}
 INPUTS = ("numbers", "3d")   # the [model] numbers as given, or converted from the layout's 3D scene
 MODEL_KEYS = {f.name for f in fields(PlateModel)}
-CONTACT_3D = {"contact_strength": 1e-3, "contact_range": 0.95}   # inputs = "3d": the floor the 3D sheet rests on
-SHEET_SPEC_KEYS = ("nodes", "spacing_dx", "thickness", "excess_density")   # what the weight per area needs
+# inputs = "3d": the floor the 3D sheet rests on at h0 (wall_r0_dx), its repulsion from just below h~ = 1;
+# tuned: the 3D sheet's weight presses it in by 0.2 % of h0 (docs/results/2026-12-22-twin.md)
+CONTACT_3D = {"contact_strength": 1e-3, "contact_range": 0.95}
 NUMBER_KEYS = ("Ra", "B", "D", "Q", "h0_over_H", "cini_over_C0", "KM_over_C0", "width", "sheet_buoyancy_over_C0",
                "contact_strength", "contact_range", "contact_width", "sheet_weight")
 
@@ -199,17 +200,15 @@ def plate_scene_from_config(cfg: dict) -> PlateScene:
         kw.update(numbers)
         # the 3D sheet's weight: excess_density heavier than the solution, as a (negative) buoyancy over C0
         from fullsim.scene import load_scene as load_3d
-        excess = float(load_3d(cfg["layout"])["sheet"]["excess_density"])
-        kw["sheet_buoyancy_over_C0"] = -excess / (phys.rho * phys.beta * phys.concentration_scale)
-        # and its weight per area, excess g thickness, as a normal load over the pressure scale 12 mu L^2 / (tau h0^2)
+        from fullsim.sheet.section import OUTPUT_KEYS
         from fullsim.sheet.spec import G as gravity
         from fullsim.sheet.spec import parse_sheet
-        sheet_cfg = load_3d(cfg["layout"])["sheet"]
-        thickness = parse_sheet({k: v for k, v in sheet_cfg.items() if k in SHEET_SPEC_KEYS}).thickness
+        sheet = parse_sheet({k: v for k, v in load_3d(cfg["layout"])["sheet"].items() if k not in OUTPUT_KEYS})
+        excess = float(sheet.excess_density)
+        kw["sheet_buoyancy_over_C0"] = -excess / (phys.rho * phys.beta * phys.concentration_scale)
+        # and its weight per area, excess g thickness, as a normal load over the pressure scale 12 mu L^2 / (tau h0^2)
         p_scale = 12 * phys.mu * phys.L**2 / (phys.time_scale(ts) * phys.h0**2)
-        kw["sheet_weight"] = excess * gravity * thickness / p_scale
-        # the 3D sheet rests on the floor's contact at h0 (wall_r0_dx): the same floor under the plate, its
-        # repulsion from just below h~ = 1; chosen so the weight presses it in by under 1 % of h0
+        kw["sheet_weight"] = excess * gravity * sheet.thickness / p_scale
         kw.update(contact_strength=CONTACT_3D["contact_strength"], contact_range=CONTACT_3D["contact_range"])
         extra["physical_from_3d"] = asdict(phys)
     for k in NUMBER_KEYS:
