@@ -97,15 +97,12 @@ class Design1D:
 
     def __init__(self, model, n: int, t_end: float, target: np.ndarray, n_patches: int = 1, free=None,
                  options=None):
-        from .discretisation import Discretisation
         if not (isinstance(n_patches, int) and 1 <= n_patches <= 8):
             raise ValueError(f"--patches = {n_patches!r}: allowed 1 .. 8")
         self.model, self.n, self.t_end, self.options = model, n, float(t_end), options
         self.target = np.asarray(target, float)
         self.free = dict(free or {})
         self.n_patches = n_patches
-        disc = Discretisation(model, n)
-        self.x = disc.x
         self.s0, self.s1 = model.sheet_start, model.sheet_end
         self.w_min = MIN_CELLS / n + 1e-9
         self.signal = float(np.sqrt(np.mean((self.target - 1.0) ** 2)))
@@ -129,15 +126,16 @@ class Design1D:
         free = {key: lo + z[2 * self.n_patches + i] * (hi - lo) for i, (key, (lo, hi)) in enumerate(self.free.items())}
         return sorted(patches), free
 
-    def model_for(self, z):
+    def _model_with(self, patches, free):
         from .model import Patch
-        patches, free = self.decode(z)
         return self.model.replace(patches=tuple(Patch(a, b) for a, b in patches), **free)
+
+    def model_for(self, z):
+        return self._model_with(*self.decode(z))
 
     def model_for_result(self, result: DesignResult):
         """The scene's model with a result's patches and free values."""
-        from .model import Patch
-        return self.model.replace(patches=tuple(Patch(a, b) for a, b in result.patches), **result.free)
+        return self._model_with(result.patches, result.free)
 
     def sheet(self, z):
         """h~ at t_end of the layout z, or None if its solve fails."""
@@ -163,8 +161,8 @@ class Design1D:
         t0 = time.perf_counter()
         history = []
 
-        def cb(xk, convergence=0.0):
-            f = self.objective(xk)
+        def cb(intermediate_result):   # scipy passes the generation's best x and fun under this name
+            f = float(intermediate_result.fun)
             history.append(f)
             if progress is not None:
                 progress(len(history), f)
