@@ -77,7 +77,7 @@ def twin_scene(scene: str, n: int = 64, results: Path = Path("docs/results")) ->
     return out
 
 
-def _branch_window_3d(folder: Path, param: str) -> dict:
+def _branch_points_3d(folder: Path, param: str) -> dict:
     """The committed 3D branch's points: the parameter, label and steadiness of each, up and down."""
     import csv
     f = Path(folder) / "branches.csv"
@@ -100,7 +100,7 @@ def run_twin(out: Path, scenes=TWIN_SCENES, n: int = 64, results: Path = Path("d
     for name, b in BRANCHES.items():
         data["branches"][name] = {"param": b["param"], "branch_3d": b["branch"], "window_2d": None, "folds_2d": None,
                                   "window_3d": None, "message_2d": "the plate model has no continuation yet",
-                                  **_branch_window_3d(Path(b["branch"]), b["param"])}
+                                  **_branch_points_3d(Path(b["branch"]), b["param"])}
     write_text_atomic(out / "twin.json", json.dumps(data, indent=1) + "\n")
     write_text_atomic(out / "twin.md", markdown(data))
     return data

@@ -8,8 +8,9 @@ from validation.twin import twin_scene
 
 
 def test_a_twin_runs_to_the_3d_caption_time_in_the_3d_words(tmp_path):
-    """fig2c's twin reaches 390 min of the 3D run's time (tau_Ra of the 3D scene's inputs) and names both
-    times in the classifier's words; the 3D words are read from the committed caption run."""
+    """fig2c's twin runs to its caption time, 390 min (the run completes there, the floor's contact holding the
+    weighted sheet), names both times in the classifier's words, keeps the sheet inside the chamber, and reads
+    the 3D words from the committed caption run."""
     r = twin_scene("fig2c", n=32)
     assert r["status"] == "completed"
     assert r["t_reached_min"] == pytest.approx(390.0, rel=1e-9)
