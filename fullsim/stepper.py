@@ -83,7 +83,7 @@ def advance(nsteps, t0,
             wr_face, wr_sub, wr_prod, wr_yield, wr_nprod, wr_rmax, wr_KM, wr_first,
             # sheet (n = 0 nodes: no sheet)
             pos, started, mobility, node_forces, bonds, rest, kappa_s, triplets, cbend, box, periodic, eps, omega, r0,
-            r0w, weight, I0, W, fnode, es_node, eb_node, energies,
+            r0w, weight, nbr_ref, nbr_keys, I0, W, fnode, es_node, eb_node, energies,
             r_nodes, r_ptr, r_species, r_nspec, r_coeffs, r_rmax, r_KM, area, to_conc, rates,
             offset, n_i, n_j, where, I0r, Wr, d_gV, d_beta, d_Cref, cnode,
             # a fixed force field added after the buoyancy (the [lift] table); has_field False: none
@@ -152,7 +152,7 @@ def advance(nsteps, t0,
                 return i, NODE_OUTSIDE, parity, cparity
             kernel.node_weights(pos, nx, ny, nz, periodic, I0, W)
             network.sheet_forces(pos, bonds, rest, kappa_s, triplets, cbend, box, periodic, eps, omega, r0, r0w, weight,
-                                 fnode, es_node, eb_node, energies)
+                                 nbr_ref, nbr_keys, fnode, es_node, eb_node, energies)
             if d_gV != 0.0:   # the solid sheet's buoyancy (SheetCoupler.apply)
                 kernel.interpolate_weighted(C, I0, W, cnode)
                 network.add_displaced_buoyancy(fnode, cnode, d_beta, d_Cref, d_gV)
@@ -246,7 +246,8 @@ def no_sheet():
     """The sheet arguments of advance for a run without a sheet (0 nodes, no reactions)."""
     i2 = lambda m: np.zeros((0, m), np.int64)  # noqa: E731
     return (np.zeros((0, 3)), np.zeros(1, np.bool_), 0.0, np.zeros((0, 3)), i2(2), np.zeros(0), 0.0, i2(3), 0.0,
-            np.ones(3), np.zeros(3, np.bool_), 0.0, 0.0, 0.0, 0.0, 0.0, np.zeros((0, 3, kernel.SUPPORT), np.int64),
+            np.ones(3), np.zeros(3, np.bool_), 0.0, 0.0, 0.0, 0.0, 0.0, *network.steric_list(0),
+            np.zeros((0, 3, kernel.SUPPORT), np.int64),
             np.zeros((0, 3, kernel.SUPPORT)), np.zeros((0, 3)), np.zeros(0),
             np.zeros(0), np.zeros(3),
             np.zeros(0, np.int64), np.zeros(1, np.int64), i2(1), np.zeros(0, np.int64), np.zeros((0, 1)),

@@ -147,14 +147,15 @@ class SheetCoupler:
         j = self._jit
         j["started"][0] = self.started
         kernel.node_weights(self.positions, *self.shape, self.periodic, j["I0"], j["W"])
-        bonds, rest, kappa_s, triplets, cbend, _, periodic, eps, omega, r0, r0w, weight = self._forces.args
+        bonds, rest, kappa_s, triplets, cbend, _, periodic, eps, omega, r0, r0w, weight, nbr_ref, nbr_keys = \
+            self._forces.args
         area, to_conc = (self._react.area, self._react.to_conc) if self._react is not None else (1.0, 1.0)
         return (self.positions, j["started"], float(self.mobility), self._node_forces, bonds, rest, kappa_s, triplets,
-                cbend, j["box"], periodic, eps, omega, r0, r0w, weight, j["I0"], j["W"], j["fnode"], j["es"], j["eb"],
-                j["energies"], j["r_nodes"], j["r_ptr"], j["r_species"], j["r_nspec"], j["r_coeffs"], j["r_rmax"],
-                j["r_KM"], float(area), float(to_conc), j["rates"], float(self._offset), int(self.spec.nodes[0]),
-                int(self.spec.nodes[1]), j["where"], j["I0r"], j["Wr"], j["d_gV"], j["d_beta"], j["d_Cref"],
-                j["cnode"])
+                cbend, j["box"], periodic, eps, omega, r0, r0w, weight, nbr_ref, nbr_keys, j["I0"], j["W"], j["fnode"],
+                j["es"], j["eb"], j["energies"], j["r_nodes"], j["r_ptr"], j["r_species"], j["r_nspec"], j["r_coeffs"],
+                j["r_rmax"], j["r_KM"], float(area), float(to_conc), j["rates"], float(self._offset),
+                int(self.spec.nodes[0]), int(self.spec.nodes[1]), j["where"], j["I0r"], j["Wr"], j["d_gV"], j["d_beta"],
+                j["d_Cref"], j["cnode"])
 
     def jit_done(self, steps, wall_s=0.0):
         """After stepper.advance ran `steps` steps (in wall_s seconds): the energies and rates of the

@@ -341,33 +341,88 @@ def _steric_sorted(pos, box, periodic, eps, omega, r0, r0w, force):
     return etot
 
 
-@numba.njit(cache=True, parallel=True)
-def sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, periodic, eps, omega, r0, r0w, weight, f, es_node,
-                 eb_node, energies):
+STERIC_SKIN = 0.5   # lattice units: the pair list holds the pairs closer than r0 + skin
+
+
+def steric_list(n):
+    """An empty pair list for n nodes (ref, keys) for _steric_listed: ref the positions it was built
+    at (NaN: not built), keys[0] the number of pairs and keys[1:] the pairs (a * n + b)."""
+    return np.full((n, 3), np.nan), np.zeros(1 + 32 * n, np.int64)
+
+
+@numba.njit(cache=True)
+def _steric_listed(pos, box, periodic, eps, omega, r0, r0w, force, ref, keys):
+    """_steric_sorted with the pairs taken from a list of the pairs closer than r0 + STERIC_SKIN, rebuilt
+    only when a node has moved more than 0.45 skin since it was built: until then no pair outside the
+    list can have come closer than r0 (two nodes close in by at most 0.9 skin; the 0.1 left covers
+    rounding).  The pairs closer than r0 are filtered from the list with the
+    test of _steric, in the list's (a, b) order, so the terms and their order are _steric_sorted's and
+    the result is bit-identical.  ref, keys: steric_list(n), kept between calls."""
+    n = pos.shape[0]
+    lim = (0.45 * STERIC_SKIN) ** 2
+    fresh = False
+    for a in range(n):
+        dx = pos[a, 0] - ref[a, 0]
+        dy = pos[a, 1] - ref[a, 1]
+        dz = pos[a, 2] - ref[a, 2]
+        if not dx * dx + dy * dy + dz * dz <= lim:     # NaN (never built) included
+            fresh = True
+            break
+    if fresh:
+        found = _steric_pairs(pos, r0 + STERIC_SKIN)
+        m = found.size
+        if m < keys.size:
+            keys[0] = m
+            keys[1:m + 1] = found
+            ref[:] = pos
+        else:             # more pairs than the list holds (a crumpled sheet): this step from `found` alone
+            ref[0, 0] = np.nan
+        lst = found
+    else:
+        lst = keys[1:keys[0] + 1]
+    r0sq = r0 * r0
+    etot = 0.0
+    k = 0
+    for a in range(n):
+        while k < lst.size and lst[k] // n == a:
+            b = lst[k] - a * n
+            k += 1
+            dx = pos[a, 0] - pos[b, 0]
+            dy = pos[a, 1] - pos[b, 1]
+            dz = pos[a, 2] - pos[b, 2]
+            rsq = dx * dx + dy * dy + dz * dz
+            if rsq < r0sq:
+                r = np.sqrt(rsq)
+                x = 1.0 - np.exp(-omega * (r - r0))
+                etot += eps * x * x
+                f = -_morse_dudr(r, eps, omega, r0) / r  # > 0: pushes a away from b
+                _add_pair_force(force, a, b, f * dx, f * dy, f * dz)
+        etot = _walls(pos, a, box, periodic, eps, omega, r0w, force, etot)
+    return etot
+
+
+@numba.njit(cache=True)
+def sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, periodic, eps, omega, r0, r0w, weight, nbr_ref,
+                 nbr_keys, f, es_node, eb_node, energies):
     """Node forces into f (n, 3) (zeroed first), per-node stretch / bend energies, and
     energies[:] = (stretch, bend, steric).  c = kappa_b / (2 b0); r0 node-node, r0w node-wall Morse r0;
-    weight along -z.  Two tasks side by side: the elastic forces (stretch, then bend, into f) and the
-    steric ones (into their own array, added after), so the result does not depend on the threads."""
+    weight along -z; nbr_ref, nbr_keys: the steric pair list (steric_list), updated here.  One thread:
+    with the pair list the three parts take 15-20 microseconds on a 16 x 16 sheet, less than two
+    threads' start and join cost them.  The elastic forces go into f (stretch, then bend), the steric
+    ones into their own array, added after."""
     n = f.shape[0]
     fs = np.zeros((n, 3))
     f[:] = 0.0
     es_node[:] = 0.0
     eb_node[:] = 0.0
-    e = np.zeros(3)
-    for task in numba.prange(2):
-        if task == 0:
-            e[0] = _stretch(pos, bonds, rest, kappa_s, f, es_node)
-            e[1] = _bend(pos, triplets, c, f, eb_node)
-        else:
-            e[2] = _steric_sorted(pos, box, periodic, eps, omega, r0, r0w, fs)
+    energies[0] = _stretch(pos, bonds, rest, kappa_s, f, es_node)
+    energies[1] = _bend(pos, triplets, c, f, eb_node)
+    energies[2] = _steric_listed(pos, box, periodic, eps, omega, r0, r0w, fs, nbr_ref, nbr_keys)
     for a in range(n):
         f[a, 0] += fs[a, 0]
         f[a, 1] += fs[a, 1]
         f[a, 2] += fs[a, 2]
         f[a, 2] -= weight
-    energies[0] = e[0]
-    energies[1] = e[1]
-    energies[2] = e[2]
 
 
 def make_sheet_forces(network, kappa_s, kappa_b, eps, omega, r0, box, weight, r0_wall=None, periodic=None):
@@ -384,18 +439,20 @@ def make_sheet_forces(network, kappa_s, kappa_b, eps, omega, r0, box, weight, r0
     periodic = np.zeros(3, np.bool_) if periodic is None else np.asarray(periodic, np.bool_)
     r0w = float(r0 if r0_wall is None else r0_wall)
 
+    nbr_ref, nbr_keys = steric_list(network.n_i * network.n_j)
+
     def forces(pos):
         n = pos.shape[0]
         f = np.empty((n, 3))
         es_node = np.empty(n)
         eb_node = np.empty(n)
         e = np.empty(3)
-        sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, periodic, eps, omega, r0, r0w, weight, f, es_node,
-                     eb_node, e)
+        sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, periodic, eps, omega, r0, r0w, weight, nbr_ref,
+                     nbr_keys, f, es_node, eb_node, e)
         return f, {"stretch": e[0], "bend": e[1], "steric": e[2]}, es_node, eb_node
 
     forces.args = (bonds, rest, float(kappa_s), triplets, float(c), box, periodic, float(eps), float(omega),
-                   float(r0), r0w, float(weight))
+                   float(r0), r0w, float(weight), nbr_ref, nbr_keys)
     return forces
 
 

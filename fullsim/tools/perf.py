@@ -66,13 +66,13 @@ def _species_loop(n, C, Cn, u, src, D, scheme, kinds, cw, inc, px, py, pz, buoya
 
 @njit(cache=True)
 def _ibm_loop(n, u, pos, I0, W, fnode, bonds, rest, kappa_s, triplets, cbend, box, periodic, eps, omega, r0, r0w,
-              weight, es, eb, energies, S):
+              weight, nbr_ref, nbr_keys, es, eb, energies, S):
     nx, ny, nz = u.shape[1], u.shape[2], u.shape[3]
     for _ in range(n):
         kernel.interpolate_weighted(u, I0, W, fnode)
         kernel.node_weights(pos, nx, ny, nz, periodic, I0, W)
         network.sheet_forces(pos, bonds, rest, kappa_s, triplets, cbend, box, periodic, eps, omega, r0, r0w, weight,
-                             fnode, es, eb, energies)
+                             nbr_ref, nbr_keys, fnode, es, eb, energies)
         kernel.spread_weighted(fnode, I0, W, S)
 
 
@@ -198,11 +198,12 @@ def _parts(sim, sheet, steps, repeats):
             parts["walls"] = _median_time(lambda: _walls_loop(n, *w), repeats) / n / sim.species_every
     if sheet is not None:
         sa = sheet.jit_args()
-        (pos, _, _, _, bonds, rest, kappa_s, triplets, cbend, box, periodic, eps, omega, r0, r0w, weight, I0, W, fnode,
-         es, eb, energies, r_nodes, r_ptr, r_species, r_nspec, r_coeffs, r_rmax, r_KM, area, to_conc) = sa[:31]
+        (pos, _, _, _, bonds, rest, kappa_s, triplets, cbend, box, periodic, eps, omega, r0, r0w, weight, nbr_ref,
+         nbr_keys, I0, W, fnode, es, eb, energies, r_nodes, r_ptr, r_species, r_nspec, r_coeffs, r_rmax, r_KM, area,
+         to_conc) = sa[:33]
         S = np.zeros_like(sim.body_force)
         b = (sim.u, pos.copy(), I0, W, fnode, bonds, rest, kappa_s, triplets, cbend, box, periodic, eps, omega, r0,
-             r0w, weight, es, eb, energies, S)
+             r0w, weight, nbr_ref.copy(), nbr_keys.copy(), es, eb, energies, S)
         _ibm_loop(1, *b)
         parts["ibm"] = _median_time(lambda: _ibm_loop(n, *b), repeats) / n
         if sheet._react is not None:

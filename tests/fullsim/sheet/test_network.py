@@ -129,3 +129,36 @@ def test_face_points_follow_the_normal_of_a_cylinder():
     assert np.allclose(out[:, 1], pos[:, 1])
     flat = face_points(np.column_stack([x.ravel(), y.ravel(), np.full(x.size, 2.0)]), n_i, n_j, d, box=(99, 99, 3.0))
     assert np.allclose(flat[:, 2], 3.0)                                 # 2 + 1.3 clipped at the lid z = 3
+
+
+def test_steric_pair_list_gives_the_all_pairs_terms_along_a_trajectory():
+    """The listed steric forces (a pair list kept between calls, rebuilt after a move of half the skin)
+    equal the all-pairs loop bit for bit on every step of a random walk: steps small enough to keep the
+    list and jumps that force a rebuild, a clump with many pairs, and a list too short for the pairs."""
+    rng = np.random.default_rng(4)
+    box = np.array([10.0, 9.0, 8.0])
+    per = np.zeros(3, np.bool_)
+    for cap in (None, 3):
+        n = 40
+        pos = rng.uniform(0.2, 1, size=(n, 3)) * box
+        pos[: n // 2] = pos[0] + 0.6 * rng.normal(size=(n // 2, 3))
+        ref, keys = nw.steric_list(n)
+        if cap is not None:
+            keys = keys[:cap]
+        rebuilt = 0
+        for step in range(60):
+            jump = step % 15 == 0
+            pos = pos + (0.4 if jump else 0.02) * rng.normal(size=pos.shape)
+            pos = np.clip(pos, 0.1, box - 0.1)
+            before = ref.copy()
+            f1, f2 = np.zeros((n, 3)), np.zeros((n, 3))
+            e1 = nw._steric(pos, box, per, 0.3, 2.0, 1.3, 1.1, f1)
+            e2 = nw._steric_listed(pos, box, per, 0.3, 2.0, 1.3, 1.1, f2, ref, keys)
+            assert e1 == e2 and np.array_equal(f1, f2), step
+            assert e1 > 0.0
+            rebuilt += not np.array_equal(before, ref, equal_nan=True)
+        if cap is None:
+            assert 3 <= rebuilt < 60   # the list was kept on most small steps, rebuilt after the jumps
+            assert keys[0] > 0
+        else:
+            assert np.isnan(ref[0, 0])   # too short: never kept
