@@ -34,6 +34,7 @@ from .plate import PlateModel
 __all__ = ["PlateDiscretisation"]
 
 MIN_CELLS = 6
+FACE_VARS = ("hL", "hR", "dW", "cL", "cR", "PL", "PR")   # a face's local unknowns (_faces' partials), in fill order
 
 
 def _on_faces(v, n, name, what):
@@ -438,6 +439,103 @@ class PlateDiscretisation:
         pat.sort_indices()
         self.sparsity = pat
         self._pattern_keys = self._keys(pat)
+        self._build_fill()
+
+    # ------------------------------------------------------------------ the Jacobian's fill
+    def _product_map(self, div, op, col_off, row_off, row_scale):
+        """The entries of row_scale * (div @ diag(g) @ op), placed from (row_off, col_off) in the Jacobian, as a
+        sparse (pattern nnz, faces) map M: data = M @ g.  Each product is linear in the face values g."""
+        D, Op = div.tocsc(), op.tocsr()
+        nd, no = np.diff(D.indptr), np.diff(Op.indptr)
+        cnt = nd * no
+        faces = np.repeat(np.arange(cnt.size), cnt)
+        local = np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+        di = D.indptr[faces] + local // no[faces]
+        oi = Op.indptr[faces] + local % no[faces]
+        rows, cols = D.indices[di], Op.indices[oi]
+        vals = D.data[di] * Op.data[oi] * row_scale[rows]
+        pos = self._positions(rows + row_off, cols + col_off)
+        return sp.csr_matrix((vals, (pos, faces)), shape=(self.sparsity.nnz, cnt.size))
+
+    def _positions(self, rows, cols):
+        keys = cols.astype(np.int64) * self.size + rows
+        pos = np.searchsorted(self._pattern_keys, keys)
+        if pos.size and (pos.max() >= self._pattern_keys.size or np.any(self._pattern_keys[pos] != keys)):
+            raise RuntimeError("the plate Jacobian has an entry outside its sparsity pattern")
+        return pos
+
+    def _build_fill(self):
+        """The maps that fill the Jacobian's CSC data from the faces' local derivatives in one sparse
+        product (jacobian_fill), instead of assembling and adding sparse matrices (jacobian, the reference)."""
+        m, nc, ns = self.model, self.n_chamber, self.n_sheet
+        keep = (~self.pinned).astype(float)
+        ones_h = np.ones(ns)
+        oc, oh, op = 0, nc, nc + ns                     # first row/column of the c, h and P blocks
+        maps, contact = [], []
+        for ax in self.axes:
+            local = {"hL": (ax["SL"], oh), "hR": (ax["SR"], oh), "dW": (ax["GWL"], oh), "cL": (ax["CL"], oc),
+                     "cR": (ax["CR"], oc), "PL": (ax["CL"], op), "PR": (ax["CR"], op)}
+            for div, row_off, scale in ((ax["DIV"], oh, ones_h), (ax["DIVC"], op, keep)):   # the dlo, dsum rows
+                for var in FACE_VARS:
+                    maps.append(self._product_map(div, *local[var], row_off, scale))
+                if m.contact_strength > 0:   # div diag(g_dW) GW0 diag(-Pi'(h)): the column's Pi' applied after
+                    contact.append(self._product_map(div, ax["GW0"], oh, row_off, scale))
+        self._fill = sp.hstack(maps, format="csr")
+        self._fill_contact = sp.hstack(contact, format="csr") if contact else None
+        P = self.sparsity
+        col = np.repeat(np.arange(P.shape[1]), np.diff(P.indptr))
+        self._fill_contact_cell = np.clip(col - oh, 0, ns - 1)   # the sheet cell of each entry's column
+        # constant parts: -D lap c, the open layer (its P rows kept), the pinned rows' P = 0
+        const = -m.D * sp.bmat([[self.lap_c, None], [None, sp.csr_matrix((ns + nc, ns + nc))]])
+        if self.whole:
+            z = sp.csr_matrix
+            open_rows = sp.diags(keep) @ self.open_lap
+            const = const + sp.bmat([[z((nc, nc)), z((nc, ns)), z((nc, nc))], [z((ns, nc)), z((ns, ns)), z((ns, nc))],
+                                     [-self.O * m.Ra * open_rows, z((nc, ns)), -self.O * open_rows]])
+        const = const.tocoo()
+        pin = np.flatnonzero(self.pinned)
+        rows = np.concatenate([const.row, op + pin])
+        cols = np.concatenate([const.col, op + pin])
+        vals = np.concatenate([const.data, np.ones(pin.size)])
+        self._fill_const = np.bincount(self._positions(rows, cols), vals, minlength=P.nnz)
+        diag_c, diag_h = np.arange(nc), oh + np.arange(ns)
+        self._pos_cj = self._positions(np.concatenate([diag_c, diag_h]), np.concatenate([diag_c, diag_h]))
+        self._pos_reaction = self._positions(diag_c, diag_c)
+        # the preconditioner's blocks (c | h, P) as index maps into the CSC data
+        tagged = sp.csc_matrix((np.arange(1, P.nnz + 1, dtype=float), P.indices, P.indptr), shape=P.shape)
+        self._blocks = {}
+        for name, (r, c) in {"cc": (slice(0, nc), slice(0, nc)), "ss": (slice(nc, None), slice(nc, None)),
+                             "sc": (slice(nc, None), slice(0, nc))}.items():
+            B = tagged[r, c].tocsc()
+            B.sort_indices()
+            self._blocks[name] = (B.data.astype(np.int64) - 1, B.indices, B.indptr, B.shape)
+
+    def jacobian_fill(self, y, cj, out=None) -> np.ndarray:
+        """The CSC data of dF/dy + cj dF/dy' on the sparsity pattern: the same entries as jacobian(y, cj)."""
+        m = self.model
+        c, h, P = y[self.c_index], y[self.h_index], y[self.p_index]
+        g = []
+        gdw = []
+        for ax in self.axes:
+            f = self._faces(ax, h, c, P, partials=True)
+            for q in ("dlo", "dsum"):
+                d = f[q]
+                g.extend(d[k] for k in FACE_VARS)
+                gdw.append(d["dW"])
+        out = np.empty(self.sparsity.nnz) if out is None else out
+        out[:] = self._fill @ np.concatenate(g)
+        out += self._fill_const
+        if self._fill_contact is not None:
+            out -= (self._fill_contact @ np.concatenate(gdw)) * self.contact_pressure(h, True)[self._fill_contact_cell]
+        out[self._pos_cj] += cj
+        out[self._pos_reaction] -= m.Q * self.patch_fraction * (self.ci - self.kmci) / (self.kmci - c) ** 2
+        return out
+
+    def block(self, data, name) -> sp.csc_matrix:
+        """One block of the Jacobian from its CSC data: 'cc' (chamber), 'ss' ((h, P) by (h, P)) or 'sc'
+        ((h, P) by c)."""
+        idx, indices, indptr, shape = self._blocks[name]
+        return sp.csc_matrix((data[idx], indices, indptr), shape=shape)
 
     def _keys(self, J):
         cols = np.repeat(np.arange(J.shape[1]), np.diff(J.indptr))

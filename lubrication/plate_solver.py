@@ -108,22 +108,34 @@ class _PlateRun(_Run):
         return float(self.disc.x[i // self.disc.ny])
 
 
+# tuned: a factorisation is kept while cj stays within this factor of the one it was made with (GMRES
+# absorbs the difference); fig2b's twin to its caption time: 598 -> 248 factorisations, h the same to 1e-11
+CJ_LAG = 4.0
+
+
 def _block_preconditioner(disc):
     """IDAPrecond's (setup, solve) and their counter: the exact Jacobian, block lower-triangular in
     (c | h, P), inverted by an LU of the chamber block and one of the sheet's h-P block; P z = r by block
-    forward substitution."""
+    forward substitution.  A set-up keeps the factors it has while cj is within CJ_LAG of theirs and
+    time moves on; a call at the same or an earlier t (IDA retrying a failed step) refactors."""
     from scipy.sparse.linalg import splu
 
     nc = disc.n_chamber
-    factors = {"setups": 0}
+    factors = {"setups": 0, "kept": 0, "t": -np.inf}
 
     def setup(t, y, yp, res, cj):
+        later, factors["t"] = t > factors["t"], t
+        if later and "cj" in factors and 1 / CJ_LAG <= cj / factors["cj"] <= CJ_LAG:
+            factors["kept"] += 1
+            return
         factors["setups"] += 1
-        J = disc.jacobian(y, cj).tocsr()
-        sheet = J[nc:]
-        factors["cc"] = splu(J[:nc, :nc].tocsc())
-        factors["ss"] = splu(sheet[:, nc:].tocsc())
-        factors["sc"] = sheet[:, :nc]
+        factors["cj"] = cj
+        data = disc.jacobian_fill(y, cj)
+        # minimum degree on A^T + A: the blocks are structurally near-symmetric; it cuts the (h, P) block's
+        # fill against SuperLU's COLAMD default (fig2b, n = 64: 0.79 M against 1.2 M entries in L + U)
+        factors["cc"] = splu(disc.block(data, "cc"), permc_spec="MMD_AT_PLUS_A")
+        factors["ss"] = splu(disc.block(data, "ss"), permc_spec="MMD_AT_PLUS_A")
+        factors["sc"] = disc.block(data, "sc").tocsr()
 
     def solve(t, y, yp, res, r, z, cj, delta):
         zc = factors["cc"].solve(np.asarray(r[:nc]))
@@ -156,7 +168,7 @@ def solve_plate(model: PlateModel, n: int, t_out, options: SolverOptions | None 
         disc.residual(y, yp, res)
 
     def jacfn(t, y, yp, res, cj, JJ):
-        disc.jacobian_data(disc.jacobian(y, cj), JJ)
+        disc.jacobian_fill(y, cj, JJ)
 
     def eventsfn(t, y, yp, events):
         run.events(y, events)
@@ -191,6 +203,7 @@ def solve_plate(model: PlateModel, n: int, t_out, options: SolverOptions | None 
     counters = dict(nfev=int(r.nfev), njev=int(r.njev)) if r is not None else {}
     if "setups" in factors:   # GMRES: the exact Jacobian is built once per preconditioner set-up
         counters["njev"] = factors["setups"]
+        counters["preconditioner_kept"] = factors["kept"]
     counters.update(finish_all(run.trackers, StepState(disc, run.out_y[-1] if run.out_y else None),
                                run.out_t[-1] if run.out_t else 0.0))
     stats = dict(steps=run.steps, solve_seconds=solve_seconds, setup_seconds=setup_seconds, n_state=disc.size,

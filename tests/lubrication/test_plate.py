@@ -88,6 +88,12 @@ def test_jacobian_is_exact(sheet, contact, chamber):
     data = np.empty(d.sparsity.nnz)
     d.jacobian_data(d.jacobian(y, cj), data)
     np.testing.assert_array_equal(data, _on_pattern(d, J))
+    # the solver's fill (fixed maps from the faces' derivatives) against the assembled reference
+    np.testing.assert_allclose(d.jacobian_fill(y, cj), data, rtol=0, atol=1e-13 * scale)
+    nc = d.n_chamber
+    for name, rows, cols in (("cc", slice(0, nc), slice(0, nc)), ("ss", slice(nc, None), slice(nc, None)),
+                             ("sc", slice(nc, None), slice(0, nc))):
+        np.testing.assert_allclose(d.block(data, name).toarray(), J[rows, cols], rtol=0, atol=0)
 
 
 def _on_pattern(d, J):
