@@ -1,8 +1,11 @@
 """Finite volumes for the plate model (lubrication.plate): grids, operators, the residual of the
 index-1 DAE, its exact sparse Jacobian, and the state-vector layout.
 
-The chamber [0, 1] x [0, width] has square cells of side dx = 1/n; the sheet's cells are the chamber
-cells it covers (its edges on chamber faces), so the c~ values beside every sheet face are at hand.
+The chamber [0, 1] x [0, width] has a grid fitted to the sheet (_axis): the sheet is round(side n) equal
+cells each way (dx by dy), and cells of the same sides reach out to the walls, the cell at a wall taking
+up the remainder.  The sheet's cells are chamber cells and its edges chamber faces, so the c~ values
+beside every sheet face are at hand; where the sheet's edges lie on faces of n this is the square grid
+of side 1/n.  Off the sheet the fluxes of c and of the open layer are finite volumes on that grid.
 
 On every sheet face (x-faces and y-faces alike), with hL, hR the heights either side:
 
@@ -35,13 +38,6 @@ __all__ = ["PlateDiscretisation"]
 
 MIN_CELLS = 6
 FACE_VARS = ("hL", "hR", "dW", "cL", "cR", "PL", "PR")   # a face's local unknowns (_faces' partials), in fill order
-
-
-def _on_faces(v, n, name, what):
-    a = v * n
-    if abs(a - round(a)) > 1e-9 * max(n, 1):
-        raise ValueError(f"n = {n} does not put {what} = {v:g} on a chamber face: n * {name} must be an integer")
-    return int(round(a))
 
 
 GHOSTS = {"free": {1: (2.0, -1.0), 2: (3.0, -2.0)},   # linear extrapolation: h_nn = h_nnn = 0 on the face
@@ -92,10 +88,43 @@ def _covered_fraction(xe, ye, patches, masks=()):
     return np.minimum(Ox @ active.astype(float) @ Oy.T / area, 1.0)
 
 
-def _neumann_laplacian(n, dx):
-    main = np.full(n, -2.0)
-    main[[0, -1]] = -1.0
-    return sp.diags([np.ones(n - 1), main, np.ones(n - 1)], [-1, 0, 1], format="csr") / dx**2
+def _axis(a, b, length, n, name):
+    """One axis of the chamber [0, length] for a sheet on [a, b]: its cell edges, the sheet's first and
+    end cell, and their side d.  The sheet has round((b - a) n) equal cells; beside it cells of the same
+    side reach to the walls, the remainder taken up by the cell at the wall (1/2 to 3/2 of d), so the
+    cell beside a free edge is always a whole one and the sheet's edges are faces.  With the sheet's
+    edges on faces of n it is the square grid of side 1/n."""
+    ns = max(1, int(round((b - a) * n)))
+    d = (b - a) / ns
+
+    def gap_cells(gap, edge):
+        if gap <= 1e-9 * length:
+            return np.zeros(0)
+        if abs(gap / d - 1.0) < 1e-6:
+            return np.array([gap])
+        k = max(2, int(round(gap / d)))   # two or more: the cell beside the sheet is a whole one
+        if gap < 1.5 * d * (1 - 1e-9):
+            raise ValueError(f"n = {n} puts the sheet's {name}-edge at {edge:g} within 1.5 cells ({gap / d:.3g}) "
+                             f"of the chamber wall: the cell at the wall would be under half a cell; use n >= "
+                             f"{math.ceil(1.5 / gap)} or one that puts the edge on a face")
+        return np.array([gap - (k - 1) * d] + [d] * (k - 1))
+
+    left, right = gap_cells(a, a), gap_cells(length - b, b)[::-1]
+    widths = np.concatenate([left, np.full(ns, d), right])
+    edges = np.concatenate([[0.0], np.cumsum(widths)])
+    edges[-1] = length
+    i0 = left.size
+    edges[i0], edges[i0 + ns] = a, b
+    return edges, i0, i0 + ns, d
+
+
+def _axis_laplacian(w):
+    """d^2/dx^2 with no flux through the ends on cells of sides w (finite volumes: each face's flux by the
+    distance between the centres beside it)."""
+    n = w.size
+    D = _band(n - 1, n, [0, 1], [-1.0, 1.0])
+    dist = 0.5 * (w[1:] + w[:-1])
+    return (-sp.diags(1.0 / w) @ D.T @ sp.diags(1.0 / dist) @ D).tocsr()
 
 
 class PlateDiscretisation:
@@ -106,26 +135,26 @@ class PlateDiscretisation:
             raise ValueError(f"n = {n!r} is not allowed: it must be an integer >= 8 (cells per chamber length)")
         n = int(n)
         self.model, self.n = model, n
-        self.dx = dx = 1.0 / n
-        self.Nx = n
-        self.Ny = _on_faces(model.width, n, "width", "the chamber width")
         s = model.sheet
-        self.ia, ib = _on_faces(s.x0, n, "sheet.x0", "the sheet edge x0"), _on_faces(s.x1, n, "sheet.x1", "x1")
-        self.ja, jb = _on_faces(s.y0, n, "sheet.y0", "the sheet edge y0"), _on_faces(s.y1, n, "sheet.y1", "y1")
+        self.xe, self.ia, ib, self.dx = _axis(s.x0, s.x1, 1.0, n, "x")
+        self.ye, self.ja, jb, self.dy = _axis(s.y0, s.y1, model.width, n, "y")
+        self.Nx, self.Ny = self.xe.size - 1, self.ye.size - 1
+        self.wx, self.wy = np.diff(self.xe), np.diff(self.ye)      # chamber cell sides
         self.nx, self.ny = ib - self.ia, jb - self.ja
         if min(self.nx, self.ny) < MIN_CELLS:
             raise ValueError(f"n = {n} gives the sheet {self.nx} x {self.ny} cells: at least {MIN_CELLS} needed "
                              f"each way; use n >= {math.ceil(MIN_CELLS / min(s.x1 - s.x0, s.y1 - s.y0))}")
         for p in model.patches:
-            if min(p.x1 - p.x0, p.y1 - p.y0) < 2 * dx:
+            if p.x1 - p.x0 < 2 * self.dx * (1 - 1e-9) or p.y1 - p.y0 < 2 * self.dy * (1 - 1e-9):
+                least = math.ceil(2 / min(p.x1 - p.x0, p.y1 - p.y0))
                 raise ValueError(f"n = {n} is too coarse for the patch {p}: a side is under two cells "
-                                 f"(dx = {dx:g}); use n >= {math.ceil(2 / min(p.x1 - p.x0, p.y1 - p.y0))}")
-        self.xc = (np.arange(self.Nx) + 0.5) * dx
-        self.yc = (np.arange(self.Ny) + 0.5) * dx
+                                 f"({self.dx:g} x {self.dy:g}); use n >= {least}")
+        self.xc = 0.5 * (self.xe[1:] + self.xe[:-1])
+        self.yc = 0.5 * (self.ye[1:] + self.ye[:-1])
         self.x = self.xc[self.ia:ib]
         self.y = self.yc[self.ja:jb]
-        self.patch_fraction = _covered_fraction(np.arange(self.Nx + 1) * dx, np.arange(self.Ny + 1) * dx,
-                                                model.patches, model.masks).ravel()
+        self.patch_fraction = _covered_fraction(self.xe, self.ye, model.patches, model.masks).ravel()
+        self.cell_area = np.outer(self.wx, self.wy).ravel()       # of the chamber cells, in L^2
         self.n_chamber, self.n_sheet = self.Nx * self.Ny, self.nx * self.ny
         self.c_index = np.arange(self.n_chamber)
         self.h_index = self.n_chamber + np.arange(self.n_sheet)
@@ -153,26 +182,27 @@ class PlateDiscretisation:
 
     # ------------------------------------------------------------------ operators
     def _build(self):
-        nx, ny, dx = self.nx, self.ny, self.dx
+        nx, ny, dx, dy = self.nx, self.ny, self.dx, self.dy
         Ex, Ey = _ext1(nx, self.edge_kinds["x"]), _ext1(ny, self.edge_kinds["y"])
         E = sp.kron(Ex, Ey, format="csr")                       # sheet -> ghost-extended (nx+4)(ny+4)
         sel = lambda n: _band(n, n + 4, [2], [1.0])            # noqa: E731  interior of an extended axis
         d4 = lambda n: _band(n, n + 4, [0, 1, 2, 3, 4], [1.0, -4.0, 6.0, -4.0, 1.0])   # noqa: E731
         d2 = lambda n: _band(n, n + 4, [1, 2, 3], [1.0, -2.0, 1.0])   # noqa: E731
-        L4 = (sp.kron(d4(nx), sel(ny)) + 2 * sp.kron(d2(nx), d2(ny)) + sp.kron(sel(nx), d4(ny))) / dx**4
+        L4 = (sp.kron(d4(nx), sel(ny)) / dx**4 + 2 * sp.kron(d2(nx), d2(ny)) / (dx * dy)**2
+              + sp.kron(sel(nx), d4(ny)) / dy**4)
         self.L4 = (L4 @ E).tocsr()                              # lap^2 on the sheet cells, ghosts eliminated
 
-        def face_diff(n, edge_w):   # (n+1, n): (v_f - v_{f-1}) / dx on the faces, edge rows edge_w * (+-v)
+        def face_diff(n, d, edge_w):   # (n+1, n): (v_f - v_{f-1}) / d on the faces, edge rows edge_w * (+-v)
             G = sp.lil_matrix((n + 1, n))
             for f in range(1, n):
                 G[f, f], G[f, f - 1] = 1.0, -1.0
             G[0, 0], G[n, n - 1] = edge_w, -edge_w
-            return G.tocsr() / dx
+            return G.tocsr() / d
 
-        grad_w = lambda n: face_diff(n, 2.0)   # noqa: E731  ghost W = -W at the edges
+        grad_w = lambda n, d: face_diff(n, d, 2.0)   # noqa: E731  ghost W = -W at the edges
 
-        def div(n):      # (n, n+1): cells from faces
-            return (_band(n, n + 1, [1], [1.0]) - _band(n, n + 1, [0], [1.0])) / dx
+        def div(n, d):      # (n, n+1): cells from faces
+            return (_band(n, n + 1, [1], [1.0]) - _band(n, n + 1, [0], [1.0])) / d
 
         def edge(n, kinds):   # (free, inner): 1 on free-edge faces, 1 on inner faces; a wall face has neither
             free, inner = np.zeros(n + 1), np.ones(n + 1)
@@ -186,7 +216,8 @@ class PlateDiscretisation:
             if axis == "x":
                 SL = sp.kron(_band(nx + 1, nx + 4, [1], [1.0]), sel(ny)) @ E
                 SR = sp.kron(_band(nx + 1, nx + 4, [2], [1.0]), sel(ny)) @ E
-                GW, DIV = sp.kron(grad_w(nx), Iy), sp.kron(div(nx), Iy)
+                GW, DIV, d = sp.kron(grad_w(nx, dx), Iy), sp.kron(div(nx, dx), Iy), dx
+                w_cell = np.repeat(self.wx, self.Ny)
                 free, inner = (np.kron(v, np.ones(ny)) for v in edge(nx, self.edge_kinds["x"]))
                 f, j = np.meshgrid(np.arange(nx + 1), np.arange(ny), indexing="ij")
                 cl = np.clip(self.ia + f - 1, 0, self.Nx - 1) * self.Ny + self.ja + j
@@ -194,7 +225,8 @@ class PlateDiscretisation:
             else:
                 SL = sp.kron(sel(nx), _band(ny + 1, ny + 4, [1], [1.0])) @ E
                 SR = sp.kron(sel(nx), _band(ny + 1, ny + 4, [2], [1.0])) @ E
-                GW, DIV = sp.kron(Ix, grad_w(ny)), sp.kron(Ix, div(ny))
+                GW, DIV, d = sp.kron(Ix, grad_w(ny, dy)), sp.kron(Ix, div(ny, dy)), dy
+                w_cell = np.tile(self.wy, self.Nx)
                 free, inner = (np.kron(np.ones(nx), v) for v in edge(ny, self.edge_kinds["y"]))
                 i, g = np.meshgrid(np.arange(nx), np.arange(ny + 1), indexing="ij")
                 cl = (self.ia + i) * self.Ny + np.clip(self.ja + g - 1, 0, self.Ny - 1)
@@ -207,12 +239,12 @@ class PlateDiscretisation:
             B = self.model.B
             self.axes.append(dict(SL=SL.tocsr(), SR=SR.tocsr(), GWL=(GW @ (B * self.L4)).tocsr(),
                                   GW0=GW.tocsr(), GW0_ones=GW @ np.ones(GW.shape[1]), DIV=DIV.tocsr(), CL=CL, CR=CR,
-                                  edge=free, inner=inner, sJ=sJ,
-                                  DIVC=((CL.T - CR.T) / dx).tocsr()))
+                                  edge=free, inner=inner, sJ=sJ, d=d,
+                                  DIVC=(sp.diags(1.0 / w_cell) @ (CL.T - CR.T)).tocsr()))
         # the open layer's div(grad .) over its faces away from the sheet (both axes): q = -O (grad P + Ra grad c)
         self.open_lap = (self._open_lap("x") + self._open_lap("y")).tocsr() if self.whole else None
-        self.lap_c = (sp.kron(_neumann_laplacian(self.Nx, dx), sp.identity(self.Ny))
-                      + sp.kron(sp.identity(self.Nx), _neumann_laplacian(self.Ny, dx))).tocsr()
+        self.lap_c = (sp.kron(_axis_laplacian(self.wx), sp.identity(self.Ny))
+                      + sp.kron(sp.identity(self.Nx), _axis_laplacian(self.wy))).tocsr()
         self._build_pattern()
 
     def _open_lap(self, axis):
@@ -221,15 +253,17 @@ class PlateDiscretisation:
         if axis == "x":
             f, j = np.meshgrid(np.arange(1, Nx), np.arange(Ny), indexing="ij")
             cl, cr = (f - 1) * Ny + j, f * Ny + j
+            w_cell, dist = np.repeat(self.wx, Ny), np.repeat(0.5 * (self.wx[1:] + self.wx[:-1]), Ny)
         else:
             i, g = np.meshgrid(np.arange(Nx), np.arange(1, Ny), indexing="ij")
             cl, cr = i * Ny + g - 1, i * Ny + g
+            w_cell, dist = np.tile(self.wy, Nx), np.tile(0.5 * (self.wy[1:] + self.wy[:-1]), Nx)
         keep = ~(self.on_sheet[cl.ravel()] | self.on_sheet[cr.ravel()])
-        cl, cr = cl.ravel()[keep], cr.ravel()[keep]
+        cl, cr, dist = cl.ravel()[keep], cr.ravel()[keep], dist[keep]
         nf = cl.size
         CL = sp.csr_matrix((np.ones(nf), (np.arange(nf), cl)), shape=(nf, self.n_chamber))
         CR = sp.csr_matrix((np.ones(nf), (np.arange(nf), cr)), shape=(nf, self.n_chamber))
-        return ((CL.T - CR.T) @ (CR - CL) / self.dx**2).tocsr()
+        return (sp.diags(1.0 / w_cell) @ (CL.T - CR.T) @ sp.diags(1.0 / dist) @ (CR - CL)).tocsr()
 
     # ------------------------------------------------------------------ layout
     def initial_state(self) -> np.ndarray:
@@ -266,7 +300,7 @@ class PlateDiscretisation:
             q^-       = -m^- ((O delta X + O Ra dc - m^- dW - m^+ G) / S + dW);
         O = 0 (the edge closure) leaves q^- + q^+ = 0 and q^- = -M (dW - G), 1/M = 1/m^- + 1/m^+."""
         m = self.model
-        dx, e, Ra, Oo = self.dx, self.e, m.Ra, self.O
+        dx, e, Ra, Oo = ax["d"], self.e, m.Ra, self.O
         hL, hR = ax["SL"] @ h, ax["SR"] @ h
         gL, gR = self.G - hL, self.G - hR
         mlo = 2 * hL**2 * hR**2 / (hL + hR)

@@ -117,18 +117,51 @@ def _growth(n, mode, width=1.0):
     return s, m.growth_rate(k)
 
 
-@pytest.mark.parametrize("mode", [(6, 4), (7, 0), (0, 7)])
-def test_growth_rate_is_the_dispersion_relation_at_second_order(mode):
+@pytest.mark.parametrize("mode, width", [((6, 4), 1.0), ((7, 0), 1.0), ((0, 7), 1.0), ((3, 2), 0.3)],
+                         ids=["6-4", "7-0", "0-7", "rectangular-cells"])
+def test_growth_rate_is_the_dispersion_relation_at_second_order(mode, width):
     """s(k) = M(1) (2 Ra e c_ini k^2 - B k^6), k = |(kx, ky)|: isotropic in 2D.  The discrete rate
     converges to it with observed order 2 (cell-centred modes are exact eigenvectors of the mirror
-    walls)."""
+    walls), on square cells and on the rectangular cells of a chamber 0.3 L wide (n = 32: 10 cells
+    of 0.03 L across it against 0.03125 L along)."""
     errs = []
     for n in (32, 64):
-        s, exact = _growth(n, mode)
+        s, exact = _growth(n, mode, width)
         errs.append(abs(s - exact) / abs(exact))
     order = np.log2(errs[0] / errs[1])
     assert errs[1] < 0.005
     assert 1.8 < order < 2.3
+
+
+def _wall_cells(n):
+    """A strip whose edges lie off the faces of n (the Fig 4 strips' proportions): its grid has odd cells
+    at the chamber's walls."""
+    m = PlateModel(Q=0.0, width=0.15, sheet=Rect(0.0575, 0.9425, 0.0225, 0.1275), patches=())
+    return PlateDiscretisation(m, n)
+
+
+def test_a_grid_fitted_to_an_off_face_strip_conserves_and_converges():
+    """The fitted grid's cells at the walls differ from the rest (0.5-1.5 of a cell).  The chamber's
+    diffusion and the open layer's flux stay conservative on it (the area-weighted sum of their
+    divergence vanishes), and the decay rate of the Neumann mode cos(pi x) cos(pi y / w) converges to
+    D pi^2 (1 + 1/w^2) at second order."""
+    rng = np.random.default_rng(0)
+    errs = []
+    for n in (64, 128, 256):
+        d = _wall_cells(n)
+        assert not np.allclose(d.wx, d.wx[1]) and not np.allclose(d.wy, d.wy[1])   # wall cells of their own
+        v = rng.standard_normal(d.n_chamber)
+        for op in (d.lap_c, d.open_lap):
+            assert abs(d.cell_area @ (op @ v)) < 1e-12 * np.abs(op @ v).max() * d.cell_area.sum()
+        X, Y = np.meshgrid(d.xc, d.yc, indexing="ij")
+        mode = (np.cos(np.pi * X) * np.cos(np.pi * Y / 0.15)).ravel()
+        rate = -(d.cell_area * mode) @ (d.lap_c @ mode) / ((d.cell_area * mode) @ mode)
+        exact = np.pi**2 * (1 + 1 / 0.15**2)
+        errs.append(abs(rate - exact) / exact)
+    # the wall cells' sides jump between grids (0.50, 0.79, 0.79 of a cell at the y-walls), so the order
+    # is read over the last doubling, with the error falling at each
+    assert errs[0] > errs[1] > errs[2] and errs[-1] < 1e-3
+    assert np.log2(errs[1] / errs[2]) > 1.7, errs
 
 
 @pytest.mark.filterwarnings("ignore:Custom sparse Jacobian")
@@ -165,8 +198,8 @@ def test_bad_input_names_the_parameter():
         PlateModel(sheet=Rect(0.25, 0.75, 0.25, 0.75), patches=(Rect(0.1, 0.3, 0.3, 0.4),))
     with pytest.raises(ValueError, match="rect.x1"):
         Rect(0.5, 0.4, 0.0, 1.0)
-    with pytest.raises(ValueError, match="n \\* sheet.x0"):
-        PlateDiscretisation(PlateModel(sheet=Rect(0.2001, 0.8, 0.2, 0.8), patches=()), 32)
+    with pytest.raises(ValueError, match="x-edge at 0.04 within 1.5 cells .* n >= 38"):
+        PlateDiscretisation(PlateModel(sheet=Rect(0.04, 0.8, 0.2, 0.8), patches=()), 32)
     with pytest.raises(ValueError, match="width"):
         PlateModel(width=-1.0)
     with pytest.raises(ValueError, match="'ida'"):

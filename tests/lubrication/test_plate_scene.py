@@ -53,8 +53,8 @@ def test_bad_plate_keys_are_refused_by_name(capsys):
         load_scene("fig2b-2d", ["bogus=1"])
     with pytest.raises(ValueError, match="n = 7"):
         load_scene("fig2b-2d", ["n=7"])
-    assert main(["run", "fig2b-2d", "--set", "n=40"]) == 2     # 0.21875 x 40 is not a whole cell
-    assert "sheet" in capsys.readouterr().err
+    assert main(["run", "fig2b-2d", "--set", "n=9"]) == 2      # the sheet's 0.5625 L would be 5 cells
+    assert "gives the sheet 5 x 5 cells" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("scene", ["fig2b", "fig3c"])
