@@ -61,6 +61,9 @@ def write_plate_solution(sol, model, scene, out: Path, plots: bool = True, netcd
         from .plate_shape import shape_of
         meta["shape_3d_words"] = {f"{t:g}": shape_of(sol, scene.config["layout"], k)["label"]
                                   for k, t in enumerate(sol.t)}
+        if scene.config.get("inputs") == "3d":   # the physical times of the outputs
+            tau = scene.physical.time_scale(scene.config.get("time_scale", "Ra"))
+            meta["t_minutes"] = [float(t * tau / 60.0) for t in sol.t]
     write_text_atomic(out / "meta.json", dumps(meta))
     if netcdf:
         sol.to_netcdf(out / "solution.nc", model=model, scene=scene.name, n=scene.n)

@@ -5,9 +5,10 @@
     layout = "fig2b"            # a 3D scene (fullsim/scenes): its box, sheet and patches, read as 2D
     enzyme = "CAT"              # the enzyme whose reaction the model carries (default: the one whose
                                 # substrate the 3D scene fills the chamber with)
-    n = 64                      # cells per chamber length (the sheet's edges must fall on faces)
+    n = 64                      # cells per chamber length (the grid is fitted to the sheet)
     t_end = 0.012
     outputs = [0.004, 0.008, 0.012]
+    # with inputs = "3d" the times may be given in minutes instead: t_end_minutes, outputs_minutes
     [model]                     # dimensionless numbers (lubrication.plate.PlateModel), and instead of
                                 # a layout: width, sheet = [x0, x1, y0, y1], patches, masks = [[...], ...]
     [solver]                    # lubrication.options.SolverOptions (method "ida", linsolver "gmres")
@@ -30,7 +31,7 @@ from .scene_common import SceneRuns
 __all__ = ["PlateScene", "layout_from_3d", "plate_scene_from_config"]
 
 TOP_KEYS = {"kind", "name", "description", "layout", "enzyme", "inputs", "time_scale", "n", "t_end", "outputs", "model",
-            "solver"}
+            "solver", "t_end_minutes", "outputs_minutes"}
 INPUTS = ("numbers", "3d")   # the [model] numbers as given, or converted from the layout's 3D scene
 MODEL_KEYS = {f.name for f in fields(PlateModel)}
 # inputs = "3d": the floor the 3D sheet rests on at h0 (wall_r0_dx), its repulsion from just below h~ = 1;
@@ -161,19 +162,27 @@ def plate_scene_from_config(cfg: dict) -> PlateScene:
     solver = SolverOptions.from_dict(solver_cfg)
     n = cfg.get("n", 64)
     _number("n", n, 8, integer=True)
-    t_end = cfg.get("t_end")
-    _number("t_end", t_end)
-    if t_end <= 0:
-        raise ValueError(f"t_end = {t_end} is not allowed: the final time must be after the start t~ = 0")
-    outs = cfg.get("outputs", [t_end])
-    for t in outs:
-        _number("outputs entry", t)
-    times = tuple(sorted({float(t) for t in outs if 0 < t < t_end} | {float(t_end)}))
     kw = {}
     enzyme = cfg.get("enzyme")
     inputs = cfg.get("inputs", "numbers")
     if inputs not in INPUTS:
         raise ValueError(f"inputs = {inputs!r} is not allowed: it must be one of {INPUTS}")
+    minutes = "t_end_minutes" in cfg or "outputs_minutes" in cfg
+    if minutes and inputs != "3d":
+        raise ValueError('t_end_minutes and outputs_minutes need inputs = "3d" (the 3D scene\'s physical time '
+                         'scale); give t_end and outputs in t~ otherwise')
+    if minutes and ("t_end" in cfg or "outputs" in cfg):
+        raise ValueError("give the times either in t~ (t_end, outputs) or in minutes (t_end_minutes, "
+                         "outputs_minutes), not both")
+    t_key, o_key = ("t_end_minutes", "outputs_minutes") if minutes else ("t_end", "outputs")
+    t_end = cfg.get(t_key)
+    _number(t_key, t_end)
+    if t_end <= 0:
+        raise ValueError(f"{t_key} = {t_end} is not allowed: the final time must be after the start t = 0")
+    outs = cfg.get(o_key, [t_end])
+    for t in outs:
+        _number(f"{o_key} entry", t)
+    times = tuple(sorted({float(t) for t in outs if 0 < t < t_end} | {float(t_end)}))
     if inputs == "3d" and "layout" not in cfg:
         raise ValueError('inputs = "3d" needs layout = SCENE: the 3D scene whose box, sheet, rates and species '
                          'give the numbers')
@@ -211,6 +220,8 @@ def plate_scene_from_config(cfg: dict) -> PlateScene:
         kw["sheet_weight"] = excess * gravity * sheet.thickness / p_scale
         kw.update(contact_strength=CONTACT_3D["contact_strength"], contact_range=CONTACT_3D["contact_range"])
         extra["physical_from_3d"] = asdict(phys)
+        if minutes:   # on the run's time scale tau
+            times = tuple(t * 60.0 / phys.time_scale(ts) for t in times)
     for k in NUMBER_KEYS:
         if k in model_cfg:
             _number(f"model.{k}", model_cfg[k])

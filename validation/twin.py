@@ -21,7 +21,7 @@ from pathlib import Path
 
 from chemomorph.io import write_text_atomic
 
-__all__ = ["TWIN_SCENES", "run_twin", "twin_scene"]
+__all__ = ["TWIN_SCENES", "run_twin", "twin_config", "twin_scene"]
 
 TWIN_SCENES = ("fig2b", "fig2c", "fig2d", "fig3b", "fig3c", "fig3d", "fig4b")
 
@@ -39,6 +39,15 @@ def _word(res: dict | None) -> str | None:
     return None if res is None else _describe(res)
 
 
+def twin_config(scene: str, n: int = 64) -> dict:
+    """The plate scene of a caption scene's twin: its 3D inputs, run to the caption time T with an output at
+    T - 60 min (the built-in lubrication scene SCENE-twin is this)."""
+    from fullsim.sheet.captions import CAPTIONS
+    T = CAPTIONS[scene].minutes
+    return {"kind": "plate", "name": f"{scene}-twin", "layout": scene, "inputs": "3d", "n": n,
+            "t_end_minutes": T, "outputs_minutes": [T - 60.0, T]}
+
+
 def twin_scene(scene: str, n: int = 64, results: Path = Path("docs/results")) -> dict:
     """One scene's twin entry (see the module docstring)."""
     from fullsim.sheet.captions import CAPTIONS
@@ -53,16 +62,15 @@ def twin_scene(scene: str, n: int = 64, results: Path = Path("docs/results")) ->
            "label_3d_T": _word(row["at"]), "label_2d_T60": None, "label_2d_T": None, "wall_s": None,
            "n": n, "status": None, "message": ""}
     try:
-        sc = plate_scene_from_config({"kind": "plate", "layout": scene, "inputs": "3d", "n": n, "t_end": 1.0})
+        sc = plate_scene_from_config(twin_config(scene, n))
     except ValueError as e:   # a layout the plate model does not carry (several reactants, wall enzymes)
         out.update(status="not representable", message=str(e))
         return out
     _, model = sc.runs[0]
     tau = sc.physical.time_scale("Ra")
-    times = [(cap.minutes - 60.0) * 60.0 / tau, cap.minutes * 60.0 / tau]
     t0 = time.perf_counter()
     try:
-        sol = solve_plate(model, n, times, sc.solver)
+        sol = solve_plate(model, n, sc.times, sc.solver)
     except ValueError as e:   # a grid that does not fit the sheet
         out.update(status="not representable", message=str(e))
         return out

@@ -129,3 +129,24 @@ def test_the_plate_sheet_is_named_in_the_3d_words(word, h_of):
     # the nodes span the 2D sheet (in dx: L = 40 dx)
     assert pos[:, 0].min() == pytest.approx(sheet.x0 * 40) and pos[:, 0].max() == pytest.approx(sheet.x1 * 40)
     assert shape_of(sol, "fig2b")["label"] == word
+
+
+@pytest.mark.parametrize("scene", ["fig2b", "fig3b", "fig4b"])
+def test_the_twin_scenes_are_the_twins_validation_runs(scene):
+    """lubrication/scenes/SCENE-twin.toml is validation.twin's plate scene of SCENE: the same model and the
+    caption times T - 60 and T, which its t_end_minutes and outputs_minutes give on the 3D inputs' tau_Ra."""
+    from fullsim.sheet.captions import CAPTIONS
+    from lubrication.plate_scene import plate_scene_from_config
+    from validation.twin import twin_config
+    built_in, twin = load_scene(f"{scene}-twin"), plate_scene_from_config(twin_config(scene))
+    assert built_in.model == twin.model and built_in.times == twin.times
+    tau = built_in.physical.time_scale("Ra")
+    T = CAPTIONS[scene].minutes
+    assert np.allclose(np.array(built_in.times) * tau, [(T - 60) * 60, T * 60], rtol=1e-12)
+
+
+def test_times_in_minutes_need_the_3d_inputs():
+    with pytest.raises(ValueError, match='t_end_minutes and outputs_minutes need inputs = "3d"'):
+        load_scene("fig2b-2d", ["t_end_minutes=10"])
+    with pytest.raises(ValueError, match="either in t~ .* or in minutes"):
+        load_scene("fig2b-twin", ["t_end=0.5"])
