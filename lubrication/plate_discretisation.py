@@ -37,6 +37,9 @@ from .plate import PlateModel
 __all__ = ["PlateDiscretisation"]
 
 MIN_CELLS = 6
+# the model numbers that enter the residual only at evaluation (PlateDiscretisation.with_model)
+WITH_MODEL_KEYS = ("Q", "cini_over_C0", "KM_over_C0", "sheet_buoyancy_over_C0", "sheet_weight", "contact_strength",
+                   "contact_range", "contact_width")
 FACE_VARS = ("hL", "hR", "dW", "cL", "cR", "PL", "PR")   # a face's local unknowns (_faces' partials), in fill order
 
 
@@ -175,10 +178,29 @@ class PlateDiscretisation:
         # a sheet edge on a chamber wall is a plane of symmetry (no flux through it); elsewhere free
         self.edge_kinds = {"x": tuple("wall" if i in (0, self.Nx) else "free" for i in (self.ia, ib)),
                            "y": tuple("wall" if j in (0, self.Ny) else "free" for j in (self.ja, jb))}
-        m = model
+        self._numbers(model)
+        self._build()
+
+    def _numbers(self, m):
         self.e, self.ci, self.kmci, self.G = m.h0_over_H, m.cini_over_C0, m.KM_over_C0 + m.cini_over_C0, m.ceiling
         self.sb = m.buoyancy_over_C0   # the sheet's buoyancy in the drive (c_ini/C0 unless the sheet's weight is given)
-        self._build()
+
+    def with_model(self, **changes) -> PlateDiscretisation:
+        """This grid with the model's numbers changed where no operator holds them (WITH_MODEL_KEYS: the
+        reaction, the sheet's weight and buoyancy, the contact's range and width, its strength while it stays
+        on): a shallow copy, no rebuild, for continuation in one of them."""
+        bad = sorted(set(changes) - set(WITH_MODEL_KEYS))
+        if bad:
+            raise ValueError(f"with_model: {bad} are held by the operators; allowed: {list(WITH_MODEL_KEYS)} "
+                             f"(build a new PlateDiscretisation for the others)")
+        if "contact_strength" in changes and (changes["contact_strength"] > 0) != (self.model.contact_strength > 0):
+            raise ValueError("with_model: contact_strength may not switch the contact on or off (its Jacobian "
+                             "terms are built only where it is on)")
+        import copy
+        other = copy.copy(self)
+        other.model = self.model.replace(**changes)
+        other._numbers(other.model)
+        return other
 
     # ------------------------------------------------------------------ operators
     def _build(self):

@@ -1,0 +1,226 @@
+"""Steady sheets of the plate model and their branches: the steady problem solved with its exact
+Jacobian (pseudo-transient continuation into Newton), and pseudo-arclength continuation in one
+parameter, with its folds.
+
+What is held fixed: the chamber's reactant c~.  In the plate model c~ does not depend on the sheet (no
+flow carries it: c_t = D lap c + R(c)), so the c~ of a time integration at time T is exactly the run's,
+whatever the sheet does; the steady sheet for that c~ is the state the sheet would settle to if the
+reactant stood still at its time-T field.  The steady problem is then the sheet's rows of the DAE with
+h_t = 0,
+
+    G(h, P; lam) = [div q^-, flux balance] = 0       (PlateDiscretisation.residual, y' = 0),
+
+whose Jacobian in (h, P) is the Jacobian's (h, P) block at cj = 0.  A branch is continued in a parameter
+lam that enters G either through the model's numbers that the operators do not hold (the sheet's weight
+and buoyancy: PlateDiscretisation.with_model) or through c~ itself (a rate: c~(T) from the reactant's
+own integration at each rate of a grid, linear between them).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.sparse.linalg import splu
+
+__all__ = ["Branch", "SteadyFailed", "chamber_field", "continue_branch", "steady_sheet"]
+
+
+class SteadyFailed(RuntimeError):
+    """Newton did not converge: the message says where (parameter, iteration, residual)."""
+
+
+def _split(disc, u):
+    return u[:disc.n_sheet], u[disc.n_sheet:]
+
+
+def _state(disc, c, u):
+    y = np.empty(disc.size)
+    y[disc.c_index] = c
+    y[disc.h_index], y[disc.p_index] = _split(disc, u)
+    return y
+
+
+def sheet_residual(disc, c, u) -> np.ndarray:
+    """G(u), u = [h (sheet cells), P (chamber cells)], for the chamber field c (n_chamber,)."""
+    r = disc.residual(_state(disc, c, u), np.zeros(disc.size))
+    return np.concatenate([r[disc.h_index], r[disc.p_index]])
+
+
+def sheet_jacobian(disc, c, u):
+    """dG/du: the Jacobian's (h, P) block at cj = 0 (CSC)."""
+    return disc.block(disc.jacobian_fill(_state(disc, c, u), 0.0), "ss")
+
+
+def steady_sheet(disc, c, u0, tol: float = 1e-10, max_iter: int = 200, dt0: float = 1e-2):
+    """The steady sheet for the chamber field c, from u0: pseudo-transient continuation, (J + M/dt) du = -G
+    with M the sheet rows (implicit Euler in h~; the pressure stays balanced), dt grown as |G| falls
+    (switched evolution relaxation) until the steps are Newton's.  So it finds the steady state the
+    sheet's own dynamics reaches from u0, not any root of G.  Returns (u, iterations); raises SteadyFailed
+    with the last residual."""
+    import scipy.sparse as sp
+
+    ns = disc.n_sheet
+    M = sp.diags(np.r_[np.ones(ns), np.zeros(u0.size - ns)]).tocsc()
+    u = np.array(u0, dtype=float)
+    g = sheet_residual(disc, c, u)
+    dt = dt0
+    for it in range(1, max_iter + 1):
+        lu = splu((sheet_jacobian(disc, c, u) + M / dt).tocsc(), permc_spec="MMD_AT_PLUS_A")
+        du = -lu.solve(g)
+        v = u + du
+        h = v[:ns]
+        if not (np.all(np.isfinite(v)) and np.all(h > 0) and np.all(h < disc.G)):
+            dt *= 0.25
+            if dt < 1e-12:
+                raise SteadyFailed(f"steady_sheet: no step keeps 0 < h~ < {disc.G:g} at iteration {it} "
+                                   f"(|G| = {np.linalg.norm(g):.3g})")
+            continue
+        gv = sheet_residual(disc, c, v)
+        dt = min(dt * np.linalg.norm(g) / max(np.linalg.norm(gv), 1e-300), 1e14)
+        u, g = v, gv
+        if (dt > 1e8 and np.abs(du[:ns]).max() < tol
+                and np.abs(du[ns:]).max() < tol * max(1.0, np.abs(u[ns:]).max())):
+            return u, it
+    raise SteadyFailed(f"steady_sheet: {max_iter} iterations without converging (|G| = {np.linalg.norm(g):.3g}, "
+                       f"last step in h~ {np.abs(du[:ns]).max():.3g}, dt {dt:.3g})")
+
+
+def chamber_field(disc, t: float, rtol: float = 1e-8, atol: float = 1e-11) -> np.ndarray:
+    """c~ at time t from c~ = 0 (the plate's start), by the reactant's own equation c_t = D lap c + R(c)
+    (stiff BDF on its exact sparse Jacobian)."""
+    import scipy.sparse as sp
+    from scipy.integrate import solve_ivp
+
+    m = disc.model
+    lap = m.D * disc.lap_c
+
+    def rhs(_t, c):
+        return lap @ c + disc.reaction(c)
+
+    def jac(_t, c):
+        dR = m.Q * disc.patch_fraction * (disc.ci - disc.kmci) / (disc.kmci - c) ** 2
+        return lap + sp.diags(dR)
+
+    r = solve_ivp(rhs, (0.0, float(t)), np.zeros(disc.n_chamber), method="BDF", jac=jac, rtol=rtol, atol=atol,
+                  t_eval=[float(t)])
+    if not r.success:
+        raise RuntimeError(f"chamber_field: the reactant's integration to t~ = {t:g} failed: {r.message}")
+    return r.y[:, -1]
+
+
+@dataclass
+class Branch:
+    """A continued branch: the parameter and the sheet at each point (h (n_pts, nx, ny)), dlam/ds, the
+    folds (the parameter where dlam/ds changes sign, and the point index after it), Newton's iterations,
+    and the wall time."""
+
+    param: str
+    lam: np.ndarray
+    h: np.ndarray
+    dlam_ds: np.ndarray
+    folds: list = field(default_factory=list)
+    iterations: list = field(default_factory=list)
+    wall_s: float = 0.0
+    status: str = "completed"
+    message: str = ""
+
+
+def continue_branch(problem, u0, lam0: float, lam_end: float, param: str = "lam", ds: float = 0.05,
+                    ds_max: float = 0.5, max_points: int = 200, tol: float = 1e-9) -> Branch:
+    """Pseudo-arclength continuation of G(u; lam) = 0 from (u0, lam0) towards lam_end.
+
+    ``problem(lam)`` returns (disc, c): the discretisation and the chamber field at lam.  The arclength is
+    measured in h~ (the RMS over the sheet) and in lam / |lam_end - lam0|; the pressure follows.  The
+    tangent comes from J_u v = -dG/dlam (dG/dlam by central differences in lam); each corrector is Newton
+    on the bordered system.  A fold is where dlam/ds changes sign.  Stops past lam_end, or when ds
+    falls under 1e-6 (the branch's message says where)."""
+    t_start = time.perf_counter()
+    scale = abs(lam_end - lam0) or 1.0
+    disc, c = problem(lam0)
+    u, _ = steady_sheet(disc, c, u0, tol=tol)
+    ns = disc.n_sheet
+    w = np.zeros(u.size)
+    w[:ns] = 1.0 / ns                         # the arclength's weights: RMS of h~, P not counted
+    direction = np.sign(lam_end - lam0)
+
+    def G(u, lam):
+        d, cc = problem(lam)
+        return sheet_residual(d, cc, u)
+
+    def G_lam(u, lam):
+        e = 1e-6 * scale
+        return (G(u, lam + e) - G(u, lam - e)) / (2 * e)
+
+    def tangent(u, lam, prev=None):
+        d, cc = problem(lam)
+        lu = splu(sheet_jacobian(d, cc, u), permc_spec="MMD_AT_PLUS_A")
+        v = -lu.solve(G_lam(u, lam)) * scale          # du / d(lam / scale)
+        tl = 1.0
+        nrm = np.sqrt(np.sum(w * v * v) + tl * tl)
+        t_u, t_l = v / nrm, tl / nrm
+        if prev is None:
+            sign = direction
+        else:
+            sign = np.sign(np.sum(w * t_u * prev[0]) + t_l * prev[1]) or 1.0
+        return sign * t_u, sign * t_l
+
+    lams, hs, dls, its = [lam0], [u[:ns].copy()], [], [0]
+    tan = tangent(u, lam0)
+    dls.append(tan[1])
+    folds = []
+    lam = lam0
+    status, message = "completed", ""
+    while len(lams) < max_points:
+        if (lam - lam_end) * direction >= 0:
+            break
+        ok = False
+        while ds >= 1e-6:
+            up, lp = u + ds * tan[0], lam + ds * tan[1] * scale
+            uk, lk = up.copy(), lp
+            for it in range(1, 16):
+                n_it = it
+                try:
+                    d, cc = problem(lk)
+                except ValueError:   # the corrector left the parameter's allowed range: a shorter step
+                    break
+                g = sheet_residual(d, cc, uk)
+                r = np.sum(w * tan[0] * (uk - up)) + tan[1] * (lk - lp) / scale
+                lu = splu(sheet_jacobian(d, cc, uk), permc_spec="MMD_AT_PLUS_A")
+                a = lu.solve(g)
+                try:
+                    b = lu.solve(G_lam(uk, lk) * scale)
+                except ValueError:
+                    break
+                dl = (-r + np.sum(w * tan[0] * a)) / (tan[1] - np.sum(w * tan[0] * b))
+                du = -a - b * dl
+                uk, lk = uk + du, lk + dl * scale
+                h = uk[:ns]
+                if not (np.all(np.isfinite(uk)) and np.all(h > 0) and np.all(h < d.G)):
+                    break
+                if np.abs(du[:ns]).max() < tol and abs(dl) < tol:
+                    ok = True
+                    break
+            if ok:
+                break
+            ds *= 0.5
+        if not ok:
+            status, message = "failed", (f"continuation: the corrector did not converge at {param} = {lam:.6g} "
+                                         f"with ds down to 1e-6")
+            break
+        new_tan = tangent(uk, lk, tan)
+        if np.sign(new_tan[1]) != np.sign(tan[1]):
+            # the fold: where dlam/ds = 0, linear between the two points
+            f = lam + (lk - lam) * tan[1] / (tan[1] - new_tan[1])
+            folds.append({"lam": float(f), "after_point": len(lams)})
+        u, lam, tan = uk, lk, new_tan
+        lams.append(lam)
+        hs.append(u[:ns].copy())
+        dls.append(tan[1])
+        its.append(n_it)
+        ds = min(ds_max, ds * (1.5 if n_it <= 3 else 0.7 if n_it > 6 else 1.0))
+    disc, _ = problem(lam0)
+    return Branch(param=param, lam=np.array(lams), h=np.array(hs).reshape(-1, disc.nx, disc.ny),
+                  dlam_ds=np.array(dls), folds=folds, iterations=its, wall_s=time.perf_counter() - t_start,
+                  status=status, message=message)
