@@ -9,15 +9,22 @@ words come from fullsim.sheet.shape.classify, the plate's h~ sampled on the 3D s
 (lubrication.plate_shape.shape_of); the 3D words from docs/results/SCENE (fullsim.tools.caption_results).
 A scene the plate model cannot represent yet is listed with the reason, not run.
 
-Writes DIR/twin.json: ``scenes`` {name: {label_2d_T, label_2d_T60, label_3d_T, label_3d_T60, wall_s, ...}}
-and ``branches`` {name: {window_3d, window_2d, folds_2d, ...}} (the 2D entries None while the plate model
-has no continuation), and DIR/twin.md, a table of the same.
+The plate scene of each is the built-in lubrication scene SCENE-twin (twin_config).  The 2D branches are
+steady sheets continued in the 3D branch's parameter at the caption time (branch_2d, lubrication.plate_steady);
+``contrast`` is the plate's steady sheet for fig2b's reactant field with its lateral contrast scaled
+(contrast_branch).
+
+Writes DIR/twin.json: ``scenes`` {name: {label_2d_T, label_2d_T60, label_3d_T, label_3d_T60, wall_s, ...}},
+``branches`` {name: {window_3d, window_2d, folds_2d, points_2d, wall_s_2d, ...}} and ``contrast``, and
+DIR/twin.md, tables of the same.
 """
 from __future__ import annotations
 
 import json
 import time
 from pathlib import Path
+
+import numpy as np
 
 from chemomorph.io import write_text_atomic
 
@@ -26,10 +33,12 @@ __all__ = ["TWIN_SCENES", "run_twin", "twin_config", "twin_scene"]
 TWIN_SCENES = ("fig2b", "fig2c", "fig2d", "fig3b", "fig3c", "fig3d", "fig4b")
 
 # the 3D branches whose windows a 2D branch is to reproduce: the committed branch folder and its parameter
+# and the 2D branch's range (lo, hi) in that parameter's units, continued from lo
 BRANCHES = {
-    "fig2b-catalase-rate": {"branch": "docs/results/branches/fig2b-cat-printed", "param": "sheet.rates.CAT"},
+    "fig2b-catalase-rate": {"branch": "docs/results/branches/fig2b-cat-printed", "param": "sheet.rates.CAT",
+                            "range_2d": (4.5e-7, 2.16e-5)},
     "fig2b-excess-density": {"branch": "docs/results/branches/fig2b-excess-printed",
-                             "param": "sheet.excess_density"},
+                             "param": "sheet.excess_density", "range_2d": (0.04, 0.0005)},
     "lift": {"branch": "docs/results/branches/lift-wall3", "param": "lift.weights"},
 }
 
@@ -96,6 +105,102 @@ def _branch_points_3d(folder: Path, param: str) -> dict:
                         "steady": r["steady"] == "True"} for r in rows]}
 
 
+def _window(points, word):
+    """[lo, hi]: the least and the greatest parameter value among the points named `word`; None if none."""
+    vals = [v for v, label in points if label == word]
+    return [min(vals), max(vals)] if vals else None
+
+
+def branch_2d(name: str, n: int = 64) -> dict:
+    """The 2D branch of fig2b in a 3D branch's parameter, at the caption time T: the steady sheet for the
+    reactant's field at T (lubrication.plate_steady), continued over BRANCHES[name]["range_2d"].
+
+    * sheet.excess_density: the sheet's weight (sheet_weight) and its buoyancy in the drive
+      (sheet_buoyancy_over_C0) scale with it; the reactant's field does not depend on it.
+    * sheet.rates.CAT: Q scales with it on the scene's own scales (C0, tau_Ra kept); the reactant's field at
+      T is computed at 13 rates spaced evenly in log over the range, linear between them.
+
+    Each point is named by fullsim.sheet.shape.classify on the 3D sheet's nodes."""
+    from types import SimpleNamespace
+
+    from fullsim.scene import load_scene as load_3d
+    from lubrication.plate_discretisation import PlateDiscretisation
+    from lubrication.plate_scene import plate_scene_from_config
+    from lubrication.plate_shape import shape_of
+    from lubrication.plate_steady import SteadyFailed, chamber_field, continue_branch, steady_sheet
+
+    t0 = time.perf_counter()
+    b = BRANCHES[name]
+    sc = plate_scene_from_config(twin_config("fig2b", n))
+    m, T = sc.model, sc.times[-1]
+    disc = PlateDiscretisation(m, n)
+    sheet = load_3d("fig2b")["sheet"]
+    lo, hi = b["range_2d"]
+    if b["param"] == "sheet.excess_density":
+        base = float(sheet["excess_density"])
+        c = chamber_field(disc, T)
+
+        def problem(lam):
+            return disc.with_model(sheet_weight=m.sheet_weight * lam / base,
+                                   sheet_buoyancy_over_C0=m.sheet_buoyancy_over_C0 * lam / base), c
+    else:
+        base = float(sheet["rates"]["CAT"])
+        grid = np.geomspace(lo, hi, 13)
+        fields = np.array([chamber_field(disc.with_model(Q=m.Q * r / base), T) for r in grid])
+
+        def problem(lam):
+            k = int(np.clip(np.searchsorted(grid, lam) - 1, 0, grid.size - 2))
+            a = (lam - grid[k]) / (grid[k + 1] - grid[k])
+            return disc.with_model(Q=m.Q * lam / base), (1 - a) * fields[k] + a * fields[k + 1]
+
+    d0, c0 = problem(lo)
+    y0 = d0.consistent(np.ones((disc.nx, disc.ny)), c0.reshape(disc.Nx, disc.Ny))
+    u0 = np.concatenate([y0[disc.h_index], y0[disc.p_index]])
+    try:
+        u0, _ = steady_sheet(d0, c0, u0)
+        br = continue_branch(problem, u0, lo, hi, param=b["param"], ds=0.02, ds_max=0.05, max_points=400)
+    except SteadyFailed as e:
+        return {"window_2d": None, "folds_2d": None, "message_2d": str(e), "wall_s_2d": time.perf_counter() - t0}
+    labels = [shape_of(SimpleNamespace(x=disc.x, y=disc.y, h=h[None]), "fig2b", 0)["label"] for h in br.h]
+    # the points continued in the branch's own direction (dlam/ds of the start's sign) are those reached
+    # from the start without a fold; between two folds the branch runs back (unstable on an S-curve)
+    forward = np.sign(br.dlam_ds) == np.sign(br.dlam_ds[0])
+    return {"window_2d": _window([(v, w) for v, w, f in zip(br.lam, labels, forward) if f], "dome"),
+            "folds_2d": [f["lam"] for f in br.folds], "status_2d": br.status, "message_2d": br.message,
+            "points_2d": [{"value": float(v), "label": w, "forward": bool(f), "h_max": float(h.max()),
+                           "h_min": float(h.min())} for v, w, f, h in zip(br.lam, labels, forward, br.h)],
+            "wall_s_2d": time.perf_counter() - t0}
+
+
+def contrast_branch(n: int = 64, k_end: float = 80.0) -> dict:
+    """How much drive the plate needs for fig2b's dome: its steady sheet at the caption time T for the
+    reactant's own field at T with its lateral contrast multiplied by k (c_mean + k (c - c_mean)), continued
+    from k = 1 to k_end.  The 3D makes its dome at k = 1 (its own field, whose contrast the plate's matches:
+    docs/results/2026-12-22-twin.md)."""
+    from types import SimpleNamespace
+
+    from lubrication.plate_discretisation import PlateDiscretisation
+    from lubrication.plate_scene import plate_scene_from_config
+    from lubrication.plate_shape import shape_of
+    from lubrication.plate_steady import chamber_field, continue_branch, steady_sheet
+
+    t0 = time.perf_counter()
+    sc = plate_scene_from_config(twin_config("fig2b", n))
+    disc = PlateDiscretisation(sc.model, n)
+    c = chamber_field(disc, sc.times[-1])
+    cm = float(np.sum(disc.cell_area * c) / disc.cell_area.sum())
+    y0 = disc.consistent(np.ones((disc.nx, disc.ny)), c.reshape(disc.Nx, disc.Ny))
+    u0, _ = steady_sheet(disc, c, np.concatenate([y0[disc.h_index], y0[disc.p_index]]))
+    br = continue_branch(lambda k: (disc, cm + k * (c - cm)), u0, 1.0, k_end, param="contrast factor k",
+                         ds=0.01, ds_max=0.03, max_points=400)
+    labels = [shape_of(SimpleNamespace(x=disc.x, y=disc.y, h=h[None]), "fig2b", 0)["label"] for h in br.h]
+    return {"window_2d": _window(list(zip(br.lam, labels)), "dome"), "folds_2d": [f["lam"] for f in br.folds],
+            "lifted_from": next((float(v) for v, w in zip(br.lam, labels) if w == "lifted"), None),
+            "status_2d": br.status, "message_2d": br.message, "wall_s_2d": time.perf_counter() - t0,
+            "points_2d": [{"value": float(v), "label": w, "h_max": float(h.max()), "h_min": float(h.min())}
+                          for v, w, h in zip(br.lam, labels, br.h)]}
+
+
 def run_twin(out: Path, scenes=TWIN_SCENES, n: int = 64, results: Path = Path("docs/results")) -> dict:
     """Every scene's twin entry and the branches' 3D points; writes out/twin.json and out/twin.md."""
     out = Path(out)
@@ -106,9 +211,20 @@ def run_twin(out: Path, scenes=TWIN_SCENES, n: int = 64, results: Path = Path("d
         print(s, {k: data["scenes"][s][k] for k in ("label_2d_T60", "label_2d_T", "label_3d_T60", "label_3d_T",
                                                     "wall_s", "status")}, flush=True)
     for name, b in BRANCHES.items():
-        data["branches"][name] = {"param": b["param"], "branch_3d": b["branch"], "window_2d": None, "folds_2d": None,
-                                  "window_3d": None, "message_2d": "the plate model has no continuation yet",
-                                  **_branch_points_3d(Path(b["branch"]), b["param"])}
+        entry = {"param": b["param"], "branch_3d": b["branch"], "window_2d": None, "folds_2d": None,
+                 "window_3d": None, **_branch_points_3d(Path(b["branch"]), b["param"])}
+        if entry["points"]:
+            entry["window_3d"] = _window([(p["value"], p["label"]) for p in entry["points"]
+                                          if p["direction"] == "up" and p["steady"]], "dome")
+        if "range_2d" in b:
+            entry.update(branch_2d(name, n))
+        else:
+            entry["message_2d"] = "no 2D counterpart of this parameter is built (the 3D's prescribed lift profile)"
+        data["branches"][name] = entry
+        print(name, {k: entry.get(k) for k in ("window_3d", "window_2d", "folds_2d", "wall_s_2d")}, flush=True)
+    data["contrast"] = contrast_branch(n)
+    print("fig2b reactant contrast", {k: data["contrast"].get(k) for k in ("window_2d", "lifted_from", "wall_s_2d")},
+          flush=True)
     write_text_atomic(out / "twin.json", json.dumps(data, indent=1) + "\n")
     write_text_atomic(out / "twin.md", markdown(data))
     return data
@@ -126,4 +242,20 @@ def markdown(data: dict) -> str:
         hs = f"{h[0]:.2f}-{h[1]:.2f} (ceiling {r['ceiling']:.2f})" if h else "-"
         lines.append(f"| {s} | {r['paper']} | {r['label_3d_T60']} | {r['label_3d_T']} | {r['label_2d_T60']} | "
                      f"{r['label_2d_T']} | {hs} | {r['wall_s']:.1f} |")
+    if data.get("branches"):
+        lines += ["", "| branch | 3D window (dome, steady, up) | 2D window (dome) | 2D folds | 2D wall s |",
+                  "|---|---|---|---|---|"]
+        for name, b in data["branches"].items():
+            fmt = lambda w: f"{w[0]:.3g} to {w[1]:.3g}" if w else "none"   # noqa: E731
+            folds = ", ".join(f"{f:.3g}" for f in b.get("folds_2d") or []) or "none"
+            wall = f"{b['wall_s_2d']:.1f}" if b.get("wall_s_2d") is not None else b.get("message_2d", "")
+            lines.append(f"| {name} ({b['param']}) | {fmt(b.get('window_3d'))} | {fmt(b.get('window_2d'))} | "
+                         f"{folds} | {wall} |")
+    if data.get("contrast"):
+        k = data["contrast"]
+        w = k["window_2d"]
+        lines += ["", f"fig2b's reactant field at T, its lateral contrast x k: the plate's steady sheet is a dome for "
+                      f"k = {w[0]:.3g} to {w[1]:.3g}" if w else "fig2b's reactant contrast x k: no dome",
+                  f"and lifted from k = {k['lifted_from']:.3g}" if k.get("lifted_from") else "",
+                  f"({k['wall_s_2d']:.1f} s); the 3D makes its dome at k = 1."]
     return "\n".join(lines) + "\n"

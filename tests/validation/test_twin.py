@@ -4,7 +4,7 @@ import json
 import pytest
 
 from validation.cli import main
-from validation.twin import twin_scene
+from validation.twin import BRANCHES, twin_scene
 
 
 def test_a_twin_runs_to_the_3d_caption_time_in_the_3d_words(tmp_path):
@@ -31,8 +31,19 @@ def test_twin_refuses_unknown_scenes_by_name(capsys):
 
 
 def test_twin_writes_its_json(tmp_path):
-    main(["twin", "--scenes", "fig2d", "--out", str(tmp_path)])
+    """twin.json: the scenes asked for, each 3D branch's committed points and its window, the 2D branches
+    continued over their whole range (n = 32 here) and the contrast branch."""
+    main(["twin", "--scenes", "fig2d", "--out", str(tmp_path), "--n", "32"])
     data = json.loads((tmp_path / "twin.json").read_text())
-    assert set(data) == {"n", "scenes", "branches"} and set(data["scenes"]) == {"fig2d"}
+    assert set(data) == {"n", "scenes", "branches", "contrast"} and set(data["scenes"]) == {"fig2d"}
     for b in data["branches"].values():
         assert b["points"]          # the committed 3D branch's points are read
+    assert data["branches"]["fig2b-catalase-rate"]["window_3d"] == [3.6e-6, 3.6e-6]
+    for name in ("fig2b-catalase-rate", "fig2b-excess-density"):
+        b = data["branches"][name]
+        assert b["status_2d"] == "completed", b["message_2d"]
+        values = [p["value"] for p in b["points_2d"]]
+        start, end = BRANCHES[name]["range_2d"]
+        assert values[0] == start and (values[-1] - end) * (end - start) >= 0     # from its start to past its end
+    k = data["contrast"]
+    assert k["status_2d"] == "completed" and k["points_2d"][0]["value"] == 1.0
