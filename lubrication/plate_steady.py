@@ -78,9 +78,11 @@ def steady_sheet(disc, c, u0, tol: float = 1e-10, max_iter: int = 200, dt0: floa
                                    f"(|G| = {np.linalg.norm(g):.3g})")
             continue
         gv = sheet_residual(disc, c, v)
-        dt = min(dt * np.linalg.norm(g) / max(np.linalg.norm(gv), 1e-300), 1e14)
+        # the step grows with the sheet rows' residual, h_t (the pressure rows are met at every step)
+        dt = min(dt * np.linalg.norm(g[:ns]) / max(np.linalg.norm(gv[:ns]), 1e-300), 1e14)
         u, g = v, gv
-        if (dt > 1e8 and np.abs(du[:ns]).max() < tol
+        # steady: h_t = du / dt under tol (a step under tol once dt >= 1), the pressure settled with it
+        if (np.abs(du[:ns]).max() < tol * min(1.0, dt)
                 and np.abs(du[ns:]).max() < tol * max(1.0, np.abs(u[ns:]).max())):
             return u, it
     raise SteadyFailed(f"steady_sheet: {max_iter} iterations without converging (|G| = {np.linalg.norm(g):.3g}, "
