@@ -28,7 +28,7 @@ __all__ = ["Branch", "SteadyFailed", "chamber_field", "continue_branch", "steady
 
 
 class SteadyFailed(RuntimeError):
-    """Newton did not converge: the message says where (parameter, iteration, residual)."""
+    """The steady solve did not converge: the message says where (iteration, residual, step)."""
 
 
 def _split(disc, u):
@@ -55,7 +55,7 @@ def sheet_jacobian(disc, c, u):
 
 def steady_sheet(disc, c, u0, tol: float = 1e-10, max_iter: int = 200, dt0: float = 1e-2):
     """The steady sheet for the chamber field c, from u0: pseudo-transient continuation, (J + M/dt) du = -G
-    with M the sheet rows (implicit Euler in h~; the pressure stays balanced), dt grown as |G| falls
+    with M the sheet rows (implicit Euler in h~; the pressure stays balanced), dt grown as the residual falls
     (switched evolution relaxation) until the steps are Newton's.  So it finds the steady state the
     sheet's own dynamics reaches from u0, not any root of G.  Returns (u, iterations); raises SteadyFailed
     with the last residual."""
@@ -134,7 +134,7 @@ def continue_branch(problem, u0, lam0: float, lam_end: float, param: str = "lam"
     """Pseudo-arclength continuation of G(u; lam) = 0 from (u0, lam0) towards lam_end.
 
     ``problem(lam)`` returns (disc, c): the discretisation and the chamber field at lam.  The arclength is
-    measured in h~ (the RMS over the sheet) and in lam / |lam_end - lam0|; the pressure follows.  The
+    measured in h~ (the RMS over the sheet) and in lam over the range abs(lam_end - lam0); the pressure follows.  The
     tangent comes from J_u v = -dG/dlam (dG/dlam by central differences in lam); each corrector is Newton
     on the bordered system.  A fold is where dlam/ds changes sign.  Stops past lam_end, or when ds
     falls under 1e-6 (the branch's message says where)."""

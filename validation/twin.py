@@ -201,6 +201,34 @@ def contrast_branch(n: int = 64, k_end: float = 80.0) -> dict:
                           for v, w, h in zip(br.lam, labels, br.h)]}
 
 
+def reactant_at_T(scene: str = "fig2b", n: int = 64, results: Path = Path("docs/results")) -> dict | None:
+    """The reactant on the chamber's mid-plane y = W/2 at the caption time T, 3D against 2D (mol/m^3): the 3D
+    caption run's section (depth-averaged, and its range at each height) and the plate's c_ini - c~ C0 (depth-
+    averaged by construction) along the same line.  None when the 3D section is not committed."""
+    from fullsim.sheet.captions import CAPTIONS
+    from lubrication.plate_discretisation import PlateDiscretisation
+    from lubrication.plate_scene import plate_scene_from_config
+    from lubrication.plate_steady import chamber_field
+
+    T = CAPTIONS[scene].minutes
+    f = Path(results) / scene / f"sections_{T:08.2f}min.npz"
+    if not f.is_file():
+        return None
+    z = np.load(f)
+    C = z["y_mid_conc"][0].astype(float)                     # (x, z) on the 3D cells
+    depth = C.mean(axis=1)
+    sc = plate_scene_from_config(twin_config(scene, n))
+    disc = PlateDiscretisation(sc.model, n)
+    c = chamber_field(disc, sc.times[-1]).reshape(disc.Nx, disc.Ny)
+    phys = sc.physical
+    j = int(np.argmin(np.abs(disc.yc - 0.5 * sc.model.width)))
+    plate = phys.initial_concentration - c[:, j] * phys.concentration_scale
+    return {"section": str(f), "c_ini": phys.initial_concentration,
+            "mean_3d": float(depth.mean()), "contrast_3d_depth_mean": float(np.ptp(depth)),
+            "contrast_3d_by_height": [float(np.ptp(C[:, k])) for k in range(C.shape[1])],
+            "mean_2d": float(plate.mean()), "contrast_2d": float(np.ptp(plate))}
+
+
 def run_twin(out: Path, scenes=TWIN_SCENES, n: int = 64, results: Path = Path("docs/results")) -> dict:
     """Every scene's twin entry and the branches' 3D points; writes out/twin.json and out/twin.md."""
     out = Path(out)
@@ -222,6 +250,7 @@ def run_twin(out: Path, scenes=TWIN_SCENES, n: int = 64, results: Path = Path("d
             entry["message_2d"] = "no 2D counterpart of this parameter is built (the 3D's prescribed lift profile)"
         data["branches"][name] = entry
         print(name, {k: entry.get(k) for k in ("window_3d", "window_2d", "folds_2d", "wall_s_2d")}, flush=True)
+    data["reactant"] = reactant_at_T("fig2b", n, results)
     data["contrast"] = contrast_branch(n)
     print("fig2b reactant contrast", {k: data["contrast"].get(k) for k in ("window_2d", "lifted_from", "wall_s_2d")},
           flush=True)
@@ -251,6 +280,13 @@ def markdown(data: dict) -> str:
             wall = f"{b['wall_s_2d']:.1f}" if b.get("wall_s_2d") is not None else b.get("message_2d", "")
             lines.append(f"| {name} ({b['param']}) | {fmt(b.get('window_3d'))} | {fmt(b.get('window_2d'))} | "
                          f"{folds} | {wall} |")
+    if data.get("reactant"):
+        r = data["reactant"]
+        lines += ["", f"fig2b's reactant on the mid-plane at T (mol/m^3, c_ini {r['c_ini']:.4g}): 3D mean "
+                      f"{r['mean_3d']:.3f}, range across x of the depth average {r['contrast_3d_depth_mean']:.3f} "
+                      f"(at single heights {min(r['contrast_3d_by_height']):.3f}-"
+                      f"{max(r['contrast_3d_by_height']):.3f}); "
+                      f"2D mean {r['mean_2d']:.3f}, range {r['contrast_2d']:.3f}."]
     if data.get("contrast"):
         k = data["contrast"]
         w = k["window_2d"]

@@ -35,7 +35,7 @@ def test_twin_writes_its_json(tmp_path):
     continued over their whole range (n = 32 here) and the contrast branch."""
     main(["twin", "--scenes", "fig2d", "--out", str(tmp_path), "--n", "32"])
     data = json.loads((tmp_path / "twin.json").read_text())
-    assert set(data) == {"n", "scenes", "branches", "contrast"} and set(data["scenes"]) == {"fig2d"}
+    assert set(data) == {"n", "scenes", "branches", "reactant", "contrast"} and set(data["scenes"]) == {"fig2d"}
     for b in data["branches"].values():
         assert b["points"]          # the committed 3D branch's points are read
     assert data["branches"]["fig2b-catalase-rate"]["window_3d"] == [3.6e-6, 3.6e-6]
