@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.sparse.linalg import splu
 
-__all__ = ["Branch", "SteadyFailed", "chamber_field", "continue_branch", "steady_sheet"]
+__all__ = ["Branch", "SteadyFailed", "chamber_field", "continue_branch", "pseudo_arclength", "steady_sheet"]
 
 
 class SteadyFailed(RuntimeError):
@@ -129,100 +129,107 @@ class Branch:
     message: str = ""
 
 
-def continue_branch(problem, u0, lam0: float, lam_end: float, param: str = "lam", ds: float = 0.05,
-                    ds_max: float = 0.5, max_points: int = 200, tol: float = 1e-9) -> Branch:
-    """Pseudo-arclength continuation of G(u; lam) = 0 from (u0, lam0) towards lam_end.
+def pseudo_arclength(G, J, u, lam0: float, lam_end: float, weights, valid=lambda u, lam: True,
+                     ds: float = 0.05, ds_max: float = 0.5, max_points: int = 200, tol: float = 1e-9,
+                     param: str = "lam") -> dict:
+    """Pseudo-arclength continuation of G(u, lam) = 0 from a solution (u, lam0) towards lam_end.
 
-    ``problem(lam)`` returns (disc, c): the discretisation and the chamber field at lam.  The arclength is
-    measured in h~ (the RMS over the sheet) and in lam over the range abs(lam_end - lam0); the pressure follows.  The
-    tangent comes from J_u v = -dG/dlam (dG/dlam by central differences in lam); each corrector is Newton
-    on the bordered system.  A fold is where dlam/ds changes sign.  Stops past lam_end, or when ds
-    falls under 1e-6 (the branch's message says where)."""
-    t_start = time.perf_counter()
+    G(u, lam) -> residual; J(u, lam) -> dG/du (sparse); ``weights`` weigh u in the arclength (with lam over
+    the range abs(lam_end - lam0)); ``valid(u, lam)`` refuses a corrector iterate (a shorter step follows),
+    as does a ValueError from G.  The tangent solves J v = -dG/dlam (central differences in lam), oriented
+    along the last one; each corrector is Newton on the bordered system.  A fold is where dlam/ds changes
+    sign, placed linearly between the two points.  Stops past lam_end, or when ds falls under 1e-6.
+    Returns lam, u, dlam_ds, iterations (per point), folds, status and message."""
     scale = abs(lam_end - lam0) or 1.0
-    disc, c = problem(lam0)
-    u, _ = steady_sheet(disc, c, u0, tol=tol)
-    ns = disc.n_sheet
-    w = np.zeros(u.size)
-    w[:ns] = 1.0 / ns                         # the arclength's weights: RMS of h~, P not counted
+    w = np.asarray(weights, dtype=float)
     direction = np.sign(lam_end - lam0)
-
-    def G(u, lam):
-        d, cc = problem(lam)
-        return sheet_residual(d, cc, u)
 
     def G_lam(u, lam):
         e = 1e-6 * scale
         return (G(u, lam + e) - G(u, lam - e)) / (2 * e)
 
     def tangent(u, lam, prev=None):
-        d, cc = problem(lam)
-        lu = splu(sheet_jacobian(d, cc, u), permc_spec="MMD_AT_PLUS_A")
-        v = -lu.solve(G_lam(u, lam)) * scale          # du / d(lam / scale)
-        tl = 1.0
-        nrm = np.sqrt(np.sum(w * v * v) + tl * tl)
-        t_u, t_l = v / nrm, tl / nrm
-        if prev is None:
-            sign = direction
-        else:
-            sign = np.sign(np.sum(w * t_u * prev[0]) + t_l * prev[1]) or 1.0
+        v = -splu(J(u, lam).tocsc(), permc_spec="MMD_AT_PLUS_A").solve(G_lam(u, lam)) * scale
+        nrm = np.sqrt(np.sum(w * v * v) + 1.0)
+        t_u, t_l = v / nrm, 1.0 / nrm
+        sign = direction if prev is None else (np.sign(np.sum(w * t_u * prev[0]) + t_l * prev[1]) or 1.0)
         return sign * t_u, sign * t_l
 
-    lams, hs, dls, its = [lam0], [u[:ns].copy()], [], [0]
-    tan = tangent(u, lam0)
-    dls.append(tan[1])
-    folds = []
-    lam = lam0
+    u = np.array(u, dtype=float)
+    lam = float(lam0)
+    lams, us, its, folds = [lam], [u.copy()], [0], []
+    tan = tangent(u, lam)
+    dls = [tan[1]]
     status, message = "completed", ""
-    while len(lams) < max_points:
-        if (lam - lam_end) * direction >= 0:
-            break
+    while len(lams) < max_points and (lam - lam_end) * direction < 0:
         ok = False
-        while ds >= 1e-6:
+        while ds >= 1e-6 and not ok:
             up, lp = u + ds * tan[0], lam + ds * tan[1] * scale
             uk, lk = up.copy(), lp
             for it in range(1, 16):
                 n_it = it
                 try:
-                    d, cc = problem(lk)
-                except ValueError:   # the corrector left the parameter's allowed range: a shorter step
+                    g = G(uk, lk)
+                    lu = splu(J(uk, lk).tocsc(), permc_spec="MMD_AT_PLUS_A")
+                    a, b = lu.solve(g), lu.solve(G_lam(uk, lk) * scale)
+                except (ValueError, RuntimeError):   # outside the parameter's range, or singular: a shorter step
                     break
-                g = sheet_residual(d, cc, uk)
                 r = np.sum(w * tan[0] * (uk - up)) + tan[1] * (lk - lp) / scale
-                lu = splu(sheet_jacobian(d, cc, uk), permc_spec="MMD_AT_PLUS_A")
-                a = lu.solve(g)
-                try:
-                    b = lu.solve(G_lam(uk, lk) * scale)
-                except ValueError:
-                    break
                 dl = (-r + np.sum(w * tan[0] * a)) / (tan[1] - np.sum(w * tan[0] * b))
                 du = -a - b * dl
                 uk, lk = uk + du, lk + dl * scale
-                h = uk[:ns]
-                if not (np.all(np.isfinite(uk)) and np.all(h > 0) and np.all(h < d.G)):
+                if not (np.all(np.isfinite(uk)) and valid(uk, lk)):
                     break
-                if np.abs(du[:ns]).max() < tol and abs(dl) < tol:
+                if np.abs(du).max() < tol * max(1.0, np.abs(uk).max()) and abs(dl) < tol:
                     ok = True
                     break
-            if ok:
-                break
-            ds *= 0.5
+            if not ok:
+                ds *= 0.5
         if not ok:
             status, message = "failed", (f"continuation: the corrector did not converge at {param} = {lam:.6g} "
                                          f"with ds down to 1e-6")
             break
         new_tan = tangent(uk, lk, tan)
         if np.sign(new_tan[1]) != np.sign(tan[1]):
-            # the fold: where dlam/ds = 0, linear between the two points
-            f = lam + (lk - lam) * tan[1] / (tan[1] - new_tan[1])
-            folds.append({"lam": float(f), "after_point": len(lams)})
+            folds.append({"lam": float(lam + (lk - lam) * tan[1] / (tan[1] - new_tan[1])), "after_point": len(lams)})
         u, lam, tan = uk, lk, new_tan
         lams.append(lam)
-        hs.append(u[:ns].copy())
+        us.append(u.copy())
         dls.append(tan[1])
         its.append(n_it)
         ds = min(ds_max, ds * (1.5 if n_it <= 3 else 0.7 if n_it > 6 else 1.0))
-    disc, _ = problem(lam0)
-    return Branch(param=param, lam=np.array(lams), h=np.array(hs).reshape(-1, disc.nx, disc.ny),
-                  dlam_ds=np.array(dls), folds=folds, iterations=its, wall_s=time.perf_counter() - t_start,
-                  status=status, message=message)
+    return dict(lam=np.array(lams), u=np.array(us), dlam_ds=np.array(dls), iterations=its, folds=folds,
+                status=status, message=message)
+
+
+def continue_branch(problem, u0, lam0: float, lam_end: float, param: str = "lam", ds: float = 0.05,
+                    ds_max: float = 0.5, max_points: int = 200, tol: float = 1e-9) -> Branch:
+    """The plate's steady sheets continued in a parameter (pseudo_arclength) from the steady sheet near u0.
+
+    ``problem(lam)`` returns (disc, c): the discretisation and the chamber field at lam.  The arclength is
+    measured in h~ (the RMS over the sheet) and in lam; the pressure follows.  A corrector that leaves
+    0 < h~ < H/h0 takes a shorter step."""
+    t_start = time.perf_counter()
+    disc, c = problem(lam0)
+    u, _ = steady_sheet(disc, c, u0, tol=tol)
+    ns = disc.n_sheet
+    w = np.zeros(u.size)
+    w[:ns] = 1.0 / ns                         # the arclength's weights: RMS of h~, P not counted
+
+    def G(u, lam):
+        d, cc = problem(lam)
+        return sheet_residual(d, cc, u)
+
+    def J(u, lam):
+        d, cc = problem(lam)
+        return sheet_jacobian(d, cc, u)
+
+    def valid(u, lam):
+        h = u[:ns]
+        return bool(np.all(h > 0) and np.all(h < disc.G))
+
+    r = pseudo_arclength(G, J, u, lam0, lam_end, w, valid, ds=ds, ds_max=ds_max, max_points=max_points, tol=tol,
+                         param=param)
+    return Branch(param=param, lam=r["lam"], h=r["u"][:, :ns].reshape(-1, disc.nx, disc.ny), dlam_ds=r["dlam_ds"],
+                  folds=r["folds"], iterations=r["iterations"], wall_s=time.perf_counter() - t_start,
+                  status=r["status"], message=r["message"])

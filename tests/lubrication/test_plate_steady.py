@@ -6,7 +6,7 @@ from lubrication.options import SolverOptions
 from lubrication.plate import PlateModel, Rect
 from lubrication.plate_discretisation import PlateDiscretisation
 from lubrication.plate_solver import solve_plate
-from lubrication.plate_steady import SteadyFailed, chamber_field, continue_branch, steady_sheet
+from lubrication.plate_steady import SteadyFailed, chamber_field, continue_branch, pseudo_arclength, steady_sheet
 
 TIGHT = SolverOptions(method="ida", linsolver="gmres", rtol=1e-7, atol=1e-10)
 
@@ -82,3 +82,19 @@ def test_a_steady_solve_that_fails_says_so():
     u0 = np.concatenate([np.ones(d.n_sheet), np.zeros(d.n_chamber)])
     with pytest.raises(SteadyFailed, match="iterations without converging"):
         steady_sheet(d, c, u0, max_iter=2)
+
+
+def test_pseudo_arclength_finds_the_folds_of_an_s_curve():
+    """u^3 - u + lam = 0 (three uncoupled copies): the branch from lam = -1 (u = 1.3247) to lam = 1 turns at
+    the folds lam = +-2 / (3 sqrt 3) and ends on the lower sheet, u = -1.3247, at lam = 1."""
+    import scipy.sparse as sp
+
+    G = lambda u, lam: u**3 - u + lam                     # noqa: E731
+    J = lambda u, lam: sp.diags(3 * u**2 - 1).tocsc()     # noqa: E731
+    u0 = np.full(3, 1.324717957244746)
+    r = pseudo_arclength(G, J, u0, -1.0, 1.0, np.full(3, 1 / 3), ds=0.02, ds_max=0.05, max_points=500)
+    assert r["status"] == "completed", r["message"]
+    fold = 2 / (3 * np.sqrt(3))
+    assert [f["lam"] for f in r["folds"]] == pytest.approx([fold, -fold], abs=2e-3)
+    assert r["lam"][-1] >= 1.0 and np.all(r["u"][-1] < -1.3)
+    assert np.abs(G(r["u"], r["lam"][:, None])).max() < 1e-8     # every point on the curve
