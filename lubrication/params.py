@@ -135,7 +135,8 @@ def from_3d_scene(scene, sets=(), enzyme: str | None = None) -> tuple[PhysicalPa
     * mu = nu rho0, rho = rho0, g: the fluid's.
 
     enzyme: which of the sheet's enzymes drives the model (default: the one with the largest rate
-    whose substrate is a species of the scene)."""
+    whose substrate is a species of the scene); where none acts, the x-walls' enzyme, r their r_max
+    per wall area summed over the walls and over L (the chamber's mean rate per volume)."""
     from fullsim.chemistry import chemical
     from fullsim.chemistry import enzyme as enzyme_of
     from fullsim.scene import load_scene
@@ -151,6 +152,18 @@ def from_3d_scene(scene, sets=(), enzyme: str | None = None) -> tuple[PhysicalPa
     species = {chemical(k).name: (k, v) for k, v in cfg.get("species", {}).items()}
     rates = {k: float(v) for k, v in sh.get("rates", {}).items() if float(v) > 0}
     usable = {e: r for e, r in rates.items() if chemical(enzyme_of(e).substrate).name in species}
+    H, L = nz * dx, nx * dx
+    # the side walls' enzymes, where no sheet enzyme acts: their rate per volume, r_max per wall area over L
+    walls = {}
+    for face, w in cfg.get("walls", {}).items():
+        if w.get("enzyme") and chemical(enzyme_of(w["enzyme"]).substrate).name in species and face in ("x_lo", "x_hi"):
+            walls[w["enzyme"]] = walls.get(w["enzyme"], 0.0) + float(w["r_max"]) / L
+    wall_rate = None
+    if enzyme is None and not usable and walls:
+        enzyme = max(walls, key=walls.get)
+    if enzyme in walls and enzyme not in usable:
+        wall_rate = walls[enzyme]
+        usable = {enzyme: wall_rate}
     if enzyme is None:
         if not usable:
             raise ValueError(f"scene {scene!r}: no sheet enzyme with a rate > 0 has its substrate among the "
@@ -169,11 +182,13 @@ def from_3d_scene(scene, sets=(), enzyme: str | None = None) -> tuple[PhysicalPa
                 mu=float(f["nu"]) * float(f["rho0"]), rho=float(f["rho0"]),
                 beta=float(sp["beta"]) if sp.get("beta") is not None else sub.beta_si,
                 D=float(sp["D"]) if sp.get("D") is not None else sub.diffusivity,
-                r=2.0 * rates[enzyme] / H, K_M=enz.K_M_si, c_ini=float(sp["C_init"]))
+                r=2.0 * rates[enzyme] / H if wall_rate is None else wall_rate, K_M=enz.K_M_si,
+                c_ini=float(sp["C_init"]))
     table1 = f"Table 1 ({sub.name})"
     where = dict(L="domain.shape[0] x dx", H="domain.shape[2] x dx", h0="sheet.initial_height_r0 x wall r0 x dx",
                  F="sheet.kappa_b / (sheet.spacing_dx x dx)", g="fluid.gravity", mu="fluid.nu x fluid.rho0",
                  rho="fluid.rho0", beta=f"species.{key}.beta" if sp.get("beta") is not None else table1,
                  D=f"species.{key}.D" if sp.get("D") is not None else table1,
-                 r=f"2 sheet.rates.{enzyme} / H", K_M=f"Table 2 ({enzyme})", c_ini=f"species.{key}.C_init")
+                 r=f"2 sheet.rates.{enzyme} / H" if wall_rate is None else f"walls' r_max ({enzyme}) / L",
+                 K_M=f"Table 2 ({enzyme})", c_ini=f"species.{key}.C_init")
     return PhysicalParameters(**vals), where

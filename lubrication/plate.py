@@ -28,9 +28,10 @@ from dataclasses import dataclass, field
 
 from .model import DimensionlessNumbers, SheetModel, _finite_nonneg, _require, replace_checked
 
-__all__ = ["Rect", "PlateModel", "CHAMBERS"]
+__all__ = ["Rect", "PlateModel", "PlateReaction", "PlateSpecies", "CHAMBERS", "WALLS"]
 
 CHAMBERS = ("whole", "edge_closure")
+WALLS = ("x_lo", "x_hi", "y_lo", "y_hi")   # the chamber's side walls x = 0, x = 1, y = 0, y = width
 
 
 def _finite(name, v):
@@ -58,6 +59,50 @@ class Rect:
 
 
 @dataclass(frozen=True)
+class PlateSpecies:
+    """One solute of a several-species plate model.  Its field c is its depletion, (C_init - C) / C0, so a
+    product's is negative; ``weight`` is its expansion coefficient over the reference species' (the one
+    Ra is made with): the drive's c is sum(weight c) over the species."""
+
+    name: str
+    D: float                 # diffusivity on the run's scales, tau D / L^2
+    weight: float = 1.0      # beta / beta_ref
+    cini_over_C0: float = 0.0
+
+    def __post_init__(self):
+        _require(isinstance(self.name, str) and self.name, "species.name", "a non-empty string", self.name)
+        _finite_nonneg(f"species {self.name}: D", self.D)
+        _finite(f"species {self.name}: weight", self.weight)
+        _finite_nonneg(f"species {self.name}: cini_over_C0", self.cini_over_C0)
+
+
+@dataclass(frozen=True)
+class PlateReaction:
+    """One enzyme of a several-species plate model: substrate -> products at the Michaelis-Menten rate
+    Q C / (K_M + C), C the substrate's concentration over C0, on its patches (less its masks) of the sheet
+    and on the named chamber walls (WALLS: there Q is per wall area, tau r_wall / (C0 L), and acts in the
+    cells beside the wall).  Indices are into PlateModel.species; each product as (index, moles per mole
+    of substrate)."""
+
+    substrate: int
+    Q: float
+    KM_over_C0: float
+    products: tuple[tuple[int, float], ...] = ()
+    patches: tuple[Rect, ...] = ()
+    masks: tuple[Rect, ...] = ()
+    walls: tuple[str, ...] = ()
+    name: str = ""
+
+    def __post_init__(self):
+        label = f"reaction {self.name or self.substrate}"
+        _finite_nonneg(f"{label}: Q", self.Q)
+        _finite_nonneg(f"{label}: KM_over_C0", self.KM_over_C0)
+        for w in self.walls:
+            _require(w in WALLS, f"{label}: walls", f"names from {WALLS}", w)
+        _require(bool(self.patches) or bool(self.walls), f"{label}: patches / walls", "at least one of them", ())
+
+
+@dataclass(frozen=True)
 class PlateModel(DimensionlessNumbers):
     """Dimensionless numbers and geometry of one 2D lubrication scene (the chamber [0, 1] x [0, width])."""
 
@@ -80,6 +125,10 @@ class PlateModel(DimensionlessNumbers):
     # "whole": beside the sheet the chamber is one open layer of depth H with its own flux and buoyancy, the pressure
     # continuous and the flux conserved at a free edge; "edge_closure": no net flux through a free edge (the 1D's)
     chamber: str = "whole"
+    # several solutes (PlateSpecies) and their enzymes (PlateReaction), in place of the one reactant that D, Q,
+    # cini_over_C0, KM_over_C0 and patches describe (which are then not used); empty: the one reactant
+    species: tuple = ()
+    reactions: tuple = ()
 
     def __post_init__(self):
         _require(self.chamber in CHAMBERS, "chamber", f"one of {CHAMBERS}", self.chamber)
@@ -108,11 +157,34 @@ class PlateModel(DimensionlessNumbers):
         sb = self.sheet_buoyancy_over_C0
         _require(sb is None or (isinstance(sb, (int, float)) and not isinstance(sb, bool) and math.isfinite(sb)),
                  "sheet_buoyancy_over_C0", "None (the paper's: cini_over_C0) or a finite number", sb)
+        _require(bool(self.species) == bool(self.reactions), "species / reactions",
+                 "given together (several solutes need their enzymes, and the enzymes their solutes)", ())
+        for sp_ in self.species:
+            _require(isinstance(sp_, PlateSpecies), "species", "a sequence of PlateSpecies", sp_)
+        n = len(self.species)
+        for r in self.reactions:
+            _require(isinstance(r, PlateReaction), "reactions", "a sequence of PlateReaction", r)
+            for i in (r.substrate, *(k for k, _ in r.products)):
+                _require(isinstance(i, int) and 0 <= i < n, f"reaction {r.name}: species index",
+                         f"an integer in [0, {n})", i)
+            for name, rects in (("patch", r.patches), ("mask", r.masks)):
+                for p in rects:
+                    _require(isinstance(p, Rect) and p.inside(self.sheet), f"reaction {r.name}: {name}",
+                             f"a Rect inside the sheet {self.sheet}", p)
+            sub = self.species[r.substrate]
+            if r.KM_over_C0 == 0 and sub.cini_over_C0 == 0 and r.Q > 0:
+                raise ValueError(f"reaction {r.name}: KM_over_C0 = 0 with its substrate's cini_over_C0 = 0 makes "
+                                 f"the rate 0/0")
 
     @property
     def buoyancy_over_C0(self) -> float:
-        """The sheet's buoyancy in the drive: sheet_buoyancy_over_C0, or c_ini/C0 (the paper's)."""
-        return self.cini_over_C0 if self.sheet_buoyancy_over_C0 is None else float(self.sheet_buoyancy_over_C0)
+        """The sheet's buoyancy in the drive: sheet_buoyancy_over_C0, or the initial solution's over the
+        solvent's, c_ini/C0 (the paper's; with several species the sum of weight c_ini/C0)."""
+        if self.sheet_buoyancy_over_C0 is not None:
+            return float(self.sheet_buoyancy_over_C0)
+        if self.species:
+            return float(sum(s.weight * s.cini_over_C0 for s in self.species))
+        return self.cini_over_C0
 
     @property
     def ceiling(self) -> float:

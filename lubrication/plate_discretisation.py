@@ -159,10 +159,16 @@ class PlateDiscretisation:
         self.patch_fraction = _covered_fraction(self.xe, self.ye, model.patches, model.masks).ravel()
         self.cell_area = np.outer(self.wx, self.wy).ravel()       # of the chamber cells, in L^2
         self.n_chamber, self.n_sheet = self.Nx * self.Ny, self.nx * self.ny
-        self.c_index = np.arange(self.n_chamber)
-        self.h_index = self.n_chamber + np.arange(self.n_sheet)
-        self.p_index = self.n_chamber + self.n_sheet + np.arange(self.n_chamber)
-        self.size = 2 * self.n_chamber + self.n_sheet
+        self.n_species = max(1, len(model.species))
+        self.n_c = self.n_species * self.n_chamber     # the c block: each species on every chamber cell, in turn
+        self.c_index = np.arange(self.n_c)
+        self.h_index = self.n_c + np.arange(self.n_sheet)
+        self.p_index = self.n_c + self.n_sheet + np.arange(self.n_chamber)
+        self.size = self.n_c + self.n_sheet + self.n_chamber
+        self._reaction_fractions = self._fractions(model)
+        # the drive's c: sum over the species of weight x depletion (one species: c itself)
+        weights = [s.weight for s in model.species] or [1.0]
+        self.W = sp.hstack([w * sp.identity(self.n_chamber, format="csr") for w in weights], format="csr")
         on = np.zeros((self.Nx, self.Ny), bool)
         on[self.ia:ib, self.ja:jb] = True
         self.on_sheet = on.ravel()           # chamber cells under the sheet
@@ -184,12 +190,45 @@ class PlateDiscretisation:
     def _numbers(self, m):
         self.e, self.ci, self.kmci, self.G = m.h0_over_H, m.cini_over_C0, m.KM_over_C0 + m.cini_over_C0, m.ceiling
         self.sb = m.buoyancy_over_C0   # the sheet's buoyancy in the drive (c_ini/C0 unless the sheet's weight is given)
+        # every species (D, c_ini/C0) and enzyme (substrate, products, Q, (K_M + c_ini)/C0, c_ini/C0, where) in one
+        # form; the one-reactant model is one species and one enzyme without products
+        if m.species:
+            self.species = [(s.D, s.cini_over_C0) for s in m.species]
+            self.reactions = [(r.substrate, tuple(r.products), r.Q, r.KM_over_C0 + m.species[r.substrate].cini_over_C0,
+                               m.species[r.substrate].cini_over_C0, f)
+                              for r, f in zip(m.reactions, self._reaction_fractions)]
+        else:
+            self.species = [(m.D, m.cini_over_C0)]
+            self.reactions = [(0, (), m.Q, self.kmci, self.ci, self._reaction_fractions[0])]
+
+    def _fractions(self, m):
+        """Each enzyme's share of each chamber cell: the covered fraction of its patches less its masks, and for
+        a wall enzyme 1 / (the cell's side normal to the wall) in the cells beside that wall (a rate per wall
+        area made a rate per volume)."""
+        if not m.species:
+            return [self.patch_fraction]
+        out = []
+        for r in m.reactions:
+            f = _covered_fraction(self.xe, self.ye, r.patches, r.masks).reshape(self.Nx, self.Ny)
+            for w in r.walls:
+                if w == "x_lo":
+                    f[0, :] += 1.0 / self.wx[0]
+                elif w == "x_hi":
+                    f[-1, :] += 1.0 / self.wx[-1]
+                elif w == "y_lo":
+                    f[:, 0] += 1.0 / self.wy[0]
+                else:
+                    f[:, -1] += 1.0 / self.wy[-1]
+            out.append(f.ravel())
+        return out
 
     def with_model(self, **changes) -> PlateDiscretisation:
         """This grid with the model's numbers changed where no operator holds them (WITH_MODEL_KEYS: the
         reaction, the sheet's weight and buoyancy, the contact's range and width, its strength while it stays
         on): a shallow copy, no rebuild, for continuation in one of them."""
         bad = sorted(set(changes) - set(WITH_MODEL_KEYS))
+        if self.model.species and set(changes) & {"Q", "cini_over_C0", "KM_over_C0"}:
+            bad = sorted(set(changes) & {"Q", "cini_over_C0", "KM_over_C0"})
         if bad:
             raise ValueError(f"with_model: {bad} are held by the operators; allowed: {list(WITH_MODEL_KEYS)} "
                              f"(build a new PlateDiscretisation for the others)")
@@ -294,17 +333,19 @@ class PlateDiscretisation:
         y = np.zeros(self.size)
         y[self.h_index] = 1.0
         if self.model.sheet_weight > 0:   # the weight squeezes fluid out at the free edges: P from the balance
-            return self.consistent(np.ones((self.nx, self.ny)), np.zeros((self.Nx, self.Ny)))
+            return self.consistent(np.ones((self.nx, self.ny)), np.zeros(self.n_c))
         if self.whole:
             y[self.p_index[~self.on_sheet]] = 2 * self.model.Ra * self.e * self.sb
         return y
 
     def unpack(self, Y):
-        """(h, c, P) from one state (size,) or a stack (n_t, size): h (.., nx, ny), c and P (.., Nx, Ny)."""
+        """(h, c, P) from one state (size,) or a stack (n_t, size): h (.., nx, ny), c and P (.., Nx, Ny); with
+        several species c is (.., species, Nx, Ny)."""
         Y = np.asarray(Y)
         lead = Y.shape[:-1]
+        cs = (self.Nx, self.Ny) if not self.model.species else (self.n_species, self.Nx, self.Ny)
         return (Y[..., self.h_index].reshape(lead + (self.nx, self.ny)),
-                Y[..., self.c_index].reshape(lead + (self.Nx, self.Ny)),
+                Y[..., self.c_index].reshape(lead + cs),
                 Y[..., self.p_index].reshape(lead + (self.Nx, self.Ny)))
 
     # ------------------------------------------------------------------ residual
@@ -386,19 +427,56 @@ class PlateDiscretisation:
         c' - (D lap c + R)."""
         m = self.model
         c, h, P = y[self.c_index], y[self.h_index], y[self.p_index]
+        rho = self.W @ c                  # the drive's c (one species: c)
         out = np.empty(self.size) if out is None else out
         rh = np.array(yp[self.h_index], dtype=float)
         rp = np.zeros(self.n_chamber)
         for ax in self.axes:
-            f = self._faces(ax, h, c, P)
+            f = self._faces(ax, h, rho, P)
             rh += ax["DIV"] @ f["qlo"]
             rp += ax["DIVC"] @ f["qsum"]
         if self.whole:   # the open layer: div q, q = -O (grad P + Ra grad c), P the floor's pressure
-            rp -= self.O * (self.open_lap @ (P + m.Ra * c))
+            rp -= self.O * (self.open_lap @ (P + m.Ra * rho))
         rp[self.pinned] = P[self.pinned]
         out[self.h_index] = rh
         out[self.p_index] = rp
-        out[self.c_index] = yp[self.c_index] - (m.D * (self.lap_c @ c) + self.reaction(c))
+        out[self.c_index] = yp[self.c_index] - self.chamber_rate(c)
+        return out
+
+    def chamber_rate(self, c) -> np.ndarray:
+        """c_t of every species: D lap c + its reactions (c (n_c,), species in turn)."""
+        nc = self.n_chamber
+        out = self.reaction(c)
+        for k, (D, _) in enumerate(self.species):
+            out[k * nc:(k + 1) * nc] += D * (self.lap_c @ c[k * nc:(k + 1) * nc])
+        return out
+
+    def chamber_jacobian(self, c) -> sp.csr_matrix:
+        """d(chamber_rate)/dc (n_c, n_c)."""
+        nc = self.n_chamber
+        blocks = [[None] * self.n_species for _ in range(self.n_species)]
+        for k, (D, _) in enumerate(self.species):
+            blocks[k][k] = D * self.lap_c
+        J = sp.bmat(blocks, format="csr") if self.n_species > 1 else (self.species[0][0] * self.lap_c).tocsr()
+        rows, cols, vals = [], [], []
+        for sub, prods, _, _, _, _ in self.reactions:
+            dR = self._rate_derivative(c, sub)
+            for k, nu in ((sub, -1.0), *((p, nu_p) for p, nu_p in prods)):
+                rows.append(k * nc + np.arange(nc))
+                cols.append(sub * nc + np.arange(nc))
+                vals.append(-nu * dR)
+        R = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                          shape=(self.n_c, self.n_c))
+        return (J + R).tocsr()
+
+    def _rate_derivative(self, c, which):
+        """d/dc_substrate of the reactions' rates on substrate `which`, summed (each cell)."""
+        nc = self.n_chamber
+        out = np.zeros(nc)
+        for sub, _, Q, kmci, ci, frac in self.reactions:
+            if sub == which:
+                cs = c[sub * nc:(sub + 1) * nc]
+                out += Q * frac * (ci - kmci) / (kmci - cs) ** 2
         return out
 
     def contact_pressure(self, h, derivative=False):
@@ -413,8 +491,17 @@ class PlateDiscretisation:
         return np.where(on, 2.0 * eps * om * s * (s - 1.0), 0.0)
 
     def reaction(self, c):
-        m = self.model
-        return m.Q * self.patch_fraction * (self.ci - c) / (self.kmci - c)
+        """The reactions' sources in every species' c_t (n_c,): the substrate's depletion grows at the rate R =
+        Q frac (c_ini - c) / (K_M + c_ini - c) and each product's falls at its moles per mole times R."""
+        nc = self.n_chamber
+        out = np.zeros(self.n_c)
+        for sub, prods, Q, kmci, ci, frac in self.reactions:
+            cs = c[sub * nc:(sub + 1) * nc]
+            R = Q * frac * (ci - cs) / (kmci - cs)
+            out[sub * nc:(sub + 1) * nc] += R
+            for p, nu in prods:
+                out[p * nc:(p + 1) * nc] -= nu * R
+        return out
 
     def consistent(self, h, c) -> np.ndarray:
         """The state with sheet h (nx, ny) and chamber c (Nx, Ny), and the pressure that balances them:
@@ -445,7 +532,7 @@ class PlateDiscretisation:
         Jph, Jpp, Jpc = sp.csr_matrix((nc, ns)), sp.csr_matrix((nc, nc)), sp.csr_matrix((nc, nc))
         d = sp.diags
         for ax in self.axes:
-            f = self._faces(ax, h, c, P, partials=True)
+            f = self._faces(ax, h, self.W @ c, P, partials=True)
             GWL = ax["GWL"]
             if m.contact_strength > 0:   # d(dW)/dh with the contact pressure
                 GWL = GWL - ax["GW0"] @ d(self.contact_pressure(h, derivative=True))
@@ -466,10 +553,10 @@ class PlateDiscretisation:
         pin = self.pinned.astype(float)
         Jph, Jpc = d(keep) @ Jph, d(keep) @ Jpc
         Jpp = d(keep) @ Jpp + d(pin)
-        dR = m.Q * self.patch_fraction * (self.ci - self.kmci) / (self.kmci - c) ** 2
-        Jcc = sp.identity(nc, format="csr") * cj - m.D * self.lap_c - d(dR)
-        return sp.bmat([[Jcc, sp.csr_matrix((nc, ns)), sp.csr_matrix((nc, nc))], [Jhc, Jhh, Jhp], [Jpc, Jph, Jpp]],
-                       format="csc")
+        Jhc, Jpc = Jhc @ self.W, Jpc @ self.W           # the drive's c is W c over the species
+        Jcc = sp.identity(self.n_c, format="csr") * cj - self.chamber_jacobian(c)
+        return sp.bmat([[Jcc, sp.csr_matrix((self.n_c, ns)), sp.csr_matrix((self.n_c, nc))], [Jhc, Jhh, Jhp],
+                        [Jpc, Jph, Jpp]], format="csc")
 
     def _build_pattern(self):
         """The Jacobian's structure, from the operators' structures (no cancellation can drop an entry)."""
@@ -488,8 +575,17 @@ class PlateDiscretisation:
         if self.whole:
             pc = pc + A(self.open_lap)
         pp = pc + sp.identity(nc, format="csr")
-        cc = sp.identity(nc, format="csr") + A(self.lap_c)
-        pat = sp.bmat([[cc, None, None], [hc, hh, hc], [pc, ph, pp]], format="csc")
+        Wp = A(self.W)
+        S = self.n_species
+        one = sp.identity(nc, format="csr") + A(self.lap_c)
+        cc = sp.block_diag([one] * S, format="csr") if S > 1 else one
+        couple = np.zeros((S, S))                    # a reaction's product rows depend on its substrate
+        for sub, prods, *_ in self.reactions:
+            for k, _ in prods:
+                couple[k, sub] = 1.0
+        if couple.any():
+            cc = cc + sp.kron(sp.csr_matrix(couple), sp.identity(nc))
+        pat = sp.bmat([[cc, None, None], [hc @ Wp, hh, hc], [pc @ Wp, ph, pp]], format="csc")
         pat.data[:] = 1.0
         pat.sum_duplicates()
         pat.sort_indices()
@@ -523,14 +619,14 @@ class PlateDiscretisation:
     def _build_fill(self):
         """The maps that fill the Jacobian's CSC data from the faces' local derivatives in one sparse
         product (jacobian_fill), instead of assembling and adding sparse matrices (jacobian, the reference)."""
-        m, nc, ns = self.model, self.n_chamber, self.n_sheet
+        m, nc, ns, n_c = self.model, self.n_chamber, self.n_sheet, self.n_c
         keep = (~self.pinned).astype(float)
         ones_h = np.ones(ns)
-        oc, oh, op = 0, nc, nc + ns                     # first row/column of the c, h and P blocks
+        oc, oh, op = 0, n_c, n_c + ns                   # first row/column of the c, h and P blocks
         maps, contact = [], []
         for ax in self.axes:
-            local = {"hL": (ax["SL"], oh), "hR": (ax["SR"], oh), "dW": (ax["GWL"], oh), "cL": (ax["CL"], oc),
-                     "cR": (ax["CR"], oc), "PL": (ax["CL"], op), "PR": (ax["CR"], op)}
+            local = {"hL": (ax["SL"], oh), "hR": (ax["SR"], oh), "dW": (ax["GWL"], oh), "cL": (ax["CL"] @ self.W, oc),
+                     "cR": (ax["CR"] @ self.W, oc), "PL": (ax["CL"], op), "PR": (ax["CR"], op)}
             for div, row_off, scale in ((ax["DIV"], oh, ones_h), (ax["DIVC"], op, keep)):   # the dlo, dsum rows
                 for var in FACE_VARS:
                     maps.append(self._product_map(div, *local[var], row_off, scale))
@@ -541,39 +637,44 @@ class PlateDiscretisation:
         P = self.sparsity
         col = np.repeat(np.arange(P.shape[1]), np.diff(P.indptr))
         self._fill_contact_cell = np.clip(col - oh, 0, ns - 1)   # the sheet cell of each entry's column
-        # constant parts: -D lap c, the open layer (its P rows kept), the pinned rows' P = 0
-        const = -m.D * sp.bmat([[self.lap_c, None], [None, sp.csr_matrix((ns + nc, ns + nc))]])
+        # constant parts: -D lap c of each species, the open layer (its P rows kept), the pinned rows' P = 0
+        lap = sp.block_diag([D * self.lap_c for D, _ in self.species], format="csr")
+        const = -sp.bmat([[lap, None], [None, sp.csr_matrix((ns + nc, ns + nc))]])
         if self.whole:
             z = sp.csr_matrix
             open_rows = sp.diags(keep) @ self.open_lap
-            const = const + sp.bmat([[z((nc, nc)), z((nc, ns)), z((nc, nc))], [z((ns, nc)), z((ns, ns)), z((ns, nc))],
-                                     [-self.O * m.Ra * open_rows, z((nc, ns)), -self.O * open_rows]])
+            const = const + sp.bmat([[z((n_c, n_c)), z((n_c, ns)), z((n_c, nc))],
+                                     [z((ns, n_c)), z((ns, ns)), z((ns, nc))],
+                                     [-self.O * m.Ra * open_rows @ self.W, z((nc, ns)), -self.O * open_rows]])
         const = const.tocoo()
         pin = np.flatnonzero(self.pinned)
         rows = np.concatenate([const.row, op + pin])
         cols = np.concatenate([const.col, op + pin])
         vals = np.concatenate([const.data, np.ones(pin.size)])
         self._fill_const = np.bincount(self._positions(rows, cols), vals, minlength=P.nnz)
-        diag_c, diag_h = np.arange(nc), oh + np.arange(ns)
+        diag_c, diag_h = np.arange(n_c), oh + np.arange(ns)
         self._pos_cj = self._positions(np.concatenate([diag_c, diag_h]), np.concatenate([diag_c, diag_h]))
-        self._pos_reaction = self._positions(diag_c, diag_c)
+        # each reaction's rate derivative dR/dc_substrate enters its substrate's row (-1) and its products' (+nu)
+        cells = np.arange(nc)
+        self._pos_reaction = [[(self._positions(k * nc + cells, sub * nc + cells), coef)
+                               for k, coef in ((sub, -1.0), *prods)] for sub, prods, *_ in self.reactions]
         # the preconditioner's blocks (c | h, P) as index maps into the CSC data
         tagged = sp.csc_matrix((np.arange(1, P.nnz + 1, dtype=float), P.indices, P.indptr), shape=P.shape)
         self._blocks = {}
-        for name, (r, c) in {"cc": (slice(0, nc), slice(0, nc)), "ss": (slice(nc, None), slice(nc, None)),
-                             "sc": (slice(nc, None), slice(0, nc))}.items():
+        for name, (r, c) in {"cc": (slice(0, n_c), slice(0, n_c)), "ss": (slice(n_c, None), slice(n_c, None)),
+                             "sc": (slice(n_c, None), slice(0, n_c))}.items():
             B = tagged[r, c].tocsc()
             B.sort_indices()
             self._blocks[name] = (B.data.astype(np.int64) - 1, B.indices, B.indptr, B.shape)
 
     def jacobian_fill(self, y, cj, out=None) -> np.ndarray:
         """The CSC data of dF/dy + cj dF/dy' on the sparsity pattern: the same entries as jacobian(y, cj)."""
-        m = self.model
         c, h, P = y[self.c_index], y[self.h_index], y[self.p_index]
         g = []
         gdw = []
+        rho = self.W @ c
         for ax in self.axes:
-            f = self._faces(ax, h, c, P, partials=True)
+            f = self._faces(ax, h, rho, P, partials=True)
             for q in ("dlo", "dsum"):
                 d = f[q]
                 g.extend(d[k] for k in FACE_VARS)
@@ -584,7 +685,12 @@ class PlateDiscretisation:
         if self._fill_contact is not None:
             out -= (self._fill_contact @ np.concatenate(gdw)) * self.contact_pressure(h, True)[self._fill_contact_cell]
         out[self._pos_cj] += cj
-        out[self._pos_reaction] -= m.Q * self.patch_fraction * (self.ci - self.kmci) / (self.kmci - c) ** 2
+        nc = self.n_chamber
+        for (sub, _, Q, kmci, ci, frac), entries in zip(self.reactions, self._pos_reaction):
+            cs = c[sub * nc:(sub + 1) * nc]
+            dR = Q * frac * (ci - kmci) / (kmci - cs) ** 2
+            for pos, coef in entries:
+                out[pos] += coef * dR
         return out
 
     def block(self, data, name) -> sp.csc_matrix:

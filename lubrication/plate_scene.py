@@ -65,9 +65,8 @@ class PlateScene(SceneRuns):
         return PhysicalParameters(**self.config.get("physical_from_3d", {}))
 
 
-def layout_from_3d(scene: str, enzyme: str | None = None) -> dict:
-    """width, sheet, patches and masks (PlateModel keywords) of a 3D scene's sheet, and the enzyme."""
-    from fullsim import chemistry
+def _sheet_geometry(scene: str) -> dict:
+    """The 3D sheet in the plate's units: the chamber's width, the sheet's Rect, its corner, side and nodes."""
     from fullsim.scene import load_scene
 
     cfg = load_scene(scene)
@@ -79,6 +78,17 @@ def layout_from_3d(scene: str, enzyme: str | None = None) -> dict:
     centre = sh.get("centre_xy") or (0.5 * nx * dx, 0.5 * ny * dx)
     side = ((n_i - 1) * b0 / nx, (n_j - 1) * b0 / nx)           # in L = nx dx
     x0, y0 = centre[0] / (nx * dx) - 0.5 * side[0], centre[1] / (nx * dx) - 0.5 * side[1]
+    return dict(width=ny / nx, sheet=Rect(x0, x0 + side[0], y0, y0 + side[1]), x0=x0, y0=y0, side=side,
+                nodes=(n_i, n_j), cfg=cfg)
+
+
+def layout_from_3d(scene: str, enzyme: str | None = None) -> dict:
+    """width, sheet, patches and masks (PlateModel keywords) of a 3D scene's sheet, and the enzyme."""
+    from fullsim import chemistry
+
+    g = _sheet_geometry(scene)
+    cfg, (x0, y0), side, (n_i, n_j) = g["cfg"], (g["x0"], g["y0"]), g["side"], g["nodes"]
+    sh = cfg["sheet"]
     patches = sh.get("patch", sh.get("patches", []))
     if enzyme is None:
         filled = {s for s, v in cfg.get("species", {}).items() if float(v.get("C_init", 0.0)) > 0}
@@ -109,8 +119,80 @@ def layout_from_3d(scene: str, enzyme: str | None = None) -> dict:
             masks.append(r)
     if not act:
         raise ValueError(f"layout = {scene!r} has no {enzyme} patch")
-    return dict(width=ny / nx, sheet=Rect(x0, x0 + side[0], y0, y0 + side[1]), patches=tuple(act),
-                masks=tuple(masks), enzyme=enzyme)
+    return dict(width=g["width"], sheet=g["sheet"], patches=tuple(act), masks=tuple(masks), enzyme=enzyme)
+
+
+def active_reactions(scene: str) -> tuple[list, list, list]:
+    """The 3D scene's solutes and enzymes that act: (species names, the listed first and then the products
+    of acting enzymes, as fullsim builds them; sheet enzymes [(enzyme, r_m)] with a rate > 0; wall enzymes
+    [(face, enzyme, r_max)]), an enzyme acting when its substrate is present (closure over products)."""
+    from fullsim import chemistry
+    from fullsim.scene import load_scene
+
+    cfg = load_scene(scene)
+    present = [chemistry.ALIASES.get(k, k) for k in cfg.get("species", {})]
+    sheet = [(e, float(r)) for e, r in cfg.get("sheet", {}).get("rates", {}).items() if float(r) > 0]
+    walls = [(f, w["enzyme"], float(w["r_max"])) for f, w in cfg.get("walls", {}).items() if w.get("enzyme")]
+    acting = set()
+    changed = True
+    while changed:
+        changed = False
+        for e in [e for e, _ in sheet] + [e for _, e, _ in walls]:
+            enz = chemistry.enzyme(e)
+            if enz.substrate in present and e not in acting:
+                acting.add(e)
+                present += [p for p, _ in enz.products if p not in present]
+                changed = True
+    return (present, [(e, r) for e, r in sheet if e in acting], [(f, e, r) for f, e, r in walls if e in acting])
+
+
+def several_species_from_3d(scene: str, time_scale: str = "Ra"):
+    """(PlateModel keywords, PhysicalParameters) of a 3D scene with several acting enzymes or wall enzymes:
+    every solute as a PlateSpecies (its D and beta where the scene sets them, else Table 1's; weight beta over
+    the reference's), every acting enzyme as a PlateReaction (a sheet enzyme on its patches at Q = tau 2 r_m /
+    (H C0), a wall enzyme on its wall at tau r_max / (C0 L)), K_M from Table 2.  The reference, whose numbers
+    make Ra, C0 and tau, is lubrication.params.from_3d_scene's enzyme (the largest sheet rate, else the
+    walls')."""
+    from fullsim import chemistry
+    from fullsim.scene import load_scene
+
+    from .params import from_3d_scene
+    from .plate import PlateReaction, PlateSpecies
+
+    names, sheet, walls = active_reactions(scene)
+    phys, _ = from_3d_scene(scene)
+    tau, C0, L, H = phys.time_scale(time_scale), phys.concentration_scale, phys.L, phys.H
+    cfg = load_scene(scene)
+    listed = {chemistry.ALIASES.get(k, k): v for k, v in cfg.get("species", {}).items()}
+    index = {n: k for k, n in enumerate(names)}
+    species = []
+    for n in names:
+        v, ch = listed.get(n, {}), chemistry.chemical(n)
+        D = float(v["D"]) if v.get("D") is not None else ch.diffusivity
+        beta = float(v["beta"]) if v.get("beta") is not None else ch.beta_si
+        species.append(PlateSpecies(n, D=tau * D / L**2, weight=beta / phys.beta,
+                                    cini_over_C0=float(v.get("C_init", 0.0)) / C0))
+    geometry = None
+    reactions = []
+    for e, r_m in sheet:
+        lay = layout_from_3d(scene, e)
+        geometry = geometry or {k: lay[k] for k in ("width", "sheet")}
+        enz = chemistry.enzyme(e)
+        reactions.append(PlateReaction(index[enz.substrate], Q=tau * 2 * r_m / (H * C0), KM_over_C0=enz.K_M_si / C0,
+                                       products=tuple((index[p], y) for p, y in enz.product_yield().items()
+                                                      if p in index),
+                                       patches=lay["patches"], masks=lay["masks"], name=e))
+    for face, e, r_max in walls:
+        if face not in ("x_lo", "x_hi", "y_lo", "y_hi"):
+            raise ValueError(f"layout = {scene!r}: the plate carries enzymes on the side walls only, not on {face}")
+        enz = chemistry.enzyme(e)
+        reactions.append(PlateReaction(index[enz.substrate], Q=tau * r_max / (C0 * L), KM_over_C0=enz.K_M_si / C0,
+                                       products=tuple((index[p], y) for p, y in enz.product_yield().items()
+                                                      if p in index),
+                                       walls=(face,), name=f"{e} on {face}"))
+    if geometry is None:
+        geometry = {k: v for k, v in _sheet_geometry(scene).items() if k in ("width", "sheet")}
+    return dict(species=tuple(species), reactions=tuple(reactions), **geometry), phys
 
 
 def _number(name, v, lo=None, integer=False):
@@ -191,19 +273,27 @@ def plate_scene_from_config(cfg: dict) -> PlateScene:
     if inputs == "3d" and given:
         raise ValueError(f'inputs = "3d" takes the dimensionless numbers from the 3D scene {cfg["layout"]!r}; the '
                          f'scene also gives model.{given}: remove them, or use inputs = "numbers"')
+    from .params import TIME_SCALES
+    ts = cfg.get("time_scale", "Ra")
+    if ts not in TIME_SCALES:
+        raise ValueError(f"time_scale = {ts!r} is not allowed: it must be one of {TIME_SCALES}")
+    several = None
     if "layout" in cfg:
-        lay = layout_from_3d(cfg["layout"], enzyme)
-        enzyme = lay.pop("enzyme")
-        kw.update(lay)
+        if inputs == "3d" and enzyme is None:   # several acting enzymes, or the walls': every solute and enzyme
+            _, on_sheet, on_walls = active_reactions(cfg["layout"])
+            if len(on_sheet) + len(on_walls) != 1 or on_walls:
+                several, phys_several = several_species_from_3d(cfg["layout"], ts)
+                kw.update(several, patches=())
+        if several is None:
+            lay = layout_from_3d(cfg["layout"], enzyme)
+            enzyme = lay.pop("enzyme")
+            kw.update(lay)
     extra = {}
     if inputs == "3d":   # the one conversion the 1D uses too (lubrication params --from-3d)
         from dataclasses import asdict
 
-        from .params import TIME_SCALES, from_3d_scene
-        ts = cfg.get("time_scale", "Ra")
-        if ts not in TIME_SCALES:
-            raise ValueError(f"time_scale = {ts!r} is not allowed: it must be one of {TIME_SCALES}")
-        phys, _ = from_3d_scene(cfg["layout"], (), enzyme)
+        from .params import from_3d_scene
+        phys = phys_several if several is not None else from_3d_scene(cfg["layout"], (), enzyme)[0]
         numbers = phys.numbers(ts)
         numbers.pop("tau")
         kw.update(numbers)

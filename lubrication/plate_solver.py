@@ -30,7 +30,8 @@ __all__ = ["PlateSolution", "solve_plate"]
 class PlateSolution:
     """t [n_t]; x [nx], y [ny] sheet cell centres and h [n_t, nx, ny]; xc [Nx], yc [Ny] chamber cell
     centres, c [n_t, Nx, Ny] and the pressure P [n_t, Nx, Ny] (above the sheet on its cells, the floor's
-    beside it; 0 beside it with the edge closure) (x, y in units of L).  ``status`` and
+    beside it; 0 beside it with the edge closure) (x, y in units of L).  With several species c is the
+    drive's (the weighted sum) and ``variables`` holds each one's depletion as c_NAME.  ``status`` and
     ``message`` as in lubrication.solution.Solution."""
 
     t: np.ndarray
@@ -58,7 +59,8 @@ class PlateSolution:
         return self.status == "completed"
 
     def arrays(self) -> dict:
-        return dict(t=self.t, x=self.x, y=self.y, h=self.h, xc=self.xc, yc=self.yc, c=self.c, P=self.P)
+        return dict(t=self.t, x=self.x, y=self.y, h=self.h, xc=self.xc, yc=self.yc, c=self.c, P=self.P,
+                    **{k: v for k, v in self.variables.items() if k.startswith("c_")})
 
     def summary(self) -> str:
         s = self.stats
@@ -120,7 +122,7 @@ def _block_preconditioner(disc):
     time moves on; a call at the same or an earlier t (IDA retrying a failed step) refactors."""
     from scipy.sparse.linalg import splu
 
-    nc = disc.n_chamber
+    nc = disc.n_c
     factors = {"setups": 0, "kept": 0, "t": -np.inf}
 
     def setup(t, y, yp, res, cj):
@@ -211,6 +213,10 @@ def solve_plate(model: PlateModel, n: int, t_out, options: SolverOptions | None 
                  **counters)
     Y = np.array(run.out_y)
     h, c, P = disc.unpack(Y)
+    variables = {}
+    if model.species:   # c: the drive's, sum of weight x depletion; each species' own depletion beside it
+        variables = {f"c_{s.name}": c[:, k] for k, s in enumerate(model.species)}
+        c = np.einsum("k,tkij->tij", [s.weight for s in model.species], c)
     return PlateSolution(t=np.array(run.out_t), x=disc.x.copy(), y=disc.y.copy(), h=h, xc=disc.xc.copy(),
                          yc=disc.yc.copy(), c=c, P=P, status=run.status, message=run.message, stats=stats,
-                         event=run.event)
+                         event=run.event, variables=variables)

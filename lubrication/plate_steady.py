@@ -43,7 +43,7 @@ def _state(disc, c, u):
 
 
 def sheet_residual(disc, c, u) -> np.ndarray:
-    """G(u), u = [h (sheet cells), P (chamber cells)], for the chamber field c (n_chamber,)."""
+    """G(u), u = [h (sheet cells), P (chamber cells)], for the chamber field c (n_c: every species)."""
     r = disc.residual(_state(disc, c, u), np.zeros(disc.size))
     return np.concatenate([r[disc.h_index], r[disc.p_index]])
 
@@ -91,21 +91,17 @@ def steady_sheet(disc, c, u0, tol: float = 1e-10, max_iter: int = 200, dt0: floa
 
 def chamber_field(disc, t: float, rtol: float = 1e-8, atol: float = 1e-11) -> np.ndarray:
     """c~ at time t from c~ = 0 (the plate's start), by the reactant's own equation c_t = D lap c + R(c)
-    (stiff BDF on its exact sparse Jacobian)."""
-    import scipy.sparse as sp
+    (every species with several; stiff BDF on its exact sparse Jacobian).  Returns (n_c,), the species in
+    turn."""
     from scipy.integrate import solve_ivp
 
-    m = disc.model
-    lap = m.D * disc.lap_c
-
     def rhs(_t, c):
-        return lap @ c + disc.reaction(c)
+        return disc.chamber_rate(c)
 
     def jac(_t, c):
-        dR = m.Q * disc.patch_fraction * (disc.ci - disc.kmci) / (disc.kmci - c) ** 2
-        return lap + sp.diags(dR)
+        return disc.chamber_jacobian(c)
 
-    r = solve_ivp(rhs, (0.0, float(t)), np.zeros(disc.n_chamber), method="BDF", jac=jac, rtol=rtol, atol=atol,
+    r = solve_ivp(rhs, (0.0, float(t)), np.zeros(disc.n_c), method="BDF", jac=jac, rtol=rtol, atol=atol,
                   t_eval=[float(t)])
     if not r.success:
         raise RuntimeError(f"chamber_field: the reactant's integration to t~ = {t:g} failed: {r.message}")

@@ -54,7 +54,7 @@ def test_strip_along_y_is_the_1d_model_too():
 def _random_state(d, rng):
     y = d.initial_state()
     y[d.h_index] += 0.05 * rng.standard_normal(d.n_sheet)
-    y[d.c_index] = 0.1 * rng.random(d.n_chamber)
+    y[d.c_index] = 0.1 * rng.random(d.n_c)
     y[d.p_index] = rng.standard_normal(d.p_index.size)
     return y
 
@@ -370,3 +370,71 @@ def test_a_heavy_sheet_rests_on_the_floor_at_its_contact_height():
     rest = r0 - np.log((1 + np.sqrt(1 + 2 * w / (eps * om))) / 2) / om
     assert r0 - rest > 1e-4                                   # it is pressed into the layer, measurably
     np.testing.assert_allclose(sol.h[-1], rest, rtol=0, atol=1e-3 * (r0 - rest))
+
+
+def _several(contact=1e-3):
+    """Three solutes: A -> 2 B on a central patch, C -> B on the wall x = 0; B denser (weight -0.5 per unit
+    of its depletion, which is negative where it is made), C lighter than A."""
+    from lubrication.plate import PlateReaction, PlateSpecies
+    species = (PlateSpecies("A", D=0.19, weight=1.0, cini_over_C0=1.0),
+               PlateSpecies("B", D=0.1, weight=-0.5, cini_over_C0=0.0),
+               PlateSpecies("C", D=0.3, weight=0.7, cini_over_C0=0.5))
+    reactions = (PlateReaction(substrate=0, Q=0.19, KM_over_C0=0.8, products=((1, 2.0),),
+                               patches=(Rect(0.375, 0.625, 0.375, 0.625),), name="AB"),
+                 PlateReaction(substrate=2, Q=0.05, KM_over_C0=0.3, products=((1, 1.0),), walls=("x_lo",), name="CB"))
+    return PlateModel(Ra=50.0, B=2.1e-4, sheet=Rect(0.25, 0.75, 0.25, 0.75), species=species, reactions=reactions,
+                      sheet_buoyancy_over_C0=-0.4, contact_strength=contact, contact_range=0.99, sheet_weight=0.3)
+
+
+def test_jacobian_is_exact_with_several_species():
+    """Several species and a wall enzyme: the assembled Jacobian against central differences, its pattern,
+    the solver's fill and the preconditioner's blocks."""
+    d = PlateDiscretisation(_several(), 16)
+    assert d.n_c == 3 * d.n_chamber
+    rng = np.random.default_rng(5)
+    y, yp, cj = _random_state(d, rng), rng.standard_normal(d.size), 2.5
+    y[d.c_index] = 0.1 * rng.standard_normal(d.n_c)
+    J = d.jacobian(y, cj).toarray()
+    fd = np.empty_like(J)
+    for k in range(d.size):
+        dy = np.zeros(d.size)
+        dy[k] = 1e-6
+        fd[:, k] = (d.residual(y + dy, yp + cj * dy) - d.residual(y - dy, yp - cj * dy)) / 2e-6
+    scale = np.abs(J).max()
+    assert np.abs(J - fd).max() < 1e-7 * scale
+    assert np.abs(fd[d.sparsity.toarray() == 0]).max() == 0
+    data = _on_pattern(d, J)
+    np.testing.assert_allclose(d.jacobian_fill(y, cj), data, rtol=0, atol=1e-13 * scale)
+    n_c = d.n_c
+    np.testing.assert_array_equal(d.block(data, "cc").toarray(), J[:n_c, :n_c])
+    np.testing.assert_array_equal(d.block(data, "sc").toarray(), J[n_c:, :n_c])
+
+
+def test_several_species_conserve_their_moles_and_the_wall_makes_its_rate():
+    """A -> 2 B and C -> B: 2 c_A + c_B + c_C is conserved (area-weighted over the chamber, diffusion
+    included); from the fresh solution the wall's enzyme makes Q_w C/(K_M + C) per wall length, over the
+    wall's whole length (the chamber's width)."""
+    m = _several()
+    d = PlateDiscretisation(m, 16)
+    nc, area = d.n_chamber, d.cell_area
+    c = 0.2 * np.random.default_rng(1).random(d.n_c)
+    rate = d.chamber_rate(c).reshape(3, nc)
+    total = area @ (2 * rate[0] + rate[1] + rate[2])
+    assert abs(total) < 1e-13 * np.abs(area @ np.abs(rate).T).max()
+    wall = d.reaction(np.zeros(d.n_c)).reshape(3, nc)[2]      # C's depletion rate: the wall enzyme alone
+    r = m.reactions[1]
+    assert area @ wall == pytest.approx(r.Q * 0.5 / (r.KM_over_C0 + 0.5) * m.width, rel=1e-12)
+    assert np.count_nonzero(wall) == d.Ny                      # in the cells beside x = 0 only
+
+
+def test_one_species_given_as_a_list_is_the_one_reactant_model():
+    """The one-reactant model written as one PlateSpecies and one PlateReaction: the same residual."""
+    from lubrication.plate import PlateReaction, PlateSpecies
+    one = PlateModel(Ra=50.0, B=2.1e-4, D=0.19, Q=0.19, cini_over_C0=1.0, KM_over_C0=0.8,
+                     sheet=Rect(0.25, 0.75, 0.25, 0.75), patches=(Rect(0.375, 0.625, 0.375, 0.625),))
+    listed = one.replace(species=(PlateSpecies("A", D=0.19, cini_over_C0=1.0),),
+                         reactions=(PlateReaction(substrate=0, Q=0.19, KM_over_C0=0.8, patches=one.patches),))
+    a, b = PlateDiscretisation(one, 16), PlateDiscretisation(listed, 16)
+    rng = np.random.default_rng(2)
+    y, yp = _random_state(a, rng), rng.standard_normal(a.size)
+    np.testing.assert_allclose(b.residual(y, yp), a.residual(y, yp), rtol=1e-14, atol=1e-14)

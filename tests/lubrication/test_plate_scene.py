@@ -131,7 +131,7 @@ def test_the_plate_sheet_is_named_in_the_3d_words(word, h_of):
     assert shape_of(sol, "fig2b")["label"] == word
 
 
-@pytest.mark.parametrize("scene", ["fig2b", "fig3b", "fig4b"])
+@pytest.mark.parametrize("scene", ["fig2b", "fig2d", "fig3b", "fig3d", "fig4b"])
 def test_the_twin_scenes_are_the_twins_validation_runs(scene):
     """lubrication/scenes/SCENE-twin.toml is validation.twin's plate scene of SCENE: the same model and the
     caption times T - 60 and T, which its t_end_minutes and outputs_minutes give on the 3D inputs' tau_Ra."""

@@ -4,7 +4,7 @@ import json
 import pytest
 
 from validation.cli import main
-from validation.twin import BRANCHES, twin_scene
+from validation.twin import BRANCHES, twin_config, twin_scene
 
 
 def test_a_twin_runs_to_the_3d_caption_time_in_the_3d_words(tmp_path):
@@ -19,9 +19,30 @@ def test_a_twin_runs_to_the_3d_caption_time_in_the_3d_words(tmp_path):
     assert 0 < r["h_range_T"][0] <= r["h_range_T"][1] < r["ceiling"]
 
 
-def test_a_scene_the_plate_cannot_carry_is_listed_with_its_reason():
-    r = twin_scene("fig3d", n=32)
-    assert r["status"] == "not representable" and "enzyme" in r["message"] and r["wall_s"] is None
+def test_a_scene_the_plate_cannot_carry_is_listed_with_its_reason(monkeypatch):
+    import validation.twin as twin
+    monkeypatch.setattr(twin, "twin_config", lambda scene, n: {**twin_config(scene, n), "n": 7})
+    r = twin.twin_scene("fig3d", n=7)
+    assert r["status"] == "not representable" and "n = 7" in r["message"] and r["wall_s"] is None
+
+
+def test_the_several_species_twins_run_their_chemistry():
+    """fig2d (urease on the two x-walls under urea) and fig3d (CAT, AP and UR under three reactants) are plate
+    models of every acting solute: fig2d's urea is used up at the walls first and its denser product made
+    there; fig3d's six species all change."""
+    from lubrication.plate_discretisation import PlateDiscretisation
+    from lubrication.plate_scene import plate_scene_from_config
+    from lubrication.plate_steady import chamber_field
+    sc = plate_scene_from_config(twin_config("fig2d", 32))
+    m = sc.model
+    assert [s.name for s in m.species] == ["(NH2)2CO", "NH4HCO3"] and {r.walls for r in m.reactions} == {
+        ("x_lo",), ("x_hi",)}
+    d = PlateDiscretisation(m, 32)
+    c = chamber_field(d, 0.2 * sc.times[-1]).reshape(2, d.Nx, d.Ny)
+    urea, product = c[0].mean(axis=1), c[1].mean(axis=1)          # depletion along x
+    assert urea[0] > urea[d.Nx // 2] > 0 and product[0] < product[d.Nx // 2] < 0
+    sc3 = plate_scene_from_config(twin_config("fig3d", 32))
+    assert len(sc3.model.species) == 6 and [r.name for r in sc3.model.reactions] == ["CAT", "AP", "UR"]
 
 
 def test_twin_refuses_unknown_scenes_by_name(capsys):
