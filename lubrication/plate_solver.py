@@ -115,11 +115,61 @@ class _PlateRun(_Run):
 CJ_LAG = 4.0
 
 
+def _species_order(disc):
+    """The species in an order where each comes after every substrate it is made from, or None when the
+    reactions make a cycle; and the couplings (product, substrate)."""
+    S = disc.n_species
+    after = {k: set() for k in range(S)}
+    for sub, prods, *_ in disc.reactions:
+        for k, _ in prods:
+            if k != sub:
+                after[k].add(sub)
+    order, done = [], set()
+    while len(order) < S:
+        ready = [k for k in range(S) if k not in done and after[k] <= done]
+        if not ready:
+            return None, after
+        order += ready
+        done |= set(ready)
+    return order, after
+
+
+class _ChamberFactor:
+    """The chamber block's inverse.  With several species it is block lower-triangular (a product's rows
+    depend on its substrates, never the reverse), so one LU per species and forward substitution over the
+    species in order, each a 5-point problem (fig3d: 0.21 ms a species against 1.8 ms for the whole block's
+    LU); one LU of the whole block otherwise."""
+
+    def __init__(self, disc, cc, splu):
+        self.nc, self.S = disc.n_chamber, disc.n_species
+        order, after = _species_order(disc) if self.S > 1 else (None, None)
+        if order is None:
+            self.whole, self.order = splu(cc, permc_spec="MMD_AT_PLUS_A"), None
+            return
+        A, nc = cc.tocsr(), self.nc
+        blk = lambda i, j: A[i * nc:(i + 1) * nc, j * nc:(j + 1) * nc]   # noqa: E731
+        self.order, self.after = order, after
+        self.lu = {k: splu(blk(k, k).tocsc(), permc_spec="MMD_AT_PLUS_A") for k in order}
+        self.off = {(k, j): blk(k, j) for k in order for j in after[k]}
+
+    def solve(self, r):
+        if self.order is None:
+            return self.whole.solve(r)
+        nc, z = self.nc, np.empty_like(r)
+        for k in self.order:
+            rk = r[k * nc:(k + 1) * nc].copy()
+            for j in self.after[k]:
+                rk -= self.off[(k, j)] @ z[j * nc:(j + 1) * nc]
+            z[k * nc:(k + 1) * nc] = self.lu[k].solve(rk)
+        return z
+
+
 def _block_preconditioner(disc):
     """IDAPrecond's (setup, solve) and their counter: the exact Jacobian, block lower-triangular in
-    (c | h, P), inverted by an LU of the chamber block and one of the sheet's h-P block; P z = r by block
-    forward substitution.  A set-up keeps the factors it has while cj is within CJ_LAG of theirs and
-    time moves on; a call at the same or an earlier t (IDA retrying a failed step) refactors."""
+    (c | h, P), inverted by an LU of the chamber block (_ChamberFactor) and one of the sheet's h-P block;
+    P z = r by block forward substitution.  A set-up keeps the factors it has while cj is within CJ_LAG
+    of theirs and time moves on; a call at the same or an earlier t (IDA retrying a failed step)
+    refactors."""
     from scipy.sparse.linalg import splu
 
     nc = disc.n_c
@@ -135,7 +185,7 @@ def _block_preconditioner(disc):
         data = disc.jacobian_fill(y, cj)
         # minimum degree on A^T + A: the blocks are structurally near-symmetric; it cuts the (h, P) block's
         # fill against SuperLU's COLAMD default (fig2b, n = 64: 0.79 M against 1.2 M entries in L + U)
-        factors["cc"] = splu(disc.block(data, "cc"), permc_spec="MMD_AT_PLUS_A")
+        factors["cc"] = _ChamberFactor(disc, disc.block(data, "cc"), splu)
         factors["ss"] = splu(disc.block(data, "ss"), permc_spec="MMD_AT_PLUS_A")
         factors["sc"] = disc.block(data, "sc").tocsr()
 

@@ -408,6 +408,14 @@ def test_jacobian_is_exact_with_several_species():
     n_c = d.n_c
     np.testing.assert_array_equal(d.block(data, "cc").toarray(), J[:n_c, :n_c])
     np.testing.assert_array_equal(d.block(data, "sc").toarray(), J[n_c:, :n_c])
+    # the preconditioner's chamber factor: species by species in the reactions' order, an exact inverse
+    from scipy.sparse.linalg import splu
+
+    from lubrication.plate_solver import _ChamberFactor
+    f = _ChamberFactor(d, d.block(data, "cc"), splu)
+    assert f.order == [0, 2, 1]                      # B after both its substrates
+    r = rng.standard_normal(n_c)
+    np.testing.assert_allclose(J[:n_c, :n_c] @ f.solve(r), r, rtol=0, atol=1e-12)
 
 
 def test_several_species_conserve_their_moles_and_the_wall_makes_its_rate():
