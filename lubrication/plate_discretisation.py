@@ -186,6 +186,8 @@ class PlateDiscretisation:
                            "y": tuple("wall" if j in (0, self.Ny) else "free" for j in (self.ja, jb))}
         self._numbers(model)
         self._build()
+        # every species' D lap, block-diagonal (one product for all)
+        self._diffusion = sp.block_diag([D * self.lap_c for D, _ in self.species], format="csr")
 
     def _numbers(self, m):
         self.e, self.ci, self.kmci, self.G = m.h0_over_H, m.cini_over_C0, m.KM_over_C0 + m.cini_over_C0, m.ceiling
@@ -301,7 +303,10 @@ class PlateDiscretisation:
             self.axes.append(dict(SL=SL.tocsr(), SR=SR.tocsr(), GWL=(GW @ (B * self.L4)).tocsr(),
                                   GW0=GW.tocsr(), GW0_ones=GW @ np.ones(GW.shape[1]), DIV=DIV.tocsr(), CL=CL, CR=CR,
                                   edge=free, inner=inner, sJ=sJ, d=d,
-                                  DIVC=(sp.diags(1.0 / w_cell) @ (CL.T - CR.T)).tocsr()))
+                                  DIVC=(sp.diags(1.0 / w_cell) @ (CL.T - CR.T)).tocsr(),
+                                  # one product each for the faces' h values and their c and P values
+                                  H3=sp.vstack([SL, SR, GW @ (B * self.L4)], format="csr"),
+                                  C2=sp.vstack([CL, CR], format="csr"), nf=nf))
         # the open layer's div(grad .) over its faces away from the sheet (both axes): q = -O (grad P + Ra grad c)
         self.open_lap = (self._open_lap("x") + self._open_lap("y")).tocsr() if self.whole else None
         self.lap_c = (sp.kron(_axis_laplacian(self.wx), sp.identity(self.Ny))
@@ -364,16 +369,17 @@ class PlateDiscretisation:
         O = 0 (the edge closure) leaves q^- + q^+ = 0 and q^- = -M (dW - G), 1/M = 1/m^- + 1/m^+."""
         m = self.model
         dx, e, Ra, Oo = ax["d"], self.e, m.Ra, self.O
-        hL, hR = ax["SL"] @ h, ax["SR"] @ h
+        nf = ax["nf"]
+        hv = ax["H3"] @ h                        # hL, hR and B grad lap^2 h on the faces, in one product
+        hL, hR, dW = hv[:nf], hv[nf:2 * nf], hv[2 * nf:]
         gL, gR = self.G - hL, self.G - hR
         mlo = 2 * hL**2 * hR**2 / (hL + hR)
         mup = 2 * gL**2 * gR**2 / (gL + gR)
-        cL, cR = ax["CL"] @ c, ax["CR"] @ c
-        PL, PR = ax["CL"] @ P, ax["CR"] @ P
+        cp = ax["C2"] @ np.column_stack([c, P])
+        cL, cR, PL, PR = cp[:nf, 0], cp[nf:, 0], cp[:nf, 1], cp[nf:, 1]
         cf, dc = 0.5 * (cL + cR), (cR - cL) / dx
         hf, dh = 0.5 * (hL + hR), (hR - hL) / dx
         Gf = Ra * (2 * e * (self.sb - cf) * dh + (1 - e * hf) * dc)
-        dW = ax["GWL"] @ h
         if m.contact_strength > 0:   # the floor's disjoining pressure in the sheet's pressure: W = B lap^2 h - Pi(h)
             dW = dW - ax["GW0"] @ self.contact_pressure(h)
         if m.sheet_weight > 0:       # W = B lap^2 h + w: uniform, it acts at the free edges (W = 0 on their faces)
@@ -445,11 +451,7 @@ class PlateDiscretisation:
 
     def chamber_rate(self, c) -> np.ndarray:
         """c_t of every species: D lap c + its reactions (c (n_c,), species in turn)."""
-        nc = self.n_chamber
-        out = self.reaction(c)
-        for k, (D, _) in enumerate(self.species):
-            out[k * nc:(k + 1) * nc] += D * (self.lap_c @ c[k * nc:(k + 1) * nc])
-        return out
+        return self.reaction(c) + self._diffusion @ c
 
     def chamber_jacobian(self, c) -> sp.csr_matrix:
         """d(chamber_rate)/dc (n_c, n_c)."""
