@@ -186,8 +186,6 @@ class PlateDiscretisation:
                            "y": tuple("wall" if j in (0, self.Ny) else "free" for j in (self.ja, jb))}
         self._numbers(model)
         self._build()
-        # every species' D lap, block-diagonal (one product for all)
-        self._diffusion = sp.block_diag([D * self.lap_c for D, _ in self.species], format="csr")
 
     def _numbers(self, m):
         self.e, self.ci, self.kmci, self.G = m.h0_over_H, m.cini_over_C0, m.KM_over_C0 + m.cini_over_C0, m.ceiling
@@ -311,6 +309,8 @@ class PlateDiscretisation:
         self.open_lap = (self._open_lap("x") + self._open_lap("y")).tocsr() if self.whole else None
         self.lap_c = (sp.kron(_axis_laplacian(self.wx), sp.identity(self.Ny))
                       + sp.kron(sp.identity(self.Nx), _axis_laplacian(self.wy))).tocsr()
+        # every species' D lap, block-diagonal (one product for all)
+        self._diffusion = sp.block_diag([D * self.lap_c for D, _ in self.species], format="csr")
         self._build_pattern()
 
     def _open_lap(self, axis):
@@ -454,32 +454,21 @@ class PlateDiscretisation:
         return self.reaction(c) + self._diffusion @ c
 
     def chamber_jacobian(self, c) -> sp.csr_matrix:
-        """d(chamber_rate)/dc (n_c, n_c)."""
+        """d(chamber_rate)/dc (n_c, n_c): the diffusion and each reaction's own rate derivative in its
+        substrate's row (+) and its products' (- moles per mole)."""
         nc = self.n_chamber
-        blocks = [[None] * self.n_species for _ in range(self.n_species)]
-        for k, (D, _) in enumerate(self.species):
-            blocks[k][k] = D * self.lap_c
-        J = sp.bmat(blocks, format="csr") if self.n_species > 1 else (self.species[0][0] * self.lap_c).tocsr()
+        cells = np.arange(nc)
         rows, cols, vals = [], [], []
-        for sub, prods, _, _, _, _ in self.reactions:
-            dR = self._rate_derivative(c, sub)
-            for k, nu in ((sub, -1.0), *((p, nu_p) for p, nu_p in prods)):
-                rows.append(k * nc + np.arange(nc))
-                cols.append(sub * nc + np.arange(nc))
+        for sub, prods, Q, kmci, ci, frac in self.reactions:
+            cs = c[sub * nc:(sub + 1) * nc]
+            dR = Q * frac * (ci - kmci) / (kmci - cs) ** 2
+            for k, nu in ((sub, -1.0), *prods):
+                rows.append(k * nc + cells)
+                cols.append(sub * nc + cells)
                 vals.append(-nu * dR)
         R = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                           shape=(self.n_c, self.n_c))
-        return (J + R).tocsr()
-
-    def _rate_derivative(self, c, which):
-        """d/dc_substrate of the reactions' rates on substrate `which`, summed (each cell)."""
-        nc = self.n_chamber
-        out = np.zeros(nc)
-        for sub, _, Q, kmci, ci, frac in self.reactions:
-            if sub == which:
-                cs = c[sub * nc:(sub + 1) * nc]
-                out += Q * frac * (ci - kmci) / (kmci - cs) ** 2
-        return out
+        return (self._diffusion + R).tocsr()
 
     def contact_pressure(self, h, derivative=False):
         """Pi(h) = -dU/dh of the floor's Morse repulsion (lubrication.kernels.contact_pressure, the 1D's), or
@@ -592,7 +581,8 @@ class PlateDiscretisation:
         pat.sum_duplicates()
         pat.sort_indices()
         self.sparsity = pat
-        self._pattern_keys = self._keys(pat)
+        cols = np.repeat(np.arange(pat.shape[1]), np.diff(pat.indptr))
+        self._pattern_keys = cols.astype(np.int64) * self.size + pat.indices
         self._build_fill()
 
     # ------------------------------------------------------------------ the Jacobian's fill
@@ -640,8 +630,7 @@ class PlateDiscretisation:
         col = np.repeat(np.arange(P.shape[1]), np.diff(P.indptr))
         self._fill_contact_cell = np.clip(col - oh, 0, ns - 1)   # the sheet cell of each entry's column
         # constant parts: -D lap c of each species, the open layer (its P rows kept), the pinned rows' P = 0
-        lap = sp.block_diag([D * self.lap_c for D, _ in self.species], format="csr")
-        const = -sp.bmat([[lap, None], [None, sp.csr_matrix((ns + nc, ns + nc))]])
+        const = -sp.bmat([[self._diffusion, None], [None, sp.csr_matrix((ns + nc, ns + nc))]])
         if self.whole:
             z = sp.csr_matrix
             open_rows = sp.diags(keep) @ self.open_lap
@@ -701,18 +690,11 @@ class PlateDiscretisation:
         idx, indices, indptr, shape = self._blocks[name]
         return sp.csc_matrix((data[idx], indices, indptr), shape=shape)
 
-    def _keys(self, J):
-        cols = np.repeat(np.arange(J.shape[1]), np.diff(J.indptr))
-        return cols.astype(np.int64) * self.size + J.indices
-
     def jacobian_data(self, J, out):
         """Write J's entries into `out`, the CSC data of the sparsity pattern (SUNDIALS' sparse template)."""
         J = J.tocsc()
         J.sum_duplicates()
         J.sort_indices()
-        keys = self._keys(J)
-        pos = np.searchsorted(self._pattern_keys, keys)
-        if pos.size and (pos.max() >= self._pattern_keys.size or np.any(self._pattern_keys[pos] != keys)):
-            raise RuntimeError("the plate Jacobian has an entry outside its sparsity pattern")
+        cols = np.repeat(np.arange(J.shape[1]), np.diff(J.indptr))
         out[:] = 0.0
-        out[pos] = J.data
+        out[self._positions(J.indices, cols)] = J.data

@@ -123,27 +123,20 @@ def layout_from_3d(scene: str, enzyme: str | None = None) -> dict:
 
 
 def active_reactions(scene: str) -> tuple[list, list, list]:
-    """The 3D scene's solutes and enzymes that act: (species names, the listed first and then the products
-    of acting enzymes, as fullsim builds them; sheet enzymes [(enzyme, r_m)] with a rate > 0; wall enzymes
-    [(face, enzyme, r_max)]), an enzyme acting when its substrate is present (closure over products)."""
-    from fullsim import chemistry
-    from fullsim.scene import load_scene
+    """The 3D scene's solutes and enzymes that act, as fullsim builds them (fullsim.scene._needed_species):
+    (species names, the listed first and then the products of acting enzymes; sheet enzymes [(enzyme, r_m)]
+    with a rate > 0; wall enzymes [(face, enzyme, r_max)]), an enzyme acting when its substrate is present."""
+    from fullsim.scene import _needed_species, _sections, load_scene
 
     cfg = load_scene(scene)
-    present = [chemistry.ALIASES.get(k, k) for k in cfg.get("species", {})]
-    sheet = [(e, float(r)) for e, r in cfg.get("sheet", {}).get("rates", {}).items() if float(r) > 0]
-    walls = [(f, w["enzyme"], float(w["r_max"])) for f, w in cfg.get("walls", {}).items() if w.get("enzyme")]
-    acting = set()
-    changed = True
-    while changed:
-        changed = False
-        for e in [e for e, _ in sheet] + [e for _, e, _ in walls]:
-            enz = chemistry.enzyme(e)
-            if enz.substrate in present and e not in acting:
-                acting.add(e)
-                present += [p for p, _ in enz.products if p not in present]
-                changed = True
-    return (present, [(e, r) for e, r in sheet if e in acting], [(f, e, r) for f, e, r in walls if e in acting])
+    for sec in _sections(cfg):
+        if sec.prepare:
+            sec.prepare(cfg)        # declares the sheet's reactions, whose products are species
+    names, acting = _needed_species(cfg)
+    sheet = [(e, float(r)) for e, r in cfg.get("sheet", {}).get("rates", {}).items() if float(r) > 0 and e in acting]
+    walls = [(f, w["enzyme"], float(w["r_max"])) for f, w in cfg.get("walls", {}).items()
+             if w.get("enzyme") in acting]
+    return names, sheet, walls
 
 
 def several_species_from_3d(scene: str, time_scale: str = "Ra"):

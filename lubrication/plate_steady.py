@@ -24,7 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.sparse.linalg import splu
 
-__all__ = ["Branch", "SteadyFailed", "chamber_field", "continue_branch", "pseudo_arclength", "steady_sheet"]
+__all__ = ["Branch", "SteadyFailed", "chamber_field", "continue_branch", "flat_start", "pseudo_arclength",
+           "steady_sheet"]
 
 
 class SteadyFailed(RuntimeError):
@@ -40,6 +41,13 @@ def _state(disc, c, u):
     y[disc.c_index] = c
     y[disc.h_index], y[disc.p_index] = _split(disc, u)
     return y
+
+
+def flat_start(disc, c) -> np.ndarray:
+    """u for the flat sheet h~ = 1 over the chamber field c, its pressure balanced: a start for the steady
+    solve."""
+    y = disc.consistent(np.ones((disc.nx, disc.ny)), c)
+    return np.concatenate([y[disc.h_index], y[disc.p_index]])
 
 
 def sheet_residual(disc, c, u) -> np.ndarray:

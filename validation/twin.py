@@ -28,7 +28,8 @@ import numpy as np
 
 from chemomorph.io import write_text_atomic
 
-__all__ = ["TWIN_SCENES", "run_twin", "twin_config", "twin_scene"]
+__all__ = ["TWIN_SCENES", "at_caption", "branch_2d", "contrast_branch", "reactant_at_T", "run_twin", "twin_config",
+           "twin_scene"]
 
 TWIN_SCENES = ("fig2b", "fig2c", "fig2d", "fig3b", "fig3c", "fig3d", "fig4b")
 
@@ -111,7 +112,19 @@ def _window(points, word):
     return [min(vals), max(vals)] if vals else None
 
 
-def branch_2d(name: str, n: int = 64) -> dict:
+def at_caption(scene: str = "fig2b", n: int = 64) -> dict:
+    """A twin at its caption time T, for the 2D branches: its plate scene, grid and the reactant's field at T
+    (computed once; branch_2d, contrast_branch and reactant_at_T take it)."""
+    from lubrication.plate_discretisation import PlateDiscretisation
+    from lubrication.plate_scene import plate_scene_from_config
+    from lubrication.plate_steady import chamber_field
+
+    sc = plate_scene_from_config(twin_config(scene, n))
+    disc = PlateDiscretisation(sc.model, n)
+    return {"scene": sc, "disc": disc, "c": chamber_field(disc, sc.times[-1])}
+
+
+def branch_2d(name: str, n: int = 64, at: dict | None = None) -> dict:
     """The 2D branch of fig2b in a 3D branch's parameter, at the caption time T: the steady sheet for the
     reactant's field at T (lubrication.plate_steady), continued over BRANCHES[name]["range_2d"].
 
@@ -124,21 +137,19 @@ def branch_2d(name: str, n: int = 64) -> dict:
     from types import SimpleNamespace
 
     from fullsim.scene import load_scene as load_3d
-    from lubrication.plate_discretisation import PlateDiscretisation
-    from lubrication.plate_scene import plate_scene_from_config
     from lubrication.plate_shape import shape_of
-    from lubrication.plate_steady import SteadyFailed, chamber_field, continue_branch, steady_sheet
+    from lubrication.plate_steady import SteadyFailed, chamber_field, continue_branch, flat_start
 
     t0 = time.perf_counter()
     b = BRANCHES[name]
-    sc = plate_scene_from_config(twin_config("fig2b", n))
+    at = at or at_caption("fig2b", n)
+    sc, disc = at["scene"], at["disc"]
     m, T = sc.model, sc.times[-1]
-    disc = PlateDiscretisation(m, n)
     sheet = load_3d("fig2b")["sheet"]
     lo, hi = b["range_2d"]
     if b["param"] == "sheet.excess_density":
         base = float(sheet["excess_density"])
-        c = chamber_field(disc, T)
+        c = at["c"]
 
         def problem(lam):
             return disc.with_model(sheet_weight=m.sheet_weight * lam / base,
@@ -154,11 +165,9 @@ def branch_2d(name: str, n: int = 64) -> dict:
             return disc.with_model(Q=m.Q * lam / base), (1 - a) * fields[k] + a * fields[k + 1]
 
     d0, c0 = problem(lo)
-    y0 = d0.consistent(np.ones((disc.nx, disc.ny)), c0.reshape(disc.Nx, disc.Ny))
-    u0 = np.concatenate([y0[disc.h_index], y0[disc.p_index]])
-    try:
-        u0, _ = steady_sheet(d0, c0, u0)
-        br = continue_branch(problem, u0, lo, hi, param=b["param"], ds=0.02, ds_max=0.05, max_points=400)
+    try:   # continue_branch starts from the steady sheet nearest the flat one
+        br = continue_branch(problem, flat_start(d0, c0), lo, hi, param=b["param"], ds=0.02, ds_max=0.05,
+                             max_points=400)
     except SteadyFailed as e:
         return {"window_2d": None, "folds_2d": None, "message_2d": str(e), "wall_s_2d": time.perf_counter() - t0}
     labels = [shape_of(SimpleNamespace(x=disc.x, y=disc.y, h=h[None]), "fig2b", 0)["label"] for h in br.h]
@@ -172,27 +181,22 @@ def branch_2d(name: str, n: int = 64) -> dict:
             "wall_s_2d": time.perf_counter() - t0}
 
 
-def contrast_branch(n: int = 64, k_end: float = 80.0) -> dict:
+def contrast_branch(n: int = 64, k_end: float = 80.0, at: dict | None = None) -> dict:
     """How much drive the plate needs for fig2b's dome: its steady sheet at the caption time T for the
     reactant's own field at T with its lateral contrast multiplied by k (c_mean + k (c - c_mean)), continued
     from k = 1 to k_end.  The 3D makes its dome at k = 1 (its own field, whose contrast the plate's matches:
     docs/results/2026-12-22-twin.md)."""
     from types import SimpleNamespace
 
-    from lubrication.plate_discretisation import PlateDiscretisation
-    from lubrication.plate_scene import plate_scene_from_config
     from lubrication.plate_shape import shape_of
-    from lubrication.plate_steady import chamber_field, continue_branch, steady_sheet
+    from lubrication.plate_steady import continue_branch, flat_start
 
     t0 = time.perf_counter()
-    sc = plate_scene_from_config(twin_config("fig2b", n))
-    disc = PlateDiscretisation(sc.model, n)
-    c = chamber_field(disc, sc.times[-1])
+    at = at or at_caption("fig2b", n)
+    disc, c = at["disc"], at["c"]
     cm = float(np.sum(disc.cell_area * c) / disc.cell_area.sum())
-    y0 = disc.consistent(np.ones((disc.nx, disc.ny)), c.reshape(disc.Nx, disc.Ny))
-    u0, _ = steady_sheet(disc, c, np.concatenate([y0[disc.h_index], y0[disc.p_index]]))
-    br = continue_branch(lambda k: (disc, cm + k * (c - cm)), u0, 1.0, k_end, param="contrast factor k",
-                         ds=0.01, ds_max=0.03, max_points=400)
+    br = continue_branch(lambda k: (disc, cm + k * (c - cm)), flat_start(disc, c), 1.0, k_end,
+                         param="contrast factor k", ds=0.01, ds_max=0.03, max_points=400)
     labels = [shape_of(SimpleNamespace(x=disc.x, y=disc.y, h=h[None]), "fig2b", 0)["label"] for h in br.h]
     return {"window_2d": _window(list(zip(br.lam, labels)), "dome"), "folds_2d": [f["lam"] for f in br.folds],
             "lifted_from": next((float(v) for v, w in zip(br.lam, labels) if w == "lifted"), None),
@@ -201,14 +205,12 @@ def contrast_branch(n: int = 64, k_end: float = 80.0) -> dict:
                           for v, w, h in zip(br.lam, labels, br.h)]}
 
 
-def reactant_at_T(scene: str = "fig2b", n: int = 64, results: Path = Path("docs/results")) -> dict | None:
+def reactant_at_T(scene: str = "fig2b", n: int = 64, results: Path = Path("docs/results"),
+                  at: dict | None = None) -> dict | None:
     """The reactant on the chamber's mid-plane y = W/2 at the caption time T, 3D against 2D (mol/m^3): the 3D
     caption run's section (depth-averaged, and its range at each height) and the plate's c_ini - c~ C0 (depth-
     averaged by construction) along the same line.  None when the 3D section is not committed."""
     from fullsim.sheet.captions import CAPTIONS
-    from lubrication.plate_discretisation import PlateDiscretisation
-    from lubrication.plate_scene import plate_scene_from_config
-    from lubrication.plate_steady import chamber_field
 
     T = CAPTIONS[scene].minutes
     f = Path(results) / scene / f"sections_{T:08.2f}min.npz"
@@ -217,9 +219,9 @@ def reactant_at_T(scene: str = "fig2b", n: int = 64, results: Path = Path("docs/
     z = np.load(f)
     C = z["y_mid_conc"][0].astype(float)                     # (x, z) on the 3D cells
     depth = C.mean(axis=1)
-    sc = plate_scene_from_config(twin_config(scene, n))
-    disc = PlateDiscretisation(sc.model, n)
-    c = chamber_field(disc, sc.times[-1]).reshape(disc.Nx, disc.Ny)
+    at = at or at_caption(scene, n)
+    sc, disc = at["scene"], at["disc"]
+    c = at["c"].reshape(disc.Nx, disc.Ny)
     phys = sc.physical
     j = int(np.argmin(np.abs(disc.yc - 0.5 * sc.model.width)))
     plate = phys.initial_concentration - c[:, j] * phys.concentration_scale
@@ -238,6 +240,7 @@ def run_twin(out: Path, scenes=TWIN_SCENES, n: int = 64, results: Path = Path("d
         data["scenes"][s] = twin_scene(s, n, results)
         print(s, {k: data["scenes"][s][k] for k in ("label_2d_T60", "label_2d_T", "label_3d_T60", "label_3d_T",
                                                     "wall_s", "status")}, flush=True)
+    at = at_caption("fig2b", n)       # fig2b at its caption time: the 2D branches and the reactant's comparison
     for name, b in BRANCHES.items():
         entry = {"param": b["param"], "branch_3d": b["branch"], "window_2d": None, "folds_2d": None,
                  "window_3d": None, **_branch_points_3d(Path(b["branch"]), b["param"])}
@@ -245,13 +248,13 @@ def run_twin(out: Path, scenes=TWIN_SCENES, n: int = 64, results: Path = Path("d
             entry["window_3d"] = _window([(p["value"], p["label"]) for p in entry["points"]
                                           if p["direction"] == "up" and p["steady"]], "dome")
         if "range_2d" in b:
-            entry.update(branch_2d(name, n))
+            entry.update(branch_2d(name, n, at))
         else:
             entry["message_2d"] = "no 2D counterpart of this parameter is built (the 3D's prescribed lift profile)"
         data["branches"][name] = entry
         print(name, {k: entry.get(k) for k in ("window_3d", "window_2d", "folds_2d", "wall_s_2d")}, flush=True)
-    data["reactant"] = reactant_at_T("fig2b", n, results)
-    data["contrast"] = contrast_branch(n)
+    data["reactant"] = reactant_at_T("fig2b", n, results, at)
+    data["contrast"] = contrast_branch(n, at=at)
     print("fig2b reactant contrast", {k: data["contrast"].get(k) for k in ("window_2d", "lifted_from", "wall_s_2d")},
           flush=True)
     write_text_atomic(out / "twin.json", json.dumps(data, indent=1) + "\n")

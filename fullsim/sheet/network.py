@@ -232,24 +232,32 @@ def _walls(pos, a, box, periodic, eps, omega, r0, force, etot):
     return etot
 
 
+@numba.njit(cache=True, inline="always")
+def _morse_pair(pos, a, b, eps, omega, r0, force):
+    """The node-node Morse term of nodes a and b when closer than r0 (|r_a - r_b|^2 < r0^2): its force
+    added into `force`, its energy returned (0 otherwise).  One definition for the all-pairs loop and the
+    pair lists, so they add the same terms in the same arithmetic."""
+    dx = pos[a, 0] - pos[b, 0]
+    dy = pos[a, 1] - pos[b, 1]
+    dz = pos[a, 2] - pos[b, 2]
+    rsq = dx * dx + dy * dy + dz * dz
+    if not rsq < r0 * r0:
+        return 0.0
+    r = np.sqrt(rsq)
+    x = 1.0 - np.exp(-omega * (r - r0))
+    f = -_morse_dudr(r, eps, omega, r0) / r  # > 0: pushes a away from b
+    _add_pair_force(force, a, b, f * dx, f * dy, f * dz)
+    return eps * x * x
+
+
 @numba.njit(cache=True)
 def _steric(pos, box, periodic, eps, omega, r0, r0w, force):
     """Morse node-node (all pairs, brute force, r0) and node-wall (r0w); returns the energy."""
     n = pos.shape[0]
     etot = 0.0
-    r0sq = r0 * r0
     for a in range(n):
         for b in range(a + 1, n):
-            dx = pos[a, 0] - pos[b, 0]
-            dy = pos[a, 1] - pos[b, 1]
-            dz = pos[a, 2] - pos[b, 2]
-            rsq = dx * dx + dy * dy + dz * dz
-            if rsq < r0sq:
-                r = np.sqrt(rsq)
-                x = 1.0 - np.exp(-omega * (r - r0))
-                etot += eps * x * x
-                f = -_morse_dudr(r, eps, omega, r0) / r  # > 0: pushes a away from b
-                _add_pair_force(force, a, b, f * dx, f * dy, f * dz)
+            etot += _morse_pair(pos, a, b, eps, omega, r0, force)
         etot = _walls(pos, a, box, periodic, eps, omega, r0w, force, etot)
     return etot
 
@@ -328,15 +336,7 @@ def _steric_sorted(pos, box, periodic, eps, omega, r0, r0w, force):
         while k < keys.size and keys[k] // n == a:
             b = keys[k] - a * n
             k += 1
-            dx = pos[a, 0] - pos[b, 0]
-            dy = pos[a, 1] - pos[b, 1]
-            dz = pos[a, 2] - pos[b, 2]
-            rsq = dx * dx + dy * dy + dz * dz
-            r = np.sqrt(rsq)
-            x = 1.0 - np.exp(-omega * (r - r0))
-            etot += eps * x * x
-            f = -_morse_dudr(r, eps, omega, r0) / r  # > 0: pushes a away from b
-            _add_pair_force(force, a, b, f * dx, f * dy, f * dz)
+            etot += _morse_pair(pos, a, b, eps, omega, r0, force)
         etot = _walls(pos, a, box, periodic, eps, omega, r0w, force, etot)
     return etot
 
@@ -380,23 +380,13 @@ def _steric_listed(pos, box, periodic, eps, omega, r0, r0w, force, ref, keys):
         lst = found
     else:
         lst = keys[1:keys[0] + 1]
-    r0sq = r0 * r0
     etot = 0.0
     k = 0
     for a in range(n):
         while k < lst.size and lst[k] // n == a:
             b = lst[k] - a * n
             k += 1
-            dx = pos[a, 0] - pos[b, 0]
-            dy = pos[a, 1] - pos[b, 1]
-            dz = pos[a, 2] - pos[b, 2]
-            rsq = dx * dx + dy * dy + dz * dz
-            if rsq < r0sq:
-                r = np.sqrt(rsq)
-                x = 1.0 - np.exp(-omega * (r - r0))
-                etot += eps * x * x
-                f = -_morse_dudr(r, eps, omega, r0) / r  # > 0: pushes a away from b
-                _add_pair_force(force, a, b, f * dx, f * dy, f * dz)
+            etot += _morse_pair(pos, a, b, eps, omega, r0, force)
         etot = _walls(pos, a, box, periodic, eps, omega, r0w, force, etot)
     return etot
 

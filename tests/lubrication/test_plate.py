@@ -373,15 +373,17 @@ def test_a_heavy_sheet_rests_on_the_floor_at_its_contact_height():
 
 
 def _several(contact=1e-3):
-    """Three solutes: A -> 2 B on a central patch, C -> B on the wall x = 0; B denser (weight -0.5 per unit
-    of its depletion, which is negative where it is made), C lighter than A."""
+    """Three solutes: A -> 2 B on a central patch and on the wall y = width, C -> B on the wall x = 0; B denser
+    (weight -0.5 per unit of its depletion, which is negative where it is made), C lighter than A."""
     from lubrication.plate import PlateReaction, PlateSpecies
     species = (PlateSpecies("A", D=0.19, weight=1.0, cini_over_C0=1.0),
                PlateSpecies("B", D=0.1, weight=-0.5, cini_over_C0=0.0),
                PlateSpecies("C", D=0.3, weight=0.7, cini_over_C0=0.5))
     reactions = (PlateReaction(substrate=0, Q=0.19, KM_over_C0=0.8, products=((1, 2.0),),
                                patches=(Rect(0.375, 0.625, 0.375, 0.625),), name="AB"),
-                 PlateReaction(substrate=2, Q=0.05, KM_over_C0=0.3, products=((1, 1.0),), walls=("x_lo",), name="CB"))
+                 PlateReaction(substrate=2, Q=0.05, KM_over_C0=0.3, products=((1, 1.0),), walls=("x_lo",), name="CB"),
+                 # a second enzyme on A (as the urease of two walls): their rate derivatives add
+                 PlateReaction(substrate=0, Q=0.03, KM_over_C0=0.8, products=((1, 2.0),), walls=("y_hi",), name="AB2"))
     return PlateModel(Ra=50.0, B=2.1e-4, sheet=Rect(0.25, 0.75, 0.25, 0.75), species=species, reactions=reactions,
                       sheet_buoyancy_over_C0=-0.4, contact_strength=contact, contact_range=0.99, sheet_weight=0.3)
 
@@ -402,10 +404,11 @@ def test_jacobian_is_exact_with_several_species():
         fd[:, k] = (d.residual(y + dy, yp + cj * dy) - d.residual(y - dy, yp - cj * dy)) / 2e-6
     scale = np.abs(J).max()
     assert np.abs(J - fd).max() < 1e-7 * scale
+    n_c = d.n_c          # the chamber rows on their own scale (the plate's bending rows dwarf them)
+    assert np.abs(J[:n_c] - fd[:n_c]).max() < 1e-7 * np.abs(J[:n_c]).max()
     assert np.abs(fd[d.sparsity.toarray() == 0]).max() == 0
     data = _on_pattern(d, J)
     np.testing.assert_allclose(d.jacobian_fill(y, cj), data, rtol=0, atol=1e-13 * scale)
-    n_c = d.n_c
     np.testing.assert_array_equal(d.block(data, "cc").toarray(), J[:n_c, :n_c])
     np.testing.assert_array_equal(d.block(data, "sc").toarray(), J[n_c:, :n_c])
     # the preconditioner's chamber factor: species by species in the reactions' order, an exact inverse
