@@ -28,9 +28,10 @@ from dataclasses import dataclass, field
 
 from .model import DimensionlessNumbers, SheetModel, _finite_nonneg, _require, replace_checked
 
-__all__ = ["Rect", "PlateModel", "PlateReaction", "PlateSpecies", "CHAMBERS", "WALLS"]
+__all__ = ["Rect", "PlateModel", "PlateReaction", "PlateSpecies", "BENDINGS", "CHAMBERS", "WALLS"]
 
 CHAMBERS = ("whole", "edge_closure")
+BENDINGS = ("plate", "network")
 WALLS = ("x_lo", "x_hi", "y_lo", "y_hi")   # the chamber's side walls x = 0, x = 1, y = 0, y = width
 
 
@@ -125,6 +126,15 @@ class PlateModel(DimensionlessNumbers):
     # "whole": beside the sheet the chamber is one open layer of depth H with its own flux and buoyancy, the pressure
     # continuous and the flux conserved at a free edge; "edge_closure": no net flux through a free edge (the 1D's)
     chamber: str = "whole"
+    # the sheet's bending pressure: "plate", B lap^2 h (an isotropic plate, the paper's eqn (11)); "network",
+    # B (h_xxxx + h_yyyy), the continuum limit of the 3D sheet's row and column triplets (fullsim.sheet.network),
+    # which store no twist and no cross term (energy B/2 (h_xx^2 + h_yy^2))
+    bending: str = "plate"
+    # a prescribed upward force on the fluid over the sheet's centre (fullsim's [lift] table): its total in sheet
+    # weights (lift x sheet_weight x the sheet's area), a Gaussian of width lift_sigma (in L) about the sheet's
+    # centre.  It enters as its column integral Phi(x, y), a pressure in the drive beside Ra (1 - e h) c
+    lift: float = 0.0
+    lift_sigma: float = 0.075
     # several solutes (PlateSpecies) and their enzymes (PlateReaction), in place of the one reactant that D, Q,
     # cini_over_C0, KM_over_C0 and patches describe (which are then not used); empty: the one reactant
     species: tuple = ()
@@ -132,9 +142,13 @@ class PlateModel(DimensionlessNumbers):
 
     def __post_init__(self):
         _require(self.chamber in CHAMBERS, "chamber", f"one of {CHAMBERS}", self.chamber)
-        for n in ("Ra", "B", "D", "Q", "cini_over_C0", "KM_over_C0", "contact_strength", "sheet_weight"):
+        _require(self.bending in BENDINGS, "bending", f"one of {BENDINGS}", self.bending)
+        for n in ("Ra", "B", "D", "Q", "cini_over_C0", "KM_over_C0", "contact_strength", "sheet_weight", "lift"):
             _finite_nonneg(n, getattr(self, n))
-        for n in ("contact_range", "contact_width"):
+        if self.lift > 0:
+            _require(self.sheet_weight > 0, "sheet_weight", "> 0 with a lift (the lift is given in sheet weights)",
+                     self.sheet_weight)
+        for n in ("contact_range", "contact_width", "lift_sigma"):
             v = getattr(self, n)
             _require(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, n, "a finite number > 0", v)
         if self.contact_strength > 0:

@@ -39,7 +39,7 @@ __all__ = ["PlateDiscretisation"]
 MIN_CELLS = 6
 # the model numbers that enter the residual only at evaluation (PlateDiscretisation.with_model)
 WITH_MODEL_KEYS = ("Q", "cini_over_C0", "KM_over_C0", "sheet_buoyancy_over_C0", "sheet_weight", "contact_strength",
-                   "contact_range", "contact_width")
+                   "contact_range", "contact_width", "lift")
 FACE_VARS = ("hL", "hR", "dW", "cL", "cR", "PL", "PR")   # a face's local unknowns (_faces' partials), in fill order
 
 
@@ -190,6 +190,8 @@ class PlateDiscretisation:
     def _numbers(self, m):
         self.e, self.ci, self.kmci, self.G = m.h0_over_H, m.cini_over_C0, m.KM_over_C0 + m.cini_over_C0, m.ceiling
         self.sb = m.buoyancy_over_C0   # the sheet's buoyancy in the drive (c_ini/C0 unless the sheet's weight is given)
+        s = m.sheet
+        self.lift_total = m.lift * m.sheet_weight * (s.x1 - s.x0) * (s.y1 - s.y0)   # the lift's force, in p L^2
         # every species (D, c_ini/C0) and enzyme (substrate, products, Q, (K_M + c_ini)/C0, c_ini/C0, where) in one
         # form; the one-reactant model is one species and one enzyme without products
         if m.species:
@@ -249,9 +251,10 @@ class PlateDiscretisation:
         sel = lambda n: _band(n, n + 4, [2], [1.0])            # noqa: E731  interior of an extended axis
         d4 = lambda n: _band(n, n + 4, [0, 1, 2, 3, 4], [1.0, -4.0, 6.0, -4.0, 1.0])   # noqa: E731
         d2 = lambda n: _band(n, n + 4, [1, 2, 3], [1.0, -2.0, 1.0])   # noqa: E731
-        L4 = (sp.kron(d4(nx), sel(ny)) / dx**4 + 2 * sp.kron(d2(nx), d2(ny)) / (dx * dy)**2
+        cross = 2.0 if self.model.bending == "plate" else 0.0   # the network's triplets have no h_xxyy term
+        L4 = (sp.kron(d4(nx), sel(ny)) / dx**4 + cross * sp.kron(d2(nx), d2(ny)) / (dx * dy)**2
               + sp.kron(sel(nx), d4(ny)) / dy**4)
-        self.L4 = (L4 @ E).tocsr()                              # lap^2 on the sheet cells, ghosts eliminated
+        self.L4 = (L4 @ E).tocsr()        # lap^2 (or h_xxxx + h_yyyy) on the sheet cells, ghosts eliminated
 
         def face_diff(n, d, edge_w):   # (n+1, n): (v_f - v_{f-1}) / d on the faces, edge rows edge_w * (+-v)
             G = sp.lil_matrix((n + 1, n))
@@ -305,6 +308,14 @@ class PlateDiscretisation:
                                   # one product each for the faces' h values and their c and P values
                                   H3=sp.vstack([SL, SR, GW @ (B * self.L4)], format="csr"),
                                   C2=sp.vstack([CL, CR], format="csr"), nf=nf))
+        # the lift's column integral per unit force: a Gaussian about the sheet's centre, normalised on the cells
+        sh = self.model.sheet
+        gx = np.exp(-0.5 * ((self.xc - 0.5 * (sh.x0 + sh.x1)) / self.model.lift_sigma) ** 2)
+        gy = np.exp(-0.5 * ((self.yc - 0.5 * (sh.y0 + sh.y1)) / self.model.lift_sigma) ** 2)
+        g = np.outer(gx, gy).ravel()
+        self.phi_unit = g / np.sum(g * self.cell_area)
+        for ax in self.axes:   # its difference across each sheet face, as the c~ difference dc
+            ax["dPhi"] = (ax["CR"] @ self.phi_unit - ax["CL"] @ self.phi_unit) / ax["d"]
         # the open layer's div(grad .) over its faces away from the sheet (both axes): q = -O (grad P + Ra grad c)
         self.open_lap = (self._open_lap("x") + self._open_lap("y")).tocsr() if self.whole else None
         self.lap_c = (sp.kron(_axis_laplacian(self.wx), sp.identity(self.Ny))
@@ -330,6 +341,21 @@ class PlateDiscretisation:
         CL = sp.csr_matrix((np.ones(nf), (np.arange(nf), cl)), shape=(nf, self.n_chamber))
         CR = sp.csr_matrix((np.ones(nf), (np.arange(nf), cr)), shape=(nf, self.n_chamber))
         return (sp.diags(1.0 / w_cell) @ (CL.T - CR.T) @ sp.diags(1.0 / dist) @ (CR - CL)).tocsr()
+
+    def neumann_modes(self):
+        """The chamber's no-flux Laplacian diagonalised axis by axis, computed once per grid: per axis (Q, mu,
+        w) with lap_axis = -Q diag(mu) Q^T diag(w) (Q^T diag(w) Q = I, the generalised symmetric eigenproblem
+        of the finite-volume operator on cells of sides w), so (cj - D lap) z = r is solved in the modes."""
+        if getattr(self, "_modes", None) is None:
+            from scipy.linalg import eigh
+
+            modes = []
+            for w in (self.wx, self.wy):
+                T = -(sp.diags(w) @ _axis_laplacian(w)).toarray()      # symmetric: D^T diag(1/dist) D
+                mu, Q = eigh(T, np.diag(w))
+                modes.append((Q, np.maximum(mu, 0.0), w))          # mu >= 0; the constant mode's is 0 to round-off
+            self._modes = tuple(modes)
+        return self._modes
 
     # ------------------------------------------------------------------ layout
     def initial_state(self) -> np.ndarray:
@@ -380,6 +406,8 @@ class PlateDiscretisation:
         cf, dc = 0.5 * (cL + cR), (cR - cL) / dx
         hf, dh = 0.5 * (hL + hR), (hR - hL) / dx
         Gf = Ra * (2 * e * (self.sb - cf) * dh + (1 - e * hf) * dc)
+        dphi = self.lift_total * ax["dPhi"] if self.lift_total else 0.0   # the lift: fixed, no partials
+        Gf = Gf + dphi
         if m.contact_strength > 0:   # the floor's disjoining pressure in the sheet's pressure: W = B lap^2 h - Pi(h)
             dW = dW - ax["GW0"] @ self.contact_pressure(h)
         if m.sheet_weight > 0:       # W = B lap^2 h + w: uniform, it acts at the free edges (W = 0 on their faces)
@@ -391,8 +419,8 @@ class PlateDiscretisation:
         delta = 2.0 / dx
         A = mlo + mup
         S = A + Oo
-        N = A * delta * X + A * Ra * dc + mlo * dW + mup * Gf
-        K = Oo * delta * X + Oo * Ra * dc - mlo * dW - mup * Gf
+        N = A * delta * X + A * (Ra * dc + dphi) + mlo * dW + mup * Gf
+        K = Oo * delta * X + Oo * (Ra * dc + dphi) - mlo * dW - mup * Gf
         qlo = inner * (-mlo * (dP + dW)) + edge * (-mlo * (K / S + dW))
         qsum = inner * (-mlo * (dP + dW) - mup * (dP + Gf)) + edge * (-Oo * N / S)
         f = dict(qlo=qlo, qsum=qsum)
@@ -403,8 +431,8 @@ class PlateDiscretisation:
                   mup=edge * (-mlo * (-Gf / S - K / S**2)),
                   Gf=edge * (mlo * mup / S), dc=edge * (-mlo * Oo * Ra / S), dP=inner * -mlo,
                   X=edge * (-mlo * Oo * delta / S), dW=inner * -mlo + edge * (-mlo * (1 - mlo / S)))
-        sm = dict(mlo=inner * -(dP + dW) + edge * (-(Oo / S) * (delta * X + Ra * dc + dW) + Oo * N / S**2),
-                  mup=inner * -(dP + Gf) + edge * (-(Oo / S) * (delta * X + Ra * dc + Gf) + Oo * N / S**2),
+        sm = dict(mlo=inner * -(dP + dW) + edge * (-(Oo / S) * (delta * X + Ra * dc + dphi + dW) + Oo * N / S**2),
+                  mup=inner * -(dP + Gf) + edge * (-(Oo / S) * (delta * X + Ra * dc + dphi + Gf) + Oo * N / S**2),
                   Gf=inner * -mup + edge * (-(Oo / S) * mup), dc=edge * (-(Oo / S) * A * Ra),
                   dP=inner * -(mlo + mup), X=edge * (-(Oo / S) * A * delta),
                   dW=inner * -mlo + edge * (-(Oo / S) * mlo))
@@ -442,7 +470,10 @@ class PlateDiscretisation:
             rh += ax["DIV"] @ f["qlo"]
             rp += ax["DIVC"] @ f["qsum"]
         if self.whole:   # the open layer: div q, q = -O (grad P + Ra grad c), P the floor's pressure
-            rp -= self.O * (self.open_lap @ (P + m.Ra * rho))
+            drive = P + m.Ra * rho
+            if self.lift_total:
+                drive = drive + self.lift_total * self.phi_unit
+            rp -= self.O * (self.open_lap @ drive)
         rp[self.pinned] = P[self.pinned]
         out[self.h_index] = rh
         out[self.p_index] = rp

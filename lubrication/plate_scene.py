@@ -316,6 +316,8 @@ def plate_scene_from_config(cfg: dict) -> PlateScene:
             kw[k] = _rects(k, model_cfg[k])
     if "chamber" in model_cfg:   # PlateModel names the allowed values
         kw["chamber"] = model_cfg["chamber"]
+    if "bending" in model_cfg:   # "plate" (the paper's eqn (11)) or "network" (the 3D sheet's rows and columns)
+        kw["bending"] = model_cfg["bending"]
     model = PlateModel(**kw)
     return PlateScene(name=str(cfg.get("name", "plate")), description=str(cfg.get("description", "")), n=n,
                       times=times, solver=solver, runs=(("run", model),),

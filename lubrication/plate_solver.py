@@ -134,13 +134,51 @@ def _species_order(disc):
     return order, after
 
 
+class _Modes:
+    """(cj - D lap) z = r on the chamber, lap the no-flux Laplacian: in its axis modes
+    (PlateDiscretisation.neumann_modes), four dense products of the axes' sizes, no factorisation."""
+
+    def __init__(self, disc, D, cj):
+        (self.Qx, mux, wx), (self.Qy, muy, wy) = disc.neumann_modes()
+        self.QxW, self.QyW = self.Qx.T * wx, self.Qy.T * wy      # Q^T diag(w)
+        self.den = cj + D * (mux[:, None] + muy[None, :])
+        self.shape = (wx.size, wy.size)
+
+    def solve(self, r):
+        g = self.QxW @ r.reshape(self.shape) @ self.QyW.T
+        return (self.Qx @ (g / self.den) @ self.Qy.T).ravel()
+
+
+class _ModesRefined:
+    """A substrate's block A = cj - D lap + diag(d), d its rate's derivative on the enzyme's cells: the modes'
+    solve of cj - D lap refined against A (z += M^-1 (r - A z)), each refinement cutting the error by
+    max|d| / cj.  Used where that is under MODES_RATIO, with the refinements that take it under 1e-9."""
+
+    def __init__(self, modes, A, ratio):
+        self.modes, self.A = modes, A
+        self.steps = int(np.ceil(np.log(1e-9) / np.log(max(ratio, 1e-300)))) - 1 if ratio > 0 else 0
+
+    def solve(self, r):
+        z = self.modes.solve(r)
+        for _ in range(self.steps):
+            z += self.modes.solve(r - self.A @ z)
+        return z
+
+
+# a substrate's block is solved in the Laplacian's modes (refined) while its rate's derivative is under this
+# fraction of cj (then at most three refinements reach 1e-9), else by its LU
+MODES_RATIO = 0.005
+
+
 class _ChamberFactor:
     """The chamber block's inverse.  With several species it is block lower-triangular (a product's rows
-    depend on its substrates, never the reverse), so one LU per species and forward substitution over the
-    species in order, each a 5-point problem (fig3d: 0.21 ms a species against 1.8 ms for the whole block's
-    LU); one LU of the whole block otherwise."""
+    depend on its substrates, never the reverse), so one solve per species and forward substitution over
+    the species in order.  A species that no enzyme uses up has the block cj - D lap, solved in the
+    Laplacian's modes (_Modes: fig3d's products, 0.05 ms a solve against 0.21 ms for its LU); a substrate's
+    block, with its rate's derivative, by its LU; one LU of the whole block where the reactions make a
+    cycle."""
 
-    def __init__(self, disc, cc, splu):
+    def __init__(self, disc, cc, splu, cj=None):
         self.nc, self.S = disc.n_chamber, disc.n_species
         order, after = _species_order(disc) if self.S > 1 else (None, None)
         if order is None:
@@ -149,7 +187,18 @@ class _ChamberFactor:
         A, nc = cc.tocsr(), self.nc
         blk = lambda i, j: A[i * nc:(i + 1) * nc, j * nc:(j + 1) * nc]   # noqa: E731
         self.order, self.after = order, after
-        self.lu = {k: splu(blk(k, k).tocsc(), permc_spec="MMD_AT_PLUS_A") for k in order}
+        substrates = {r[0] for r in disc.reactions}
+        lap_diag = disc.lap_c.diagonal()
+        self.lu = {}
+        for k in order:
+            D, Akk = disc.species[k][0], blk(k, k)
+            if cj is None:
+                self.lu[k] = splu(Akk.tocsc(), permc_spec="MMD_AT_PLUS_A")
+                continue
+            modes = _Modes(disc, D, cj)
+            ratio = np.abs(Akk.diagonal() - (cj - D * lap_diag)).max() / cj if k in substrates else 0.0
+            self.lu[k] = (modes if ratio == 0.0 else _ModesRefined(modes, Akk, ratio) if ratio < MODES_RATIO
+                          else splu(Akk.tocsc(), permc_spec="MMD_AT_PLUS_A"))
         self.off = {(k, j): blk(k, j) for k in order for j in after[k]}
 
     def solve(self, r):
@@ -185,7 +234,7 @@ def _block_preconditioner(disc):
         data = disc.jacobian_fill(y, cj)
         # minimum degree on A^T + A: the blocks are structurally near-symmetric; it cuts the (h, P) block's
         # fill against SuperLU's COLAMD default (fig2b, n = 64: 0.79 M against 1.2 M entries in L + U)
-        factors["cc"] = _ChamberFactor(disc, disc.block(data, "cc"), splu)
+        factors["cc"] = _ChamberFactor(disc, disc.block(data, "cc"), splu, cj)
         factors["ss"] = splu(disc.block(data, "ss"), permc_spec="MMD_AT_PLUS_A")
         factors["sc"] = disc.block(data, "sc").tocsr()
 

@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.sparse.linalg import splu
 
-__all__ = ["Branch", "SteadyFailed", "chamber_field", "continue_branch", "flat_start", "pseudo_arclength",
-           "steady_sheet"]
+__all__ = ["Branch", "SteadyFailed", "chamber_field", "continue_branch", "flat_start", "loaded_sheet",
+           "pseudo_arclength", "steady_sheet"]
 
 
 class SteadyFailed(RuntimeError):
@@ -114,6 +114,30 @@ def chamber_field(disc, t: float, rtol: float = 1e-8, atol: float = 1e-11) -> np
     if not r.success:
         raise RuntimeError(f"chamber_field: the reactant's integration to t~ = {t:g} failed: {r.message}")
     return r.y[:, -1]
+
+
+def loaded_sheet(disc, load, h0=None, tol: float = 1e-12, max_iter: int = 400) -> np.ndarray:
+    """The sheet alone under a prescribed normal load (p^- - p^+ on the sheet cells, in the model's pressure
+    units): B lap^2 h + w - Pi(h) = load, with the free edges' ghosts and the floor's contact, and no fluid.
+    This is the plate's steady sheet wherever the load is the fluid's (the lower layer at rest holds p^-
+    uniform).  Pseudo-transient Newton from h0 (default: the contact height); returns h (n_sheet,).  Raises
+    SteadyFailed where it does not converge."""
+    import scipy.sparse as sp
+
+    m = disc.model
+    L = (m.B * disc.L4).tocsc()
+    load = np.asarray(load, dtype=float).ravel()
+    h = np.full(disc.n_sheet, m.contact_range) if h0 is None else np.array(h0, dtype=float).ravel()
+    eye = sp.identity(disc.n_sheet, format="csc")
+    dt = 1e3
+    for _ in range(max_iter):
+        r = L @ h + m.sheet_weight - disc.contact_pressure(h) - load
+        if np.abs(r).max() < tol * max(1.0, np.abs(load).max()):
+            return h
+        J = L - sp.diags(disc.contact_pressure(h, derivative=True))
+        h = np.maximum(h + splu((eye / dt + J).tocsc()).solve(-r), 1e-3)
+        dt *= 1.5
+    raise SteadyFailed(f"loaded_sheet: {max_iter} iterations without converging (max residual {np.abs(r).max():.3g})")
 
 
 @dataclass

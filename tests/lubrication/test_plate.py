@@ -66,11 +66,12 @@ def _random_state(d, rng):
 def test_jacobian_is_exact(sheet, contact, chamber):
     """The assembled Jacobian against central differences of the residual, at a random state, for free
     edges and for edges on the chamber walls, with and without the floor's contact (its range 0.99 puts
-    about half the random heights inside it), with the open chamber and with the edge closure; and every
-    nonzero inside the declared pattern."""
+    about half the random heights inside it), with the open chamber and with the edge closure (and the
+    network's bending), with a lift; and every nonzero inside the declared pattern."""
     m = PlateModel(Ra=50.0, B=2.1e-4, sheet=sheet, patches=(Rect(0.375, 0.625, 0.375, 0.625),),
                    sheet_buoyancy_over_C0=-0.4,   # the sheet's weight apart from c_ini: its own terms checked
-                   contact_strength=contact, contact_range=0.99, chamber=chamber, sheet_weight=0.3)
+                   contact_strength=contact, contact_range=0.99, chamber=chamber, sheet_weight=0.3,
+                   lift=0.7, lift_sigma=0.1, bending="network" if chamber == "edge_closure" else "plate")
     d = PlateDiscretisation(m, 16)
     rng = np.random.default_rng(3)
     y, yp, cj = _random_state(d, rng), rng.standard_normal(d.size), 2.5
@@ -415,10 +416,19 @@ def test_jacobian_is_exact_with_several_species():
     from scipy.sparse.linalg import splu
 
     from lubrication.plate_solver import _ChamberFactor
-    f = _ChamberFactor(d, d.block(data, "cc"), splu)
-    assert f.order == [0, 2, 1]                      # B after both its substrates
     r = rng.standard_normal(n_c)
-    np.testing.assert_allclose(J[:n_c, :n_c] @ f.solve(r), r, rtol=0, atol=1e-12)
+    for given_cj in (None, cj):     # with cj, B (no enzyme uses it up) is solved in the Laplacian's modes
+        f = _ChamberFactor(d, d.block(data, "cc"), splu, given_cj)
+        assert f.order == [0, 2, 1]                      # B after both its substrates
+        assert (type(f.lu[1]).__name__ == "_Modes") == (given_cj is not None)
+        np.testing.assert_allclose(J[:n_c, :n_c] @ f.solve(r), r, rtol=0, atol=1e-12)
+    # at a large cj the substrates' rate derivatives are small beside it: their blocks too in the modes, refined
+    big = d.jacobian(y, 1e4)
+    f = _ChamberFactor(d, d.block(_on_pattern(d, big.toarray()), "cc"), splu, 1e4)
+    assert [type(f.lu[k]).__name__ for k in (0, 1, 2)] == ["_ModesRefined", "_Modes", "_ModesRefined"]
+    assert max(f.lu[0].steps, f.lu[2].steps) >= 1
+    Acc = big.toarray()[:n_c, :n_c]
+    np.testing.assert_allclose(Acc @ f.solve(r), r, rtol=0, atol=1e-8 * np.abs(r).max())
 
 
 def test_several_species_conserve_their_moles_and_the_wall_makes_its_rate():
@@ -449,3 +459,43 @@ def test_one_species_given_as_a_list_is_the_one_reactant_model():
     rng = np.random.default_rng(2)
     y, yp = _random_state(a, rng), rng.standard_normal(a.size)
     np.testing.assert_allclose(b.residual(y, yp), a.residual(y, yp), rtol=1e-14, atol=1e-14)
+
+
+@pytest.mark.parametrize("bending, symbol", [("plate", lambda kx, ky: (kx**2 + ky**2) ** 2),
+                                             ("network", lambda kx, ky: kx**4 + ky**4)])
+def test_bending_operator_converges_to_its_symbol(bending, symbol):
+    """A sheet that spans the chamber (all four edges on walls: mirror ghosts) under h = 1 + a cos(kx x)
+    cos(ky y): the discrete bending operator gives symbol(kx, ky) h at observed order 2, the isotropic
+    plate (kx^2 + ky^2)^2 and the network's row-and-column form kx^4 + ky^4."""
+    kx, ky = 2 * np.pi, 3 * np.pi / 0.75
+    errs = []
+    for n in (32, 64):
+        m = PlateModel(width=0.75, sheet=Rect(0, 1, 0, 0.75), patches=(Rect(0.25, 0.75, 0.25, 0.5),), bending=bending)
+        d = PlateDiscretisation(m, n)
+        X, Y = np.meshgrid(d.x, d.y, indexing="ij")
+        mode = np.cos(kx * X) * np.cos(ky * Y)
+        errs.append(np.abs(d.L4 @ mode.ravel() - symbol(kx, ky) * mode.ravel()).max() / symbol(kx, ky))
+    order = np.log2(errs[0] / errs[1])
+    assert errs[1] < 0.02 and 1.8 < order < 2.2, (errs, order)
+
+
+def test_network_bending_is_the_3d_sheets_own():
+    """The 3D sheet's node network (fullsim.sheet.network, its numpy reference energy) stores
+    (F/2) (h_xx^2 + h_yy^2) per area, F = kappa_b / b0, for a gentle doubly curved surface: what
+    bending = "network" solves; the isotropic plate's (F/2) (lap h)^2 is twice it for this mode."""
+    from fullsim.sheet.network import bending_energy_reference, flat_positions, square_network
+
+    n, b0, kappa_b, a = 97, 1.0, 1.0, 0.05
+    net = square_network(n, n, b0, shear_bonds=False)
+    pos = flat_positions(net, (0.0, 0.0, 0.0))
+    side = (n - 1) * b0
+    k = 2 * np.pi / side
+    x, y = pos[:, 0], pos[:, 1]
+    pos[:, 2] = a * np.cos(k * x) * np.cos(k * y)
+    e_net = bending_energy_reference(pos, net, kappa_b)
+    F = kappa_b / b0
+    # integrals over the sheet of h_xx^2 + h_yy^2 and of (lap h)^2 for this mode
+    e_rows = 0.5 * F * 2 * (a * k**2) ** 2 * side**2 / 4
+    e_plate = 0.5 * F * (2 * a * k**2) ** 2 * side**2 / 4
+    assert e_net == pytest.approx(e_rows, rel=0.02)
+    assert abs(e_net / e_plate - 1) > 0.4   # not the isotropic plate

@@ -6,7 +6,15 @@ from lubrication.options import SolverOptions
 from lubrication.plate import PlateModel, Rect
 from lubrication.plate_discretisation import PlateDiscretisation
 from lubrication.plate_solver import solve_plate
-from lubrication.plate_steady import SteadyFailed, chamber_field, continue_branch, pseudo_arclength, steady_sheet
+from lubrication.plate_steady import (
+    SteadyFailed,
+    chamber_field,
+    continue_branch,
+    flat_start,
+    loaded_sheet,
+    pseudo_arclength,
+    steady_sheet,
+)
 
 TIGHT = SolverOptions(method="ida", linsolver="gmres", rtol=1e-7, atol=1e-10)
 
@@ -98,3 +106,23 @@ def test_pseudo_arclength_finds_the_folds_of_an_s_curve():
     assert [f["lam"] for f in r["folds"]] == pytest.approx([fold, -fold], abs=2e-3)
     assert r["lam"][-1] >= 1.0 and np.all(r["u"][-1] < -1.3)
     assert np.abs(G(r["u"], r["lam"][:, None])).max() < 1e-8     # every point on the curve
+
+
+@pytest.mark.parametrize("bending", ["plate", "network"])
+def test_the_lifts_steady_sheet_carries_its_column_as_a_load(bending):
+    """A lift (an upward force on the fluid over the sheet's centre) with no reactant and no sheet buoyancy
+    in the drive: the upper layer's drive is then a gradient, so at steady state both layers are at rest and
+    the sheet carries the force's column integral Phi as its load.  The full steady problem (fluxes,
+    pressure, open chamber) gives the sheet alone under Phi (loaded_sheet) to 1e-7, and a dome."""
+    m = PlateModel(Ra=1.0, B=4.9e-7, D=0.0, Q=0.0, h0_over_H=0.24, sheet=Rect(0.125, 0.875, 0.125, 0.875),
+                   patches=(), sheet_buoyancy_over_C0=0.0, sheet_weight=6.7e-3, contact_strength=1e-3,
+                   contact_range=0.95, lift=0.3, lift_sigma=0.06, bending=bending)
+    d = PlateDiscretisation(m, 32)
+    c = np.zeros(d.n_c)
+    u, _ = steady_sheet(d, c, flat_start(d, c))
+    h = u[:d.n_sheet]
+    phi = (d.lift_total * d.phi_unit).reshape(d.Nx, d.Ny)[d.ia:d.ia + d.nx, d.ja:d.ja + d.ny]
+    assert phi[0].max() < 1e-7 * phi.max()                     # the force's column is off the sheet's edges
+    alone = loaded_sheet(d, phi)
+    assert h.max() > 1.5                                       # a dome, not a dent
+    np.testing.assert_allclose(h, alone, rtol=0, atol=1e-7)   # the steady solve stops at |G| < 1e-10
