@@ -28,8 +28,8 @@ import numpy as np
 
 from chemomorph.io import write_text_atomic
 
-__all__ = ["TWIN_SCENES", "at_caption", "branch_2d", "contrast_branch", "reactant_at_T", "run_twin", "twin_config",
-           "twin_scene"]
+__all__ = ["TWIN_SCENES", "at_caption", "branch_2d", "contrast_branch", "lift_branch", "reactant_at_T", "run_twin",
+           "sheet_load", "twin_config", "twin_scene"]
 
 TWIN_SCENES = ("fig2b", "fig2c", "fig2d", "fig3b", "fig3c", "fig3d", "fig4b")
 
@@ -40,7 +40,8 @@ BRANCHES = {
                             "range_2d": (4.5e-7, 2.16e-5)},
     "fig2b-excess-density": {"branch": "docs/results/branches/fig2b-excess-printed",
                              "param": "sheet.excess_density", "range_2d": (0.04, 0.0005)},
-    "lift": {"branch": "docs/results/branches/lift-wall3", "param": "lift.weights"},
+    "lift": {"branch": "docs/results/branches/lift-wall3", "param": "lift.weights", "range_2d": (0.02, 2.0),
+             "also": ("docs/results/branches/lift-wall3-down", "docs/results/branches/lift-wall3-fine")},
 }
 
 
@@ -104,6 +105,138 @@ def _branch_points_3d(folder: Path, param: str) -> dict:
     rows = list(csv.DictReader(f.open()))
     return {"points": [{"direction": r["direction"], "value": float(r[param]), "label": r["label"],
                         "steady": r["steady"] == "True"} for r in rows]}
+
+
+def _folds_3d(points) -> list:
+    """The 3D branch's folds, bracketed: where the way up first leaves its flat sheet (between its last flat
+    point and its first dome) and where the way down falls back (between its last dome and its first flat
+    point); [lo, hi] each, or none where a direction does not change."""
+    out = []
+    for direction, a, b in (("up", "flat", "dome"), ("down", "dome", "flat")):
+        leg = [p for p in points if p["direction"] == direction]
+        if not leg:
+            continue
+        pts = sorted((p["value"], p["label"]) for p in leg)
+        if leg[0]["value"] == pts[-1][0]:      # the leg steps its parameter down (from its first point)
+            pts = pts[::-1]
+        for (v0, w0), (v1, w1) in zip(pts, pts[1:]):
+            if w0 == a and w1 == b:
+                out.append(sorted([v0, v1]))
+                break
+    return out
+
+
+def lift_branch(n: int = 64, at: dict | None = None) -> dict:
+    """The prescribed lift in 2D: fig2b's twin with no reactant and the lift scene's sheet (its excess density
+    scales the weight and the buoyancy), the lift (lubrication.plate's, fullsim's [lift] Gaussian of 3 dx as
+    its column integral) continued in lift.weights over BRANCHES["lift"]["range_2d"]."""
+    from types import SimpleNamespace
+
+    from fullsim.scene import load_scene as load_3d
+    from lubrication.plate_shape import shape_of
+    from lubrication.plate_steady import SteadyFailed, continue_branch, flat_start
+
+    t0 = time.perf_counter()
+    at = at or at_caption("fig2b", n)
+    disc = at["disc"]
+    m = disc.model
+    lift_3d = load_3d("lift")
+    s = float(lift_3d["sheet"]["excess_density"]) / float(load_3d("fig2b")["sheet"]["excess_density"])
+    L = float(at["scene"].config["physical_from_3d"]["L"])
+    sigma = float(lift_3d["lift"]["sigma_dx"]) * float(lift_3d["domain"]["dx"]) / L
+    from lubrication.plate_discretisation import PlateDiscretisation
+    disc = PlateDiscretisation(m.replace(lift_sigma=sigma), n)
+    c = np.zeros(disc.n_c)
+    lo, hi = BRANCHES["lift"]["range_2d"]
+
+    def problem(lam):
+        return disc.with_model(sheet_weight=m.sheet_weight * s, sheet_buoyancy_over_C0=m.sheet_buoyancy_over_C0 * s,
+                               lift=lam), c
+
+    try:
+        br = continue_branch(problem, flat_start(problem(lo)[0], c), lo, hi, param="lift.weights", ds=0.02,
+                             ds_max=0.05, max_points=400)
+    except SteadyFailed as e:
+        return {"window_2d": None, "folds_2d": None, "message_2d": str(e), "wall_s_2d": time.perf_counter() - t0}
+    labels = [shape_of(SimpleNamespace(x=disc.x, y=disc.y, h=h[None]), "fig2b", 0)["label"] for h in br.h]
+    stable = np.sign(br.dlam_ds) == np.sign(br.dlam_ds[0])
+    return {"window_2d": _window([(v, w) for v, w, f in zip(br.lam, labels, stable) if f], "dome"),
+            "folds_2d": [f["lam"] for f in br.folds], "status_2d": br.status, "message_2d": br.message,
+            "points_2d": [{"value": float(v), "label": w, "forward": bool(f), "h_max": float(h.max()),
+                           "h_min": float(h.min())} for v, w, f, h in zip(br.lam, labels, stable, br.h)],
+            "wall_s_2d": time.perf_counter() - t0}
+
+
+def sheet_load(scene: str = "fig2b", n: int = 64, results: Path = Path("docs/results"), at: dict | None = None) -> dict:
+    """Where the plate's and the 3D's sheets differ at the caption time T: the load each one's fluid carries.
+
+    * 3D: the fluid's force on each node of the committed caption snapshot at T, which at a steady sheet
+      balances the sheet's own forces (elastic, the floor's contact, weight: fullsim.sheet.network at the
+      snapshot's positions), per node area over the sheet's weight per area: at its centre, its edge rows,
+      its mean, and the share the floor carries.
+    * 2D: the plate's steady sheet for the reactant at T (lubrication.plate_steady), its load
+      p^- - p^+ = B lap^2 h + w - Pi(h) over w, the same places.
+    * The 3D's load put on the plate's sheet alone (loaded_sheet, bilinear from the node grid), with the
+      plate's bending and the network's: the height its centre takes, against the 3D's.
+    * The flow under the 3D sheet's rim at T (the x = mid section): the inflow by the floor, the outflow
+      above it, and their sum, through the vertical line under the rim below 5 dx."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    from fullsim.scene import load_scene as load_3d
+    from fullsim.sheet import network
+    from fullsim.sheet.buckling import _sheet
+    from lubrication.plate_discretisation import PlateDiscretisation
+    from lubrication.plate_steady import flat_start, loaded_sheet, steady_sheet
+
+    at = at or at_caption(scene, n)
+    sc, disc, c = at["scene"], at["disc"], at["c"]
+    T = sc.config["t_end_minutes"]
+    cfg = load_3d(scene)
+    spec, lat, net, box = _sheet(cfg)
+    forces = network.make_sheet_forces(net, lat.kappa_s, lat.kappa_b, lat.epsilon, lat.omega, lat.r0, box,
+                                       lat.weight, r0_wall=lat.r0_wall)
+    snap = np.load(Path(results) / scene / f"snapshot_{T:08.2f}min.npz")
+    pos = snap["positions"]
+    f, *_ = forces(pos)
+    steric = f - network.make_sheet_forces(net, lat.kappa_s, lat.kappa_b, 0.0, lat.omega, lat.r0, box, lat.weight,
+                                           r0_wall=lat.r0_wall)(pos)[0]
+    ni, nj = spec.nodes
+    area = np.ones((ni, nj))                  # each node's share of the sheet, in b0^2
+    area[[0, -1], :] *= 0.5
+    area[:, [0, -1]] *= 0.5
+    per_area = (-f[:, 2] / lat.weight).reshape(ni, nj) / area * (area.sum() / (ni * nj))
+
+    def places(q, a):
+        i, j = q.shape[0] // 2, q.shape[1] // 2
+        return {"centre": float(q[i - 1:i + 1, j - 1:j + 1].mean()),
+                "edge_rows": float(np.r_[q[0], q[-1], q[:, 0], q[:, -1]].mean()), "mean": float(np.sum(q * a) / a.sum())}
+
+    out = {"scene": scene, "minutes": T, "load_3d": places(per_area, area),
+           "floor_share_3d": float(steric[:, 2].sum() / (lat.weight * ni * nj)),
+           "centre_3d": float(snap["centre_height"] / lat.r0_wall)}
+    m = disc.model
+    u, _ = steady_sheet(disc, c, flat_start(disc, c))
+    h = u[:disc.n_sheet]
+    W = (m.B * disc.L4 @ h + m.sheet_weight - disc.contact_pressure(h)) / m.sheet_weight
+    out["load_2d"] = places(W.reshape(disc.nx, disc.ny), np.ones((disc.nx, disc.ny)))
+    out["floor_share_2d"] = float(np.mean(disc.contact_pressure(h)) / m.sheet_weight)
+    s = np.linspace(0.0, 1.0, ni)
+    X = np.clip((disc.x - m.sheet.x0) / (m.sheet.x1 - m.sheet.x0), 0, 1)
+    Y = np.clip((disc.y - m.sheet.y0) / (m.sheet.y1 - m.sheet.y0), 0, 1)
+    XX, YY = np.meshgrid(X, Y, indexing="ij")
+    q = RegularGridInterpolator((s, s), per_area)(np.stack([XX.ravel(), YY.ravel()], 1))
+    for bending in ("plate", "network"):
+        d = PlateDiscretisation(m.replace(bending=bending), n) if bending != m.bending else disc
+        hh = loaded_sheet(d, m.sheet_weight * q).reshape(d.nx, d.ny)
+        out[f"under_3d_load_{bending}_centre"] = float(hh[d.nx // 2 - 1:d.nx // 2 + 1, d.ny // 2 - 1:d.ny // 2 + 1].mean())
+    sec = np.load(Path(results) / scene / f"sections_{T:08.2f}min.npz")
+    u_y = sec["x_mid_velocity"][1]                 # (y, z) at x = mid, m/s
+    rim = int(np.floor(pos[:, 1].min()))           # the cell column under the sheet's rim
+    col = u_y[rim + 1, :5] * 1e9                   # nm/s, z = 0.5 ... 4.5 dx
+    out["rim_flow_3d"] = {"column_y_dx": rim + 1.5, "u_y_nm_s": [float(v) for v in col],
+                          "inflow": float(col[col > 0].sum()), "outflow": float(col[col < 0].sum()),
+                          "net": float(col.sum())}
+    return out
 
 
 def _window(points, word):
@@ -244,16 +377,19 @@ def run_twin(out: Path, scenes=TWIN_SCENES, n: int = 64, results: Path = Path("d
     for name, b in BRANCHES.items():
         entry = {"param": b["param"], "branch_3d": b["branch"], "window_2d": None, "folds_2d": None,
                  "window_3d": None, **_branch_points_3d(Path(b["branch"]), b["param"])}
+        for extra in b.get("also", ()):   # the same branch's other committed legs (down, finer)
+            more = _branch_points_3d(Path(extra), b["param"])["points"]
+            if entry["points"] is not None and more:
+                entry["points"] += more
         if entry["points"]:
             entry["window_3d"] = _window([(p["value"], p["label"]) for p in entry["points"]
-                                          if p["direction"] == "up" and p["steady"]], "dome")
-        if "range_2d" in b:
-            entry.update(branch_2d(name, n, at))
-        else:
-            entry["message_2d"] = "no 2D counterpart of this parameter is built (the 3D's prescribed lift profile)"
+                                          if p["steady"] and (p["direction"] == "up" or "also" in b)], "dome")
+            entry["folds_3d"] = _folds_3d(entry["points"])
+        entry.update(lift_branch(n, at) if name == "lift" else branch_2d(name, n, at))
         data["branches"][name] = entry
         print(name, {k: entry.get(k) for k in ("window_3d", "window_2d", "folds_2d", "wall_s_2d")}, flush=True)
     data["reactant"] = reactant_at_T("fig2b", n, results, at)
+    data["load"] = sheet_load("fig2b", n, results, at)
     data["contrast"] = contrast_branch(n, at=at)
     print("fig2b reactant contrast", {k: data["contrast"].get(k) for k in ("window_2d", "lifted_from", "wall_s_2d")},
           flush=True)
@@ -275,13 +411,14 @@ def markdown(data: dict) -> str:
         lines.append(f"| {s} | {r['paper']} | {r['label_3d_T60']} | {r['label_3d_T']} | {r['label_2d_T60']} | "
                      f"{r['label_2d_T']} | {hs} | {r['wall_s']:.1f} |")
     if data.get("branches"):
-        lines += ["", "| branch | 3D window (dome, steady, up) | 2D window (dome) | 2D folds | 2D wall s |",
-                  "|---|---|---|---|---|"]
+        lines += ["", "| branch | 3D window (dome, steady) | 3D folds (bracketed) | 2D window (dome) | 2D folds | "
+                      "2D wall s |", "|---|---|---|---|---|---|"]
         for name, b in data["branches"].items():
             fmt = lambda w: f"{w[0]:.3g} to {w[1]:.3g}" if w else "none"   # noqa: E731
             folds = ", ".join(f"{f:.3g}" for f in b.get("folds_2d") or []) or "none"
             wall = f"{b['wall_s_2d']:.1f}" if b.get("wall_s_2d") is not None else b.get("message_2d", "")
-            lines.append(f"| {name} ({b['param']}) | {fmt(b.get('window_3d'))} | {fmt(b.get('window_2d'))} | "
+            folds3 = ", ".join(f"({lo:.3g}, {hi:.3g})" for lo, hi in b.get("folds_3d") or []) or "none"
+            lines.append(f"| {name} ({b['param']}) | {fmt(b.get('window_3d'))} | {folds3} | {fmt(b.get('window_2d'))} | "
                          f"{folds} | {wall} |")
     if data.get("reactant"):
         r = data["reactant"]
@@ -290,6 +427,17 @@ def markdown(data: dict) -> str:
                       f"(at single heights {min(r['contrast_3d_by_height']):.3f}-"
                       f"{max(r['contrast_3d_by_height']):.3f}); "
                       f"2D mean {r['mean_2d']:.3f}, range {r['contrast_2d']:.3f}."]
+    if data.get("load"):
+        ld = data["load"]
+        a, b, fl = ld["load_3d"], ld["load_2d"], ld["rim_flow_3d"]
+        lines += ["", f"The load each fluid carries on fig2b's sheet at T, over the sheet's weight per area: 3D centre "
+                      f"{a['centre']:.2f}, edge rows {a['edge_rows']:.2f}, mean {a['mean']:.2f} (the floor "
+                      f"{ld['floor_share_3d']:.2f}); 2D centre {b['centre']:.2f}, edge rows {b['edge_rows']:.2f}, "
+                      f"mean {b['mean']:.2f} (the floor {ld['floor_share_2d']:.2f}). The 3D's load on the plate's "
+                      f"sheet alone: centre h~ {ld['under_3d_load_plate_centre']:.2f} (plate bending), "
+                      f"{ld['under_3d_load_network_centre']:.2f} (network), against the 3D's {ld['centre_3d']:.2f}. "
+                      f"Under the 3D's rim (y = {fl['column_y_dx']:.1f} dx, z < 5 dx): inflow {fl['inflow']:.0f}, "
+                      f"outflow {fl['outflow']:.0f}, net {fl['net']:.0f} nm/s dx."]
     if data.get("contrast"):
         k = data["contrast"]
         w = k["window_2d"]

@@ -56,7 +56,7 @@ def test_twin_writes_its_json(tmp_path):
     continued over their whole range (n = 32 here) and the contrast branch."""
     main(["twin", "--scenes", "fig2d", "--out", str(tmp_path), "--n", "32"])
     data = json.loads((tmp_path / "twin.json").read_text())
-    assert set(data) == {"n", "scenes", "branches", "reactant", "contrast"} and set(data["scenes"]) == {"fig2d"}
+    assert set(data) == {"n", "scenes", "branches", "reactant", "load", "contrast"} and set(data["scenes"]) == {"fig2d"}
     for b in data["branches"].values():
         assert b["points"]          # the committed 3D branch's points are read
     assert data["branches"]["fig2b-catalase-rate"]["window_3d"] == [3.6e-6, 3.6e-6]
@@ -68,3 +68,21 @@ def test_twin_writes_its_json(tmp_path):
         assert values[0] == start and (values[-1] - end) * (end - start) >= 0     # from its start to past its end
     k = data["contrast"]
     assert k["status_2d"] == "completed" and k["points_2d"][0]["value"] == 1.0
+    # the lift: its three committed 3D legs read, its hysteresis bracketed, and a 2D dome
+    lift = data["branches"]["lift"]
+    assert {p["direction"] for p in lift["points"]} == {"up", "down"}
+    assert lift["folds_3d"] == [[1.2, 1.4], [0.7, 1.0]] and lift["window_3d"] == [1.0, 1.2]
+    assert lift["window_2d"] is not None
+    # the load: at a steady sheet the fluid and the floor carry its whole weight, in 3D and in 2D
+    ld = data["load"]
+    assert ld["load_3d"]["mean"] + ld["floor_share_3d"] == pytest.approx(1.0, abs=2e-3)
+    assert ld["load_2d"]["mean"] + ld["floor_share_2d"] == pytest.approx(1.0, abs=2e-3)
+
+
+def test_the_3d_transitions_are_bracketed_in_each_legs_own_order():
+    from validation.twin import _folds_3d
+    up = [{"direction": "up", "value": v, "label": w} for v, w in ((0.04, "flat"), (0.02, "flat"), (0.014, "dome"))]
+    down = [{"direction": "down", "value": v, "label": w} for v, w in ((1.4, "dome"), (1.0, "dome"), (0.7, "flat"))]
+    assert _folds_3d(up) == [[0.014, 0.02]]          # a leg that steps its parameter down
+    assert _folds_3d(down) == [[0.7, 1.0]]
+    assert _folds_3d(up[:2]) == []
