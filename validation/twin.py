@@ -209,7 +209,8 @@ def sheet_load(scene: str = "fig2b", n: int = 64, results: Path = Path("docs/res
     def places(q, a):
         i, j = q.shape[0] // 2, q.shape[1] // 2
         return {"centre": float(q[i - 1:i + 1, j - 1:j + 1].mean()),
-                "edge_rows": float(np.r_[q[0], q[-1], q[:, 0], q[:, -1]].mean()), "mean": float(np.sum(q * a) / a.sum())}
+                "edge_rows": float(np.r_[q[0], q[-1], q[:, 0], q[:, -1]].mean()),
+                "mean": float(np.sum(q * a) / a.sum())}
 
     out = {"scene": scene, "minutes": T, "load_3d": places(per_area, area),
            "floor_share_3d": float(steric[:, 2].sum() / (lat.weight * ni * nj)),
@@ -228,7 +229,8 @@ def sheet_load(scene: str = "fig2b", n: int = 64, results: Path = Path("docs/res
     for bending in ("plate", "network"):
         d = PlateDiscretisation(m.replace(bending=bending), n) if bending != m.bending else disc
         hh = loaded_sheet(d, m.sheet_weight * q).reshape(d.nx, d.ny)
-        out[f"under_3d_load_{bending}_centre"] = float(hh[d.nx // 2 - 1:d.nx // 2 + 1, d.ny // 2 - 1:d.ny // 2 + 1].mean())
+        i, j = d.nx // 2, d.ny // 2
+        out[f"under_3d_load_{bending}_centre"] = float(hh[i - 1:i + 1, j - 1:j + 1].mean())
     sec = np.load(Path(results) / scene / f"sections_{T:08.2f}min.npz")
     u_y = sec["x_mid_velocity"][1]                 # (y, z) at x = mid, m/s
     rim = int(np.floor(pos[:, 1].min()))           # the cell column under the sheet's rim
@@ -418,7 +420,8 @@ def markdown(data: dict) -> str:
             folds = ", ".join(f"{f:.3g}" for f in b.get("folds_2d") or []) or "none"
             wall = f"{b['wall_s_2d']:.1f}" if b.get("wall_s_2d") is not None else b.get("message_2d", "")
             folds3 = ", ".join(f"({lo:.3g}, {hi:.3g})" for lo, hi in b.get("folds_3d") or []) or "none"
-            lines.append(f"| {name} ({b['param']}) | {fmt(b.get('window_3d'))} | {folds3} | {fmt(b.get('window_2d'))} | "
+            lines.append(f"| {name} ({b['param']}) | {fmt(b.get('window_3d'))} | {folds3} | "
+                         f"{fmt(b.get('window_2d'))} | "
                          f"{folds} | {wall} |")
     if data.get("reactant"):
         r = data["reactant"]
