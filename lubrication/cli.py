@@ -162,17 +162,22 @@ def main(argv=None) -> int:
     s.add_argument("--out", type=Path, default=Path("out/stability"))
     s.add_argument("--quick", action="store_true")
     d = sub.add_parser("design", help="inverse design: the patch layout (and free keys) that make a target h~",
-                       description="Search the patch layout of a 1D scene (and the --free keys) whose sheet at the "
-                                   "scene's t_end matches --target; DIR/design.json, design.toml, design.png.")
-    d.add_argument("scene", help="a built-in 1D scene or a TOML path (its t_end is the target's time)")
+                       description="Search the patch layout of a 1D scene (and the --free keys), or the painted "
+                                   "blocks of a plate scene, whose sheet at the scene's t_end matches --target; "
+                                   "DIR/design.json, design.toml, design.png.")
+    d.add_argument("scene", help="a built-in 1D or plate scene or a TOML path (its t_end is the target's time)")
     d.add_argument("--target", type=Path, required=True, help="FILE.npz with h and x on the scene's sheet grid")
     d.add_argument("--out", type=Path, required=True)
     d.add_argument("--patches", type=int, default=1, help="number of patches (1-8, default 1)")
     d.add_argument("--free", action="append", default=[], metavar="KEY=LO:HI", help="a free model key and bounds")
     d.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a scene override")
     d.add_argument("--seed", type=int, default=0)
-    d.add_argument("--maxiter", type=int, default=60, help="differential evolution's generations (default 60)")
+    d.add_argument("--maxiter", type=int, default=60,
+                   help="differential evolution's generations (1D) or Gauss-Newton iterations (plate); default 60")
     d.add_argument("--goal", type=float, default=1e-3, help="stop the global search at this rms (default 1e-3)")
+    d.add_argument("--blocks", type=int, default=4,
+                   help="a plate scene: blocks a side of the sheet (a divisor of the 3D sheet's 16 nodes; default 4)")
+    d.add_argument("--workers", type=int, default=1, help="a plate scene: Dask worker processes (default 1)")
     args = ap.parse_args(argv)
 
     try:

@@ -15,6 +15,9 @@ def main(args) -> int:
 
     check_out_dir(args.out)
     scene = load_scene(str(args.scene), args.set)
+    from .plate_scene import PlateScene
+    if isinstance(scene, PlateScene):
+        return _plate(args, scene)
     if getattr(scene, "runs", None) and len(scene.runs) > 1:
         raise ValueError(f"scene {args.scene}: it has {len(scene.runs)} models; design takes a scene with one")
     model, n, t_end = scene.model, scene.n_chamber, float(scene.times[-1])
@@ -40,5 +43,43 @@ def main(args) -> int:
     figure(x, target, sol.h[-1] if sol.success else None, res, args.out / "design.png")
     print(f"patches {res.patches}" + (f", {res.free}" if res.free else "") +
           f": rms {res.rms:.3%} of the target's signal in {res.wall_s:.1f} s ({res.evaluations} solves)")
+    print(f"wrote {args.out / 'design.json'}, design.toml, design.png")
+    return 0 if res.rms < 1.0 else 3
+
+
+def _plate(args, scene) -> int:
+    """The block design of a plate scene (lubrication.design_plate)."""
+    from .design_plate import DesignPlate, load_plate_target, plate_figure, plate_scene_toml
+    from .plate_discretisation import PlateDiscretisation
+    from .plate_solver import solve_plate
+
+    if len(scene.runs) > 1:
+        raise ValueError(f"scene {args.scene}: it has {len(scene.runs)} models; design takes a scene with one")
+    if args.free or args.patches != 1:
+        raise ValueError("design of a plate scene: its unknowns are the blocks (--blocks NB); --patches and --free "
+                         "are the 1D design's")
+    model, n, t_end = scene.model, scene.n, float(scene.times[-1])
+    d = PlateDiscretisation(model, n)
+    target = load_plate_target(args.target, d.x, d.y, model.ceiling)
+    if args.maxiter < 1:
+        raise ValueError(f"--maxiter = {args.maxiter}: must be >= 1")
+    if not 0 <= args.goal < 1:
+        raise ValueError(f"--goal = {args.goal}: allowed 0 <= goal < 1 (rms relative to the target's signal)")
+    problem = DesignPlate(model, n, t_end, target, args.blocks, scene.solver, args.workers)
+
+    def progress(stage, it, best):
+        print(f"\r{stage} {it}: best rms {best:.4%}", end="", file=sys.stderr, flush=True)
+
+    res = problem.run(maxiter=args.maxiter, goal=args.goal, progress=progress)
+    print(file=sys.stderr)
+    args.out.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(args.out / "design.json", json.dumps(
+        dict(scene=str(args.scene), target=str(args.target), n=n, t_end=t_end, nb=args.blocks, **res.as_json()),
+        indent=1) + "\n")
+    write_text_atomic(args.out / "design.toml", plate_scene_toml(scene.config, res, f"{scene.name}-design"))
+    sol = solve_plate(problem.painted_model(sum(res.blocks, [])), n, [t_end], scene.solver)
+    plate_figure(d.x, d.y, target, sol.h[-1] if sol.success else None, res, args.out / "design.png")
+    print(f"{len(res.patches)} of {args.blocks ** 2} blocks painted: rms {res.rms:.3%} of the target's signal "
+          f"(relaxed {res.rms_relaxed:.3%}) in {res.wall_s:.1f} s ({res.evaluations} solves)")
     print(f"wrote {args.out / 'design.json'}, design.toml, design.png")
     return 0 if res.rms < 1.0 else 3

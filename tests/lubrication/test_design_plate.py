@@ -1,0 +1,97 @@
+"""Inverse design in the plate model (lubrication.design_plate): a hidden block layout recovered from its own
+sheet, the relaxation's model against the painted one, and the target's and the blocks' checks."""
+import json
+
+import numpy as np
+import pytest
+
+import lubrication
+from lubrication.cli import main
+from lubrication.design_plate import DesignPlate, block_rects, load_plate_target
+from lubrication.plate_discretisation import PlateDiscretisation
+from lubrication.plate_solver import solve_plate
+
+N = 16     # the sheet 9 x 9 cells: 2 x 2 blocks of 4.5 cells
+
+
+def _scene():
+    return lubrication.load_scene("fig2b-2d", {"n": N})
+
+
+def _hidden(blocks, nb=2):
+    sc = _scene()
+    d = DesignPlate(sc.model, N, sc.times[-1], np.full((1, 1), 1.1), nb, sc.solver)
+    sol = solve_plate(d.painted_model(blocks), N, [sc.times[-1]], sc.solver)
+    return sc, sol
+
+
+def _write(path, **arrays):
+    np.savez(path, **arrays)
+    return path
+
+
+def test_the_relaxation_at_whole_blocks_is_the_painted_layout():
+    """One reaction per block at f = 0 or 1 of the rate is the one-reactant model with those blocks as its patches:
+    the residuals agree to round-off at a random state (the two stages search the same model)."""
+    sc = _scene()
+    blocks = [1, 0, 0, 1]
+    d = DesignPlate(sc.model, N, sc.times[-1], np.full((1, 1), 1.1), 2, sc.solver)
+    a, b = PlateDiscretisation(d.relaxed_model(np.array(blocks, float)), N), PlateDiscretisation(
+        d.painted_model(blocks), N)
+    rng = np.random.default_rng(0)
+    y, yp = 1.0 + 0.01 * rng.standard_normal(a.size), rng.standard_normal(a.size)
+    ra, rb = a.residual(y, yp), b.residual(y, yp)
+    np.testing.assert_allclose(ra, rb, rtol=0, atol=1e-12 * np.abs(rb).max())
+
+
+def test_a_hidden_block_layout_is_recovered_through_the_command(tmp_path):
+    """Catalase on the two diagonal blocks of 2 x 2, hidden: the command finds them exactly (rms 0), and its
+    design.toml runs as a scene and gives the target's sheet."""
+    sc, sol = _hidden([1, 0, 0, 1])
+    target = _write(tmp_path / "t.npz", h=sol.h[-1], x=sol.x, y=sol.y)
+    out = tmp_path / "d"
+    assert main(["design", "fig2b-2d", "--set", f"n={N}", "--blocks", "2", "--target", str(target),
+                 "--out", str(out)]) == 0
+    res = json.loads((out / "design.json").read_text())
+    assert res["blocks"] == [[1, 0], [0, 1]] and res["rms"] < 1e-6 and (out / "design.png").is_file()
+    (label, run), = lubrication.run_scene(str(out / "design.toml"))
+    signal = np.sqrt(np.mean((sol.h[-1] - 1) ** 2))
+    assert np.sqrt(np.mean((run.h[-1] - sol.h[-1]) ** 2)) <= 1e-4 * signal
+
+
+@pytest.mark.slow   # about a minute on two cores: the 8 x 8 layout of docs/results/design (n = 32)
+def test_a_hidden_8x8_layout_is_recovered():
+    sc = lubrication.load_scene("fig2b-2d", {"n": 32})
+    rects = block_rects(sc.model.sheet, 8)
+    hidden = (np.random.default_rng(1).random(64) < 0.35).astype(int)
+    d0 = DesignPlate(sc.model, 32, sc.times[-1], np.full((1, 1), 1.1), 8, sc.solver)
+    target = solve_plate(d0.painted_model(hidden), 32, [sc.times[-1]], sc.solver).h[-1]
+    res = DesignPlate(sc.model, 32, sc.times[-1], target, 8, sc.solver, workers=2).run()
+    assert len(rects) == 64 and res.rms <= 0.02
+    assert np.array(res.blocks).ravel().tolist() == hidden.tolist()
+
+
+def test_bad_targets_and_blocks_are_refused_by_name_before_any_solve(tmp_path):
+    sc, sol = _hidden([1, 0, 0, 1])
+    d = PlateDiscretisation(sc.model, N)
+    x, y, h = sol.x, sol.y, sol.h[-1]
+    ceiling = sc.model.ceiling
+    cases = [(dict(h=h, x=x), "it has no ['y']"),
+             (dict(h=h[:-1], x=x[:-1], y=y), "is not the scene's sheet grid"),
+             (dict(h=np.where(np.eye(h.shape[0], dtype=bool), np.nan, h), x=x, y=y), "non-finite"),
+             (dict(h=h + ceiling, x=x, y=y), "outside the chamber"),
+             (dict(h=np.ones_like(h), x=x, y=y), "flat"),
+             (dict(h=h[:, :-1], x=x, y=y), "it must be (x.size, y.size)")]
+    for k, (arrays, words) in enumerate(cases):
+        path = _write(tmp_path / f"t{k}.npz", **arrays)
+        with pytest.raises(ValueError, match=words.replace("[", r"\[").replace("]", r"\]").replace("(", r"\(")
+                           .replace(")", r"\)")):
+            load_plate_target(path, d.x, d.y, ceiling)
+    with pytest.raises(ValueError, match="--blocks = 3"):
+        block_rects(sc.model.sheet, 3)
+    target = _write(tmp_path / "ok.npz", h=h, x=x, y=y)
+    assert main(["design", "fig2b-2d", "--set", f"n={N}", "--blocks", "2", "--target", str(target), "--out",
+                 str(tmp_path / "d"), "--patches", "2"]) == 2
+    with pytest.raises(ValueError, match="several species"):
+        twin = lubrication.load_scene("fig3d-twin", {"n": 16})
+        DesignPlate(twin.model, 16, twin.times[-1], h, 2)
