@@ -92,6 +92,6 @@ def test_bad_targets_and_blocks_are_refused_by_name_before_any_solve(tmp_path):
     target = _write(tmp_path / "ok.npz", h=h, x=x, y=y)
     assert main(["design", "fig2b-2d", "--set", f"n={N}", "--blocks", "2", "--target", str(target), "--out",
                  str(tmp_path / "d"), "--patches", "2"]) == 2
+    twin = lubrication.load_scene("fig3d-twin", {"n": 16})
     with pytest.raises(ValueError, match="several species"):
-        twin = lubrication.load_scene("fig3d-twin", {"n": 16})
         DesignPlate(twin.model, 16, twin.times[-1], h, 2)
