@@ -55,6 +55,9 @@ def _plate(args, scene) -> int:
 
     if len(scene.runs) > 1:
         raise ValueError(f"scene {args.scene}: it has {len(scene.runs)} models; design takes a scene with one")
+    if args.to_3d:
+        from fullsim.scene import resolve_path
+        resolve_path(args.to_3d)          # a 3D scene that exists, named before any solve
     if args.free or args.patches != 1:
         raise ValueError("design of a plate scene: its unknowns are the blocks (--blocks NB); --patches and --free "
                          "are the 1D design's")
@@ -81,5 +84,13 @@ def _plate(args, scene) -> int:
     plate_figure(d.x, d.y, target, sol.h[-1] if sol.success else None, res, args.out / "design.png")
     print(f"{len(res.patches)} of {args.blocks ** 2} blocks painted: rms {res.rms:.3%} of the target's signal "
           f"(relaxed {res.rms_relaxed:.3%}) in {res.wall_s:.1f} s ({res.evaluations} solves)")
-    print(f"wrote {args.out / 'design.json'}, design.toml, design.png")
+    written = "design.toml, design.png"
+    if args.to_3d:
+        from .design_plate import paint_3d
+        enzyme = scene.config.get("enzyme")
+        if not enzyme:
+            raise ValueError(f"--to-3d: the plate scene {args.scene} names no enzyme (give enzyme = ... or a layout)")
+        write_text_atomic(args.out / "design-3d.toml", paint_3d(args.to_3d, res, enzyme))
+        written += ", design-3d.toml"
+    print(f"wrote {args.out / 'design.json'}, {written}")
     return 0 if res.rms < 1.0 else 3

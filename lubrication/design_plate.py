@@ -31,7 +31,7 @@ import numpy as np
 from .design import FAILED
 from .plate import PlateModel, PlateReaction, PlateSpecies, Rect
 
-__all__ = ["DesignPlate", "PlateDesignResult", "block_rects", "load_plate_target"]
+__all__ = ["DesignPlate", "PlateDesignResult", "block_rects", "load_plate_target", "paint_3d"]
 
 NODES_3D = 16     # the 3D sheet's nodes a side: a block is a whole number of them
 
@@ -208,6 +208,33 @@ def plate_scene_toml(config: dict, res: PlateDesignResult, name: str) -> str:
     """The scene with the painted blocks as its patches: a plate scene `lubrication run` runs as it is."""
     from .design import scene_toml
     return scene_toml({k: v for k, v in config.items() if k != "physical_from_3d"}, res, name)
+
+
+def paint_3d(scene3d: str, res: PlateDesignResult, enzyme: str) -> str:
+    """The 3D scene `scene3d` (a built-in name or a TOML path) with its sheet's patches replaced by the design's
+    painted blocks, each 16/NB x 16/NB nodes of `enzyme`: the scene's text otherwise as it is."""
+    import re
+
+    from fullsim.scene import load_scene as load_3d
+    from fullsim.scene import resolve_path
+
+    cfg = load_3d(scene3d)
+    nodes = tuple(int(v) for v in cfg["sheet"]["nodes"])
+    nb = len(res.blocks)
+    if nodes != (NODES_3D, NODES_3D):
+        raise ValueError(f"--to-3d {scene3d}: its sheet has {nodes[0]} x {nodes[1]} nodes; the blocks paint a "
+                         f"{NODES_3D} x {NODES_3D} sheet")
+    k = NODES_3D // nb
+    text = resolve_path(scene3d).read_text()
+    # drop every [[sheet.patch]] table: from its header to the next table header or the end
+    kept = re.sub(r"^\[\[sheet\.patch\]\][^\n]*\n(?:(?!\[)[^\n]*\n?)*", "", text, flags=re.M).rstrip() + "\n"
+    painted = [(i, j) for i in range(nb) for j in range(nb) if res.blocks[i][j]]
+    lines = [kept, f"# the design's {len(painted)} of {nb} x {nb} blocks ({k} x {k} nodes each), painted by "
+                   f"python -m lubrication design --to-3d"]
+    for i, j in painted:
+        lines += ["", "[[sheet.patch]]", f'enzyme = "{enzyme}"', f"i = [{i * k}, {i * k + k - 1}]",
+                  f"j = [{j * k}, {j * k + k - 1}]"]
+    return "\n".join(lines) + "\n"
 
 
 def plate_figure(x, y, target, h, res: PlateDesignResult, path) -> None:

@@ -95,3 +95,26 @@ def test_bad_targets_and_blocks_are_refused_by_name_before_any_solve(tmp_path):
     twin = lubrication.load_scene("fig3d-twin", {"n": 16})
     with pytest.raises(ValueError, match="several species"):
         DesignPlate(twin.model, 16, twin.times[-1], h, 2)
+
+
+def test_a_design_painted_on_the_3d_sheet_reads_back_as_its_blocks(tmp_path):
+    """--to-3d: the 3D scene with the design's blocks as its [[sheet.patch]] tables loads and validates in fullsim,
+    and its sheet read back as a plate layout (lubrication.plate_scene.layout_from_3d) is the design's patches."""
+    from fullsim.scene import load_scene as load_3d
+    from lubrication.design_plate import PlateDesignResult, paint_3d
+    from lubrication.plate_scene import layout_from_3d
+
+    sc = _scene()
+    blocks = [[1, 0, 0, 1], [0, 1, 1, 0], [0, 0, 0, 0], [1, 1, 0, 1]]
+    rects = block_rects(sc.model.sheet, 4)
+    patches = [[r.x0, r.x1, r.y0, r.y1] for b, r in zip(sum(blocks, []), rects) if b]
+    res = PlateDesignResult(blocks=blocks, fractions=blocks, patches=patches, rms=0.0, rms_relaxed=0.0, wall_s=0.0,
+                            evaluations=0)
+    path = tmp_path / "design-3d.toml"
+    path.write_text(paint_3d("fig2b", res, "CAT"))
+    cfg = load_3d(str(path))
+    assert [p["enzyme"] for p in cfg["sheet"]["patch"]] == ["CAT"] * 7
+    back = layout_from_3d(str(path), "CAT")["patches"]
+    np.testing.assert_allclose(sorted([r.x0, r.x1, r.y0, r.y1] for r in back), sorted(patches), rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="16 x 16"):
+        paint_3d("fig4b", res, "CAT")
