@@ -179,7 +179,8 @@ def main(argv=None) -> int:
                    help="a plate scene: blocks a side of the sheet (a divisor of the 3D sheet's 16 nodes; default 4)")
     d.add_argument("--workers", type=int, default=1, help="a plate scene: Dask worker processes (default 1)")
     d.add_argument("--to-3d", default=None, metavar="SCENE3D",
-                   help="a plate scene: also write DIR/design-3d.toml, the 3D scene with the design painted on its sheet")
+                   help="a plate scene: also write DIR/design-3d.toml, the 3D scene with the design painted on "
+                        "its sheet")
     args = ap.parse_args(argv)
 
     try:
