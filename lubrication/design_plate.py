@@ -229,9 +229,10 @@ def paint_3d(scene3d: str, res: PlateDesignResult, enzyme: str) -> str:
     # drop every [[sheet.patch]] table: from its header to the next table header or the end
     kept = re.sub(r"^\[\[sheet\.patch\]\][^\n]*\n(?:(?!\[)[^\n]*\n?)*", "", text, flags=re.M).rstrip() + "\n"
     painted = [(i, j) for i in range(nb) for j in range(nb) if res.blocks[i][j]]
-    lines = [f"# {scene3d} with its sheet's patches replaced by a design (python -m lubrication design --to-3d): "
-             f"the comments below describe the scene's own layout\n" + kept, f"# the design's {len(painted)} of {nb} x {nb} blocks ({k} x {k} nodes each), painted by "
-                   f"python -m lubrication design --to-3d"]
+    head = (f"# {scene3d} with its sheet's patches replaced by a design (python -m lubrication design --to-3d): "
+            f"the comments below describe the scene's own layout\n")
+    lines = [head + kept, f"# the design's {len(painted)} of {nb} x {nb} blocks ({k} x {k} nodes each), painted by "
+                          f"python -m lubrication design --to-3d"]
     for i, j in painted:
         lines += ["", "[[sheet.patch]]", f'enzyme = "{enzyme}"', f"i = [{i * k}, {i * k + k - 1}]",
                   f"j = [{j * k}, {j * k + k - 1}]"]
