@@ -166,7 +166,9 @@ def main(argv=None) -> int:
                                    "blocks of a plate scene, whose sheet at the scene's t_end matches --target; "
                                    "DIR/design.json, design.toml, design.png.")
     d.add_argument("scene", help="a built-in 1D or plate scene or a TOML path (its t_end is the target's time)")
-    d.add_argument("--target", type=Path, required=True, help="FILE.npz with h and x on the scene's sheet grid")
+    d.add_argument("--target", required=True,
+                   help="FILE.npz with h and x (and y, a plate) on the scene's sheet grid; a plate scene also takes "
+                        "dome:A, saddle:A or wave:N:A")
     d.add_argument("--out", type=Path, required=True)
     d.add_argument("--patches", type=int, default=1, help="number of patches (1-8, default 1)")
     d.add_argument("--free", action="append", default=[], metavar="KEY=LO:HI", help="a free model key and bounds")
@@ -175,8 +177,9 @@ def main(argv=None) -> int:
     d.add_argument("--maxiter", type=int, default=60,
                    help="differential evolution's generations (1D) or Gauss-Newton iterations (plate); default 60")
     d.add_argument("--goal", type=float, default=1e-3, help="stop the global search at this rms (default 1e-3)")
-    d.add_argument("--blocks", type=int, default=4,
-                   help="a plate scene: blocks a side of the sheet (a divisor of the 3D sheet's 16 nodes; default 4)")
+    d.add_argument("--blocks", default="4",
+                   help="a plate scene: NB (NB x NB) or NBXxNBY blocks of the sheet, each a divisor of the 3D "
+                        "sheet's nodes along its axis (default 4)")
     d.add_argument("--workers", type=int, default=1, help="a plate scene: Dask worker processes (default 1)")
     d.add_argument("--to-3d", default=None, metavar="SCENE3D",
                    help="a plate scene: also write DIR/design-3d.toml, the 3D scene with the design painted on "

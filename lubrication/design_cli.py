@@ -49,41 +49,64 @@ def main(args) -> int:
 
 def _plate(args, scene) -> int:
     """The block design of a plate scene (lubrication.design_plate)."""
-    from .design_plate import DesignPlate, load_plate_target, plate_figure, plate_scene_toml
+    from .design import parse_free
+    from .design_plate import (
+        DesignPlate,
+        load_plate_target,
+        named_target,
+        parse_blocks,
+        plate_figure,
+        plate_scene_toml,
+        target_success,
+    )
     from .plate_discretisation import PlateDiscretisation
     from .plate_solver import solve_plate
 
     if len(scene.runs) > 1:
         raise ValueError(f"scene {args.scene}: it has {len(scene.runs)} models; design takes a scene with one")
+    if args.patches != 1:
+        raise ValueError("design of a plate scene: its unknowns are the blocks (--blocks NB or NBXxNBY); --patches "
+                         "is the 1D design's")
     if args.to_3d:
         from fullsim.scene import resolve_path
         resolve_path(args.to_3d)          # a 3D scene that exists, named before any solve
-    if args.free or args.patches != 1:
-        raise ValueError("design of a plate scene: its unknowns are the blocks (--blocks NB); --patches and --free "
-                         "are the 1D design's")
     model, n, t_end = scene.model, scene.n, float(scene.times[-1])
+    nbx, nby = parse_blocks(args.blocks)
+    nodes = None
+    if scene.config.get("layout"):
+        from .plate_shape import _sheet_nodes
+        nodes = _sheet_nodes(scene.config["layout"])[4]
     d = PlateDiscretisation(model, n)
-    target = load_plate_target(args.target, d.x, d.y, model.ceiling)
+    info = None
+    if str(args.target).endswith(".npz") or ":" not in str(args.target):
+        target = load_plate_target(args.target, d.x, d.y, model.ceiling)
+    else:
+        target, info = named_target(str(args.target), d.x, d.y, model.sheet)
+    free = parse_free(args.free, model)
     if args.maxiter < 1:
         raise ValueError(f"--maxiter = {args.maxiter}: must be >= 1")
     if not 0 <= args.goal < 1:
         raise ValueError(f"--goal = {args.goal}: allowed 0 <= goal < 1 (rms relative to the target's signal)")
-    problem = DesignPlate(model, n, t_end, target, args.blocks, scene.solver, args.workers)
+    problem = DesignPlate(model, n, t_end, target, (nbx, nby), scene.solver, args.workers, free, nodes)
 
     def progress(stage, it, best):
         print(f"\r{stage} {it}: best rms {best:.4%}", end="", file=sys.stderr, flush=True)
 
     res = problem.run(maxiter=args.maxiter, goal=args.goal, progress=progress)
     print(file=sys.stderr)
+    sol = solve_plate(problem.painted_model(sum(res.blocks, []), [
+        (res.free[k] - lo) / (hi - lo) for k, (lo, hi) in free.items()]), n, [t_end], scene.solver)
+    h = sol.h[-1] if sol.success else None
+    success = target_success(info, h, target) if (info and h is not None) else None
     args.out.mkdir(parents=True, exist_ok=True)
     write_text_atomic(args.out / "design.json", json.dumps(
-        dict(scene=str(args.scene), target=str(args.target), n=n, t_end=t_end, nb=args.blocks, **res.as_json()),
-        indent=1) + "\n")
+        dict(scene=str(args.scene), target=str(args.target), n=n, t_end=t_end, blocks_shape=[nbx, nby],
+             **res.as_json(), **({"named": info, "success": success} if info else {})), indent=1) + "\n")
     write_text_atomic(args.out / "design.toml", plate_scene_toml(scene.config, res, f"{scene.name}-design"))
-    sol = solve_plate(problem.painted_model(sum(res.blocks, [])), n, [t_end], scene.solver)
-    plate_figure(d.x, d.y, target, sol.h[-1] if sol.success else None, res, args.out / "design.png")
-    print(f"{len(res.patches)} of {args.blocks ** 2} blocks painted: rms {res.rms:.3%} of the target's signal "
-          f"(relaxed {res.rms_relaxed:.3%}) in {res.wall_s:.1f} s ({res.evaluations} solves)")
+    plate_figure(d.x, d.y, target, h, res, args.out / "design.png")
+    print(f"{len(res.patches)} of {nbx * nby} blocks painted" + (f", {res.free}" if res.free else "") +
+          f": rms {res.rms:.3%} of the target's signal (relaxed {res.rms_relaxed:.3%}) in {res.wall_s:.1f} s "
+          f"({res.evaluations} solves)" + (f"; {success}" if success else ""))
     written = "design.toml, design.png"
     if args.to_3d:
         from .design_plate import paint_3d

@@ -1,24 +1,29 @@
-"""Inverse design in the plate model: which blocks of the sheet carry the enzyme so that the sheet at the
-scene's t_end matches a target h~(x, y).
+"""Inverse design in the plate model: which blocks of the sheet carry the enzyme (and which values of the
+free keys) so that the sheet at the scene's t_end matches a target h~(x, y).
 
-    python -m lubrication design PLATE_SCENE --target FILE.npz --out DIR [--blocks NB] [--workers W]
+    python -m lubrication design PLATE_SCENE --target FILE.npz|NAME:... --out DIR [--blocks NB|NBXxNBY]
+        [--free KEY=LO:HI ...] [--workers W] [--to-3d SCENE3D]
 
-The unknowns: the sheet cut into NB x NB equal blocks, each with the enzyme or without (NB dividing the 3D
-sheet's 16 nodes a side, a block is 16/NB x 16/NB nodes, so a design paints onto the 3D sheet node for
-node).  The objective is the RMS of h~ - h~_target over the sheet's cells relative to the RMS of
-h~_target - 1, as in 1D (lubrication.design).
+The unknowns: the sheet cut into NBX x NBY equal blocks, each with the enzyme or without, and the free keys
+within their bounds.  Where the scene has a 3D layout each count divides the 3D sheet's nodes along its axis,
+so a block is whole nodes and a design paints onto the 3D sheet node for node (--to-3d).  The objective is
+the RMS of h~ - h~_target over the sheet's cells relative to the RMS of h~_target - 1, as in 1D
+(lubrication.design).
 
-The search, in two stages:
+The search, in three stages:
 
 1. The relaxation: each block's enzyme a fraction f in [0, 1] of the scene's rate (one reaction per block,
-   lubrication.plate.PlateReaction), fitted by bounded Gauss-Newton: the sheet's Jacobian in f by forward
-   differences (one solve a block, in parallel on Dask with --workers > 1), each step the bounded linear
-   least-squares (scipy's lsq_linear) within the box, halved until the objective falls.
-2. The layout: blocks with f >= 1/2 painted, then single-block flips while one lowers the objective.
+   lubrication.plate.PlateReaction), fitted with the free keys by bounded Gauss-Newton: the sheet's Jacobian by
+   forward differences (one solve an unknown, in parallel on Dask with --workers > 1), each step the bounded
+   linear least-squares (scipy's lsq_linear) within the box, halved until the objective falls.
+2. The layout: the blocks whose f passes a threshold painted (the best of 0.3-0.7), then single-block flips
+   while one lowers the objective.
+3. The free keys refitted alone on the painted layout (the same Gauss-Newton).
 
 The target: FILE.npz with ``h`` (nx, ny) on the sheet's cells (or a stack of which the last is taken), with
-``x`` and ``y`` the sheet's cell centres, in the units ``lubrication run`` writes to solution.npz.  Its grid
-must be the scene's; it must be finite, inside the chamber (0 < h~ < H/h0) and not flat.
+``x`` and ``y`` the sheet's cell centres, in the units ``lubrication run`` writes to solution.npz; its grid
+must be the scene's; it must be finite, inside the chamber (0 < h~ < H/h0) and not flat.  Or a named target
+(named_target: dome:A, saddle:A, wave:N:A), each a field on the sheet's cells and its own measure of success.
 """
 from __future__ import annotations
 
@@ -31,19 +36,87 @@ import numpy as np
 from .design import FAILED
 from .plate import PlateModel, PlateReaction, PlateSpecies, Rect
 
-__all__ = ["DesignPlate", "PlateDesignResult", "block_rects", "load_plate_target", "paint_3d"]
+__all__ = ["DesignPlate", "PlateDesignResult", "block_rects", "load_plate_target", "named_target", "paint_3d",
+           "parse_blocks", "target_success"]
 
-NODES_3D = 16     # the 3D sheet's nodes a side: a block is a whole number of them
 
 
-def block_rects(sheet: Rect, nb: int) -> list[Rect]:
-    """The sheet cut into nb x nb equal blocks, row-major with x first."""
-    if not (isinstance(nb, int) and nb >= 1 and NODES_3D % nb == 0):
-        raise ValueError(f"--blocks = {nb!r}: allowed a divisor of the 3D sheet's {NODES_3D} nodes a side "
-                         f"(1, 2, 4, 8, 16)")
-    xs = np.linspace(sheet.x0, sheet.x1, nb + 1)
-    ys = np.linspace(sheet.y0, sheet.y1, nb + 1)
-    return [Rect(float(xs[i]), float(xs[i + 1]), float(ys[j]), float(ys[j + 1])) for i in range(nb) for j in range(nb)]
+def parse_blocks(text) -> tuple[int, int]:
+    """--blocks NB (NB x NB) or NBXxNBY -> (nbx, nby)."""
+    t = str(text).lower().split("x")
+    try:
+        nbx, nby = (int(t[0]), int(t[0])) if len(t) == 1 else (int(t[0]), int(t[1]))
+    except ValueError:
+        raise ValueError(f"--blocks = {text!r}: write NB or NBXxNBY (blocks along x and y), e.g. 4 or 12x1") from None
+    if len(t) > 2 or nbx < 1 or nby < 1:
+        raise ValueError(f"--blocks = {text!r}: write NB or NBXxNBY, each >= 1")
+    return nbx, nby
+
+
+def block_rects(sheet: Rect, nbx: int, nby: int | None = None, nodes=None) -> list[Rect]:
+    """The sheet cut into nbx x nby equal blocks, row-major with x first; with the 3D sheet's `nodes`
+    (n_i, n_j) each count must divide its axis' nodes, so a block is whole nodes."""
+    nby = nbx if nby is None else nby
+    for name, nb, nn in (("x", nbx, nodes[0] if nodes else None), ("y", nby, nodes[1] if nodes else None)):
+        if not (isinstance(nb, int) and nb >= 1) or (nn is not None and nn % nb):
+            allowed = f"a divisor of the 3D sheet's {nn} nodes along {name}" if nn else "an integer >= 1"
+            raise ValueError(f"--blocks: {nb!r} along {name} is not allowed: {allowed}")
+    xs = np.linspace(sheet.x0, sheet.x1, nbx + 1)
+    ys = np.linspace(sheet.y0, sheet.y1, nby + 1)
+    return [Rect(float(xs[i]), float(xs[i + 1]), float(ys[j]), float(ys[j + 1]))
+            for i in range(nbx) for j in range(nby)]
+
+
+def named_target(spec: str, x: np.ndarray, y: np.ndarray, sheet: Rect) -> tuple[np.ndarray, dict]:
+    """A designer's target as h~ on the sheet's cells (x, y) and how its success is measured:
+
+    * ``dome:A``: h~ = 1 + (A - 1) cos^2(pi rho / 2) inside the ellipse rho < 1 of the sheet's half sides (1
+      beyond), A the centre's h~; success: the design's centre h~ within 2 % of the rise A - 1;
+    * ``saddle:A``: h~ = 1 + A (X^2 - Y^2), X, Y over the half sides; success: the design's h~ - 1 correlates
+      with the target's by >= 0.9 and its centre curves up along x and down along y;
+    * ``wave:N:A``: along x, h~ = 1 - A cos(2 pi N s), s in [0, 1] over the sheet (N interior crests), uniform in
+      y; success: N peaks on the sheet's middle line (lubrication.sweeps.count_peaks).
+    The objective is the RMS of h~ - h~_target as for a file target."""
+    parts = spec.split(":")
+    kind = parts[0]
+    X, Y = np.meshgrid((x - 0.5 * (sheet.x0 + sheet.x1)) / (0.5 * (sheet.x1 - sheet.x0)),
+                       (y - 0.5 * (sheet.y0 + sheet.y1)) / (0.5 * (sheet.y1 - sheet.y0)), indexing="ij")
+    try:
+        nums = [float(v) for v in parts[1:]]
+    except ValueError:
+        nums = None
+    if kind == "dome" and nums and len(nums) == 1 and nums[0] > 0 and nums[0] != 1:
+        rho = np.sqrt(X**2 + Y**2)
+        return 1 + (nums[0] - 1) * np.where(rho < 1, np.cos(0.5 * np.pi * rho) ** 2, 0.0), {"kind": "dome",
+                                                                                          "height": nums[0]}
+    if kind == "saddle" and nums and len(nums) == 1 and 0 < abs(nums[0]) < 1:
+        return 1 + nums[0] * (X**2 - Y**2), {"kind": "saddle", "amplitude": nums[0]}
+    if kind == "wave" and nums and len(nums) == 2 and nums[0] >= 1 and nums[0] == int(nums[0]) and 0 < nums[1] < 1:
+        s_ = (x - sheet.x0) / (sheet.x1 - sheet.x0)
+        h = 1 - nums[1] * np.cos(2 * np.pi * nums[0] * s_)
+        return np.repeat(h[:, None], y.size, axis=1), {"kind": "wave", "peaks": int(nums[0]), "amplitude": nums[1]}
+    raise ValueError(f"--target {spec!r}: a named target is dome:A (A the centre's h~, > 0, not 1), saddle:A "
+                     f"(0 < |A| < 1) or wave:N:A (N >= 1 crests, 0 < A < 1), or give FILE.npz")
+
+
+def target_success(info: dict, h: np.ndarray, target: np.ndarray) -> dict:
+    """How close a design comes to a named target, by the measure named_target gives."""
+    i, j = h.shape[0] // 2, h.shape[1] // 2
+    if info["kind"] == "dome":
+        centre = float(h[i - 1:i + 1, j - 1:j + 1].mean())
+        err = abs(centre - info["height"]) / abs(info["height"] - 1)
+        return {"centre_h": centre, "rise_error": err, "met": bool(err <= 0.02)}
+    if info["kind"] == "saddle":
+        a, b = (h - 1).ravel(), (target - 1).ravel()
+        corr = float(np.dot(a - a.mean(), b - b.mean()) / (np.linalg.norm(a - a.mean()) * np.linalg.norm(b - b.mean())))
+        cx = float(h[i + 1, j] + h[i - 2, j] - h[i, j] - h[i - 1, j])     # along x at the centre: > 0 curves up
+        cy = float(h[i, j + 1] + h[i, j - 2] - h[i, j] - h[i, j - 1])
+        sign = np.sign(info["amplitude"])
+        return {"correlation": corr, "curvature_x": cx, "curvature_y": cy,
+                "met": bool(corr >= 0.9 and sign * cx > 0 and sign * cy < 0)}
+    from .sweeps import count_peaks
+    n = count_peaks(h[:, j])
+    return {"peaks": n, "met": bool(n == info["peaks"])}
 
 
 def load_plate_target(path, x_sheet: np.ndarray, y_sheet: np.ndarray, ceiling: float) -> np.ndarray:
@@ -86,11 +159,16 @@ class PlateDesignResult:
     evaluations: int
     history: list = field(default_factory=list)
     message: str = ""
-    free: dict = field(default_factory=dict)    # no free keys in the block design (scene_toml reads it)
+    free: dict = field(default_factory=dict)    # the free keys' values (scene_toml writes them into [model])
 
     def as_json(self) -> dict:
-        return {k: getattr(self, k) for k in ("blocks", "fractions", "patches", "rms", "rms_relaxed", "wall_s",
+        return {k: getattr(self, k) for k in ("blocks", "fractions", "patches", "free", "rms", "rms_relaxed", "wall_s",
                                               "evaluations", "history", "message")}
+
+
+# the relaxation's fractions are painted where they pass one of these (the best start of the flips): 1/2 for
+# a relaxation that lands on whole blocks, the others for a graded one
+PAINT_THRESHOLDS = (0.5, 0.3, 0.4, 0.6, 0.7)
 
 
 def _solve_h(args):
@@ -102,33 +180,43 @@ def _solve_h(args):
 
 
 class DesignPlate:
-    """The block search for one plate scene's model (one reactant), grid, time and target."""
+    """The block search for one plate scene's model (one reactant), grid, time and target; ``free`` {key: (lo,
+    hi)} are model numbers searched with the blocks (parse_free's, lubrication.design)."""
 
-    def __init__(self, model: PlateModel, n: int, t_end: float, target: np.ndarray, nb: int = 4, options=None,
-                 workers: int = 1):
+    def __init__(self, model: PlateModel, n: int, t_end: float, target: np.ndarray, blocks=(4, 4), options=None,
+                 workers: int = 1, free=None, nodes=None):
         if model.species:
             raise ValueError("design: the plate scene has several species; the block design takes a scene with one "
                              "reactant (its D, Q, c_ini and K_M)")
         if not (isinstance(workers, int) and workers >= 1):
             raise ValueError(f"--workers = {workers!r}: allowed an integer >= 1")
         self.model, self.n, self.t_end, self.options, self.workers = model, n, float(t_end), options, workers
-        self.rects = block_rects(model.sheet, nb)
-        self.nb = nb
+        self.nbx, self.nby = (blocks, blocks) if isinstance(blocks, int) else tuple(blocks)
+        self.rects = block_rects(model.sheet, self.nbx, self.nby, nodes)
+        self.nodes = nodes
+        self.free = dict(free or {})
         self.target = np.asarray(target, float)
         self.signal = float(np.sqrt(np.mean((self.target - 1.0) ** 2)))
         self.evaluations = 0
 
-    def relaxed_model(self, f) -> PlateModel:
-        """Each block a reaction at f_k x the scene's rate on the one reactant."""
-        m = self.model
+    @property
+    def nb(self) -> int:
+        return self.nbx * self.nby
+
+    def free_values(self, u) -> dict:
+        return {k: float(lo + np.clip(v, 0, 1) * (hi - lo)) for v, (k, (lo, hi)) in zip(u, self.free.items())}
+
+    def relaxed_model(self, f, u=()) -> PlateModel:
+        """Each block a reaction at f_k x the scene's rate on the one reactant (the free keys at u)."""
+        m = self.model.replace(**self.free_values(u))
         species = (PlateSpecies("reactant", D=m.D, weight=1.0, cini_over_C0=m.cini_over_C0),)
         reactions = tuple(PlateReaction(substrate=0, Q=float(m.Q * fk), KM_over_C0=m.KM_over_C0, patches=(r,),
                                         name=f"block{k}") for k, (fk, r) in enumerate(zip(f, self.rects)))
         return m.replace(species=species, reactions=reactions, patches=())
 
-    def painted_model(self, b) -> PlateModel:
-        """The blocks with b_k = 1 as the scene's patches (the one-reactant model)."""
-        return self.model.replace(patches=tuple(r for bk, r in zip(b, self.rects) if bk))
+    def painted_model(self, b, u=()) -> PlateModel:
+        """The blocks with b_k = 1 as the scene's patches (the one-reactant model; the free keys at u)."""
+        return self.model.replace(patches=tuple(r for bk, r in zip(b, self.rects) if bk), **self.free_values(u))
 
     def rms(self, h) -> float:
         if h is None:
@@ -144,35 +232,64 @@ class DesignPlate:
         return list(dask.compute(*[dask.delayed(_solve_h)(t) for t in tasks], scheduler="processes",
                                  num_workers=self.workers))
 
+    def _refit_free(self, b, u, score, history, step=0.02, rounds=6):
+        """The free keys alone with the painted blocks fixed: projected Gauss-Newton on forward differences."""
+        from scipy.optimize import lsq_linear
+
+        h = self._solve_all([self.painted_model(b, u)])[0]
+        for it in range(1, rounds + 1):
+            du = np.where(u + step <= 1.0, step, -step)
+            cols = self._solve_all([self.painted_model(b, u + du[k] * np.eye(u.size)[k]) for k in range(u.size)])
+            if h is None or any(c is None for c in cols):
+                break
+            J = np.column_stack([(c - h).ravel() / du[k] for k, c in enumerate(cols)])
+            d = lsq_linear(J, (self.target - h).ravel(), bounds=(-u, 1.0 - u)).x
+            for _ in range(6):
+                trial = np.clip(u + d, 0.0, 1.0)
+                ht = self._solve_all([self.painted_model(b, trial)])[0]
+                if ht is not None and self.rms(ht) < score:
+                    u, h, score = trial, ht, self.rms(ht)
+                    break
+                d *= 0.5
+            else:
+                break
+            history.append({"stage": "free", "iteration": it, "rms": score})
+        return u, score
+
     def run(self, maxiter: int = 8, goal: float = 1e-3, step: float = 0.05, progress=None) -> PlateDesignResult:
         from scipy.optimize import lsq_linear
 
         t0 = time.perf_counter()
-        nb2 = self.nb * self.nb
-        f = np.full(nb2, 0.5)
-        h = self._solve_all([self.relaxed_model(f)])[0]
+        nb, nf = self.nb, len(self.free)
+        z = np.full(nb + nf, 0.5)         # [block fractions, free keys on [0, 1] of their bounds]
+
+        def relaxed(zz):
+            return self.relaxed_model(zz[:nb], zz[nb:])
+
+        h = self._solve_all([relaxed(z)])[0]
         if h is None:
-            raise RuntimeError("design: the start (every block at half the rate) does not solve to t_end")
+            raise RuntimeError("design: the start (every block at half the rate, the free keys mid-range) does not "
+                               "solve to t_end")
         best = self.rms(h)
         history = [{"stage": "relax", "iteration": 0, "rms": best}]
         message = f"relaxation: {maxiter} iterations"
+        eye = np.eye(nb + nf)
         for it in range(1, maxiter + 1):
             if best <= goal:
                 message = f"relaxation: at the goal {goal:g} after {it - 1} iterations"
                 break
-            # forward differences, each step into the box
-            dz = np.where(f + step <= 1.0, step, -step)
-            cols = self._solve_all([self.relaxed_model(f + dz[k] * np.eye(nb2)[k]) for k in range(nb2)])
+            dz = np.where(z + step <= 1.0, step, -step)     # forward differences, each step into the box
+            cols = self._solve_all([relaxed(z + dz[k] * eye[k]) for k in range(nb + nf)])
             if any(c is None for c in cols):
                 message = f"relaxation: a difference solve failed at iteration {it}"
                 break
             J = np.column_stack([(c - h).ravel() / dz[k] for k, c in enumerate(cols)])
-            d = lsq_linear(J, (self.target - h).ravel(), bounds=(-f, 1.0 - f)).x
+            d = lsq_linear(J, (self.target - h).ravel(), bounds=(-z, 1.0 - z)).x
             for _ in range(6):   # halve until the objective falls
-                trial = np.clip(f + d, 0.0, 1.0)
-                ht = self._solve_all([self.relaxed_model(trial)])[0]
+                trial = np.clip(z + d, 0.0, 1.0)
+                ht = self._solve_all([relaxed(trial)])[0]
                 if ht is not None and self.rms(ht) < best:
-                    f, h, best = trial, ht, self.rms(ht)
+                    z, h, best = trial, ht, self.rms(ht)
                     break
                 d *= 0.5
             else:
@@ -183,13 +300,17 @@ class DesignPlate:
             if progress:
                 progress("relax", it, best)
         rms_relaxed = best
-        # the layout: paint f >= 1/2, then flip single blocks while one lowers the objective
-        b = (f >= 0.5).astype(int)
-        score = self.rms(self._solve_all([self.painted_model(b)])[0])
-        history.append({"stage": "paint", "iteration": 0, "rms": score})
-        for sweep in range(1, nb2 + 1):
-            flips = [np.where(np.arange(nb2) == k, 1 - b, b) for k in range(nb2)]
-            scores = [self.rms(hk) for hk in self._solve_all([self.painted_model(fb) for fb in flips])]
+        f, u = z[:nb], z[nb:]
+        # the layout: paint the blocks whose f passes a threshold (the best of PAINT_THRESHOLDS), then flip single
+        # blocks while one lowers the objective
+        starts = [(f >= th).astype(int) for th in PAINT_THRESHOLDS]
+        scores = [self.rms(hk) for hk in self._solve_all([self.painted_model(bk, u) for bk in starts])]
+        k = int(np.argmin(scores))
+        b, score = starts[k], scores[k]
+        history.append({"stage": "paint", "iteration": 0, "rms": score, "threshold": PAINT_THRESHOLDS[k]})
+        for sweep in range(1, nb + 1):
+            flips = [np.where(np.arange(nb) == k, 1 - b, b) for k in range(nb)]
+            scores = [self.rms(hk) for hk in self._solve_all([self.painted_model(fb, u) for fb in flips])]
             k = int(np.argmin(scores))
             if scores[k] >= score:
                 break
@@ -197,11 +318,14 @@ class DesignPlate:
             history.append({"stage": "paint", "iteration": sweep, "rms": score})
             if progress:
                 progress("paint", sweep, score)
+        if nf:
+            u, score = self._refit_free(b, u, score, history)
         return PlateDesignResult(
-            blocks=b.reshape(self.nb, self.nb).tolist(), fractions=np.round(f, 6).reshape(self.nb, self.nb).tolist(),
+            blocks=b.reshape(self.nbx, self.nby).tolist(),
+            fractions=np.round(f, 6).reshape(self.nbx, self.nby).tolist(),
             patches=[[r.x0, r.x1, r.y0, r.y1] for bk, r in zip(b, self.rects) if bk], rms=score,
             rms_relaxed=rms_relaxed, wall_s=time.perf_counter() - t0, evaluations=self.evaluations,
-            history=history, message=message)
+            history=history, message=message, free=self.free_values(u))
 
 
 def plate_scene_toml(config: dict, res: PlateDesignResult, name: str) -> str:
@@ -212,30 +336,31 @@ def plate_scene_toml(config: dict, res: PlateDesignResult, name: str) -> str:
 
 def paint_3d(scene3d: str, res: PlateDesignResult, enzyme: str) -> str:
     """The 3D scene `scene3d` (a built-in name or a TOML path) with its sheet's patches replaced by the design's
-    painted blocks, each 16/NB x 16/NB nodes of `enzyme`: the scene's text otherwise as it is."""
+    painted blocks of `enzyme`, each (n_i / nbx) x (n_j / nby) of the sheet's nodes: the scene's text otherwise as
+    it is."""
     import re
 
     from fullsim.scene import load_scene as load_3d
     from fullsim.scene import resolve_path
 
     cfg = load_3d(scene3d)
-    nodes = tuple(int(v) for v in cfg["sheet"]["nodes"])
-    nb = len(res.blocks)
-    if nodes != (NODES_3D, NODES_3D):
-        raise ValueError(f"--to-3d {scene3d}: its sheet has {nodes[0]} x {nodes[1]} nodes; the blocks paint a "
-                         f"{NODES_3D} x {NODES_3D} sheet")
-    k = NODES_3D // nb
+    n_i, n_j = (int(v) for v in cfg["sheet"]["nodes"])
+    nbx, nby = len(res.blocks), len(res.blocks[0])
+    if n_i % nbx or n_j % nby:
+        raise ValueError(f"--to-3d {scene3d}: its sheet's {n_i} x {n_j} nodes do not split into the design's "
+                         f"{nbx} x {nby} blocks")
+    ki, kj = n_i // nbx, n_j // nby
     text = resolve_path(scene3d).read_text()
     # drop every [[sheet.patch]] table: from its header to the next table header or the end
     kept = re.sub(r"^\[\[sheet\.patch\]\][^\n]*\n(?:(?!\[)[^\n]*\n?)*", "", text, flags=re.M).rstrip() + "\n"
-    painted = [(i, j) for i in range(nb) for j in range(nb) if res.blocks[i][j]]
+    painted = [(i, j) for i in range(nbx) for j in range(nby) if res.blocks[i][j]]
     head = (f"# {scene3d} with its sheet's patches replaced by a design (python -m lubrication design --to-3d): "
             f"the comments below describe the scene's own layout\n")
-    lines = [head + kept, f"# the design's {len(painted)} of {nb} x {nb} blocks ({k} x {k} nodes each), painted by "
-                          f"python -m lubrication design --to-3d"]
+    lines = [head + kept, f"# the design's {len(painted)} of {nbx} x {nby} blocks ({ki} x {kj} nodes each), painted "
+                          f"by python -m lubrication design --to-3d"]
     for i, j in painted:
-        lines += ["", "[[sheet.patch]]", f'enzyme = "{enzyme}"', f"i = [{i * k}, {i * k + k - 1}]",
-                  f"j = [{j * k}, {j * k + k - 1}]"]
+        lines += ["", "[[sheet.patch]]", f'enzyme = "{enzyme}"', f"i = [{i * ki}, {i * ki + ki - 1}]",
+                  f"j = [{j * kj}, {j * kj + kj - 1}]"]
     return "\n".join(lines) + "\n"
 
 

@@ -87,8 +87,8 @@ def test_bad_targets_and_blocks_are_refused_by_name_before_any_solve(tmp_path):
         with pytest.raises(ValueError, match=words.replace("[", r"\[").replace("]", r"\]").replace("(", r"\(")
                            .replace(")", r"\)")):
             load_plate_target(path, d.x, d.y, ceiling)
-    with pytest.raises(ValueError, match="--blocks = 3"):
-        block_rects(sc.model.sheet, 3)
+    with pytest.raises(ValueError, match="3 along x is not allowed: a divisor of the 3D sheet's 16 nodes"):
+        block_rects(sc.model.sheet, 3, 4, (16, 16))
     target = _write(tmp_path / "ok.npz", h=h, x=x, y=y)
     assert main(["design", "fig2b-2d", "--set", f"n={N}", "--blocks", "2", "--target", str(target), "--out",
                  str(tmp_path / "d"), "--patches", "2"]) == 2
@@ -116,5 +116,7 @@ def test_a_design_painted_on_the_3d_sheet_reads_back_as_its_blocks(tmp_path):
     assert [p["enzyme"] for p in cfg["sheet"]["patch"]] == ["CAT"] * 7
     back = layout_from_3d(str(path), "CAT")["patches"]
     np.testing.assert_allclose(sorted([r.x0, r.x1, r.y0, r.y1] for r in back), sorted(patches), rtol=0, atol=1e-12)
-    with pytest.raises(ValueError, match="16 x 16"):
-        paint_3d("fig4b", res, "CAT")
+    three = PlateDesignResult(blocks=[[1, 0, 0]] * 3, fractions=[[1, 0, 0]] * 3, patches=[], rms=0.0,
+                              rms_relaxed=0.0, wall_s=0.0, evaluations=0)
+    with pytest.raises(ValueError, match="do not split into the design's 3 x 3 blocks"):
+        paint_3d("fig2b", three, "CAT")
