@@ -76,6 +76,7 @@ def named_target(spec: str, x: np.ndarray, y: np.ndarray, sheet: Rect) -> tuple[
       with the target's by >= 0.9 and its centre curves up along x and down along y;
     * ``wave:N:A``: along x, h~ = 1 - A cos(2 pi N s), s in [0, 1] over the sheet (N interior crests), uniform in
       y; success: N peaks on the sheet's middle line (lubrication.sweeps.count_peaks).
+
     The objective is the RMS of h~ - h~_target as for a file target."""
     parts = spec.split(":")
     kind = parts[0]
