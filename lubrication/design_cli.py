@@ -81,7 +81,7 @@ def _plate(args, scene) -> int:
     if str(args.target).endswith(".npz") or ":" not in str(args.target):
         target = load_plate_target(args.target, d.x, d.y, model.ceiling)
     else:
-        target, info = named_target(str(args.target), d.x, d.y, model.sheet)
+        target, info = named_target(str(args.target), d.x, d.y, model.sheet, model.ceiling)
     free = parse_free(args.free, model)
     if args.maxiter < 1:
         raise ValueError(f"--maxiter = {args.maxiter}: must be >= 1")

@@ -67,7 +67,8 @@ def block_rects(sheet: Rect, nbx: int, nby: int | None = None, nodes=None) -> li
             for i in range(nbx) for j in range(nby)]
 
 
-def named_target(spec: str, x: np.ndarray, y: np.ndarray, sheet: Rect) -> tuple[np.ndarray, dict]:
+def named_target(spec: str, x: np.ndarray, y: np.ndarray, sheet: Rect, ceiling: float = np.inf
+                 ) -> tuple[np.ndarray, dict]:
     """A designer's target as h~ on the sheet's cells (x, y) and how its success is measured:
 
     * ``dome:A``: h~ = 1 + (A - 1) cos^2(pi rho / 2) inside the ellipse rho < 1 of the sheet's half sides (1
@@ -77,7 +78,16 @@ def named_target(spec: str, x: np.ndarray, y: np.ndarray, sheet: Rect) -> tuple[
     * ``wave:N:A``: along x, h~ = 1 - A cos(2 pi N s), s in [0, 1] over the sheet (N interior crests), uniform in
       y; success: N peaks on the sheet's middle line (lubrication.sweeps.count_peaks).
 
-    The objective is the RMS of h~ - h~_target as for a file target."""
+    The objective is the RMS of h~ - h~_target as for a file target.  A target that leaves the chamber
+    (0 < h~ < ceiling) is refused."""
+    h, info = _named_field(spec, x, y, sheet)
+    if not (h.min() > 0 and h.max() < ceiling):
+        raise ValueError(f"--target {spec!r}: h~ spans {h.min():.4g} .. {h.max():.4g}, outside the chamber: it must "
+                         f"be in (0, {ceiling:.4g}) (floor to ceiling, in units of h0)")
+    return h, info
+
+
+def _named_field(spec, x, y, sheet):
     parts = spec.split(":")
     kind = parts[0]
     X, Y = np.meshgrid((x - 0.5 * (sheet.x0 + sheet.x1)) / (0.5 * (sheet.x1 - sheet.x0)),
@@ -109,7 +119,8 @@ def target_success(info: dict, h: np.ndarray, target: np.ndarray) -> dict:
         return {"centre_h": centre, "rise_error": err, "met": bool(err <= 0.02)}
     if info["kind"] == "saddle":
         a, b = (h - 1).ravel(), (target - 1).ravel()
-        corr = float(np.dot(a - a.mean(), b - b.mean()) / (np.linalg.norm(a - a.mean()) * np.linalg.norm(b - b.mean())))
+        norm = np.linalg.norm(a - a.mean()) * np.linalg.norm(b - b.mean())
+        corr = float(np.dot(a - a.mean(), b - b.mean()) / norm) if norm > 0 else 0.0   # a flat sheet: none
         cx = float(h[i + 1, j] + h[i - 2, j] - h[i, j] - h[i - 1, j])     # along x at the centre: > 0 curves up
         cy = float(h[i, j + 1] + h[i, j - 2] - h[i, j] - h[i, j - 1])
         sign = np.sign(info["amplitude"])

@@ -120,3 +120,27 @@ def test_a_design_painted_on_the_3d_sheet_reads_back_as_its_blocks(tmp_path):
                               rms_relaxed=0.0, wall_s=0.0, evaluations=0)
     with pytest.raises(ValueError, match="do not split into the design's 3 x 3 blocks"):
         paint_3d("fig2b", three, "CAT")
+
+
+def test_named_targets_pass_their_own_test_and_a_flat_sheet_fails_it():
+    """Each named target's field passes its own measure of success; the flat sheet, and for the wave one
+    crest too many, fail it; specs out of range, and a dome above the ceiling, are refused by name."""
+    from lubrication.design_plate import named_target, target_success
+
+    sc = _scene()
+    d = PlateDiscretisation(sc.model, 32)
+    for spec in ("dome:1.5", "dome:0.9", "saddle:0.01", "saddle:-0.01", "wave:3:0.01"):
+        h, info = named_target(spec, d.x, d.y, sc.model.sheet, sc.model.ceiling)
+        assert target_success(info, h, h)["met"], spec
+        assert not target_success(info, np.ones_like(h), h)["met"], spec
+    h, info = named_target("wave:3:0.01", d.x, d.y, sc.model.sheet)
+    four, _ = named_target("wave:4:0.01", d.x, d.y, sc.model.sheet)
+    assert target_success(info, four, h) == {"peaks": 4, "met": False}
+    i, j = d.nx // 2, d.ny // 2
+    dome, _ = named_target("dome:1.5", d.x, d.y, sc.model.sheet)
+    assert dome[i - 1:i + 1, j - 1:j + 1].mean() == pytest.approx(1.5, abs=0.01) and dome[0, 0] == 1.0
+    for bad in ("dome:1", "dome:-2", "saddle:2", "wave:2.5:0.1", "wave:2", "bowl:1.2", "dome:x"):
+        with pytest.raises(ValueError, match="a named target is dome:A"):
+            named_target(bad, d.x, d.y, sc.model.sheet)
+    with pytest.raises(ValueError, match="outside the chamber"):
+        named_target(f"dome:{sc.model.ceiling + 1}", d.x, d.y, sc.model.sheet, sc.model.ceiling)
