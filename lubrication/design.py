@@ -49,6 +49,11 @@ def load_target(path, x_sheet: np.ndarray, ceiling: float) -> np.ndarray:
     if x.shape != x_sheet.shape or not np.allclose(x, x_sheet, rtol=0, atol=1e-9):
         raise ValueError(f"--target {p}: its grid ({x.size} cells from x/L = {x[0]:.6g}) is not the scene's sheet "
                          f"grid ({x_sheet.size} cells from {x_sheet[0]:.6g}); write it on the scene's n")
+    return check_target_h(p, h, ceiling)
+
+
+def check_target_h(p, h: np.ndarray, ceiling: float) -> np.ndarray:
+    """A target's h~ (1D or plate) refused by name where it is not finite, leaves the chamber or is flat."""
     if not np.all(np.isfinite(h)):
         raise ValueError(f"--target {p}: h has {int(np.sum(~np.isfinite(h)))} non-finite values")
     if not (h.min() > 0 and h.max() < ceiling):

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .design import FAILED
+from .design import FAILED, check_target_h
 from .plate import PlateModel, PlateReaction, PlateSpecies, Rect
 
 __all__ = ["DesignPlate", "PlateDesignResult", "block_rects", "load_plate_target", "named_target", "paint_3d",
@@ -81,10 +81,7 @@ def named_target(spec: str, x: np.ndarray, y: np.ndarray, sheet: Rect, ceiling: 
     The objective is the RMS of h~ - h~_target as for a file target.  A target that leaves the chamber
     (0 < h~ < ceiling) is refused."""
     h, info = _named_field(spec, x, y, sheet)
-    if not (h.min() > 0 and h.max() < ceiling):
-        raise ValueError(f"--target {spec!r}: h~ spans {h.min():.4g} .. {h.max():.4g}, outside the chamber: it must "
-                         f"be in (0, {ceiling:.4g}) (floor to ceiling, in units of h0)")
-    return h, info
+    return check_target_h(repr(spec), h, ceiling), info
 
 
 def _named_field(spec, x, y, sheet):
@@ -150,14 +147,7 @@ def load_plate_target(path, x_sheet: np.ndarray, y_sheet: np.ndarray, ceiling: f
         if a.shape != b.shape or not np.allclose(a, b, rtol=0, atol=1e-9):
             raise ValueError(f"--target {p}: its {name} grid ({a.size} cells) is not the scene's sheet grid "
                              f"({b.size} cells from {name}/L = {b[0]:.6g}); write it on the scene's n")
-    if not np.all(np.isfinite(h)):
-        raise ValueError(f"--target {p}: h has {int(np.sum(~np.isfinite(h)))} non-finite values")
-    if not (h.min() > 0 and h.max() < ceiling):
-        raise ValueError(f"--target {p}: h~ spans {h.min():.4g} .. {h.max():.4g}, outside the chamber: it must be "
-                         f"in (0, {ceiling:.4g}) (floor to ceiling, in units of h0)")
-    if not np.sqrt(np.mean((h - 1.0) ** 2)) > 1e-12:
-        raise ValueError(f"--target {p}: h~ is flat (h~ = 1): there is no shape to design for")
-    return h
+    return check_target_h(p, h, ceiling)
 
 
 @dataclass
@@ -244,33 +234,43 @@ class DesignPlate:
         return list(dask.compute(*[dask.delayed(_solve_h)(t) for t in tasks], scheduler="processes",
                                  num_workers=self.workers))
 
-    def _refit_free(self, b, u, score, history, step=0.02, rounds=6):
-        """The free keys alone with the painted blocks fixed: projected Gauss-Newton on forward differences."""
+    def _gauss_newton(self, model_of, z, h, best, stage, iterations, step, history, goal=0.0, progress=None,
+                      label=None, record_stall=False):
+        """Bounded Gauss-Newton on z in [0, 1]^k from (z, h, best): the Jacobian by forward differences (each step
+        into the box), each step scipy's lsq_linear in the box, halved until the objective falls.  Each iteration
+        goes into `history` as `stage` (with record_stall the one where no step lowers the objective too).
+        Returns z, h, best and why it stopped (its `label`, default the stage)."""
+        label = label or stage
         from scipy.optimize import lsq_linear
 
-        h = self._solve_all([self.painted_model(b, u)])[0]
-        for it in range(1, rounds + 1):
-            du = np.where(u + step <= 1.0, step, -step)
-            cols = self._solve_all([self.painted_model(b, u + du[k] * np.eye(u.size)[k]) for k in range(u.size)])
-            if h is None or any(c is None for c in cols):
-                break
-            J = np.column_stack([(c - h).ravel() / du[k] for k, c in enumerate(cols)])
-            d = lsq_linear(J, (self.target - h).ravel(), bounds=(-u, 1.0 - u)).x
-            for _ in range(6):
-                trial = np.clip(u + d, 0.0, 1.0)
-                ht = self._solve_all([self.painted_model(b, trial)])[0]
-                if ht is not None and self.rms(ht) < score:
-                    u, h, score = trial, ht, self.rms(ht)
+        eye = np.eye(z.size)
+        message = f"{label}: {iterations} iterations"
+        for it in range(1, iterations + 1):
+            if best <= goal:
+                return z, h, best, f"{label}: at the goal {goal:g} after {it - 1} iterations"
+            dz = np.where(z + step <= 1.0, step, -step)
+            cols = self._solve_all([model_of(z + dz[k] * eye[k]) for k in range(z.size)])
+            if any(c is None for c in cols):
+                return z, h, best, f"{label}: a difference solve failed at iteration {it}"
+            J = np.column_stack([(c - h).ravel() / dz[k] for k, c in enumerate(cols)])
+            d = lsq_linear(J, (self.target - h).ravel(), bounds=(-z, 1.0 - z)).x
+            for _ in range(6):   # halve until the objective falls
+                trial = np.clip(z + d, 0.0, 1.0)
+                ht = self._solve_all([model_of(trial)])[0]
+                if ht is not None and self.rms(ht) < best:
+                    z, h, best = trial, ht, self.rms(ht)
                     break
                 d *= 0.5
             else:
-                break
-            history.append({"stage": "free", "iteration": it, "rms": score})
-        return u, score
+                if record_stall:
+                    history.append({"stage": stage, "iteration": it, "rms": best})
+                return z, h, best, f"{label}: no step lowers the objective at iteration {it}"
+            history.append({"stage": stage, "iteration": it, "rms": best})
+            if progress:
+                progress(stage, it, best)
+        return z, h, best, message
 
     def run(self, maxiter: int = 8, goal: float = 1e-3, step: float = 0.05, progress=None) -> PlateDesignResult:
-        from scipy.optimize import lsq_linear
-
         t0 = time.perf_counter()
         nb, nf = self.nb, len(self.free)
         z = np.full(nb + nf, 0.5)         # [block fractions, free keys on [0, 1] of their bounds]
@@ -284,33 +284,8 @@ class DesignPlate:
                                "solve to t_end")
         best = self.rms(h)
         history = [{"stage": "relax", "iteration": 0, "rms": best}]
-        message = f"relaxation: {maxiter} iterations"
-        eye = np.eye(nb + nf)
-        for it in range(1, maxiter + 1):
-            if best <= goal:
-                message = f"relaxation: at the goal {goal:g} after {it - 1} iterations"
-                break
-            dz = np.where(z + step <= 1.0, step, -step)     # forward differences, each step into the box
-            cols = self._solve_all([relaxed(z + dz[k] * eye[k]) for k in range(nb + nf)])
-            if any(c is None for c in cols):
-                message = f"relaxation: a difference solve failed at iteration {it}"
-                break
-            J = np.column_stack([(c - h).ravel() / dz[k] for k, c in enumerate(cols)])
-            d = lsq_linear(J, (self.target - h).ravel(), bounds=(-z, 1.0 - z)).x
-            for _ in range(6):   # halve until the objective falls
-                trial = np.clip(z + d, 0.0, 1.0)
-                ht = self._solve_all([relaxed(trial)])[0]
-                if ht is not None and self.rms(ht) < best:
-                    z, h, best = trial, ht, self.rms(ht)
-                    break
-                d *= 0.5
-            else:
-                message = f"relaxation: no step lowers the objective at iteration {it}"
-                history.append({"stage": "relax", "iteration": it, "rms": best})
-                break
-            history.append({"stage": "relax", "iteration": it, "rms": best})
-            if progress:
-                progress("relax", it, best)
+        z, h, best, message = self._gauss_newton(relaxed, z, h, best, "relax", maxiter, step, history, goal, progress,
+                                                 label="relaxation", record_stall=True)
         rms_relaxed = best
         f, u = z[:nb], z[nb:]
         # the layout: paint the blocks whose f passes a threshold (the best of PAINT_THRESHOLDS), then flip single
@@ -330,8 +305,11 @@ class DesignPlate:
             history.append({"stage": "paint", "iteration": sweep, "rms": score})
             if progress:
                 progress("paint", sweep, score)
-        if nf:
-            u, score = self._refit_free(b, u, score, history)
+        if nf:   # the free keys alone on the painted layout
+            hb = self._solve_all([self.painted_model(b, u)])[0]
+            if hb is not None:
+                u, _, score, _ = self._gauss_newton(lambda uu: self.painted_model(b, uu), u, hb, score, "free", 6,
+                                                    0.02, history)
         return PlateDesignResult(
             blocks=b.reshape(self.nbx, self.nby).tolist(),
             fractions=np.round(f, 6).reshape(self.nbx, self.nby).tolist(),

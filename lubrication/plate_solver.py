@@ -174,8 +174,9 @@ class _ChamberFactor:
     """The chamber block's inverse.  With several species it is block lower-triangular (a product's rows
     depend on its substrates, never the reverse), so one solve per species and forward substitution over
     the species in order.  A species that no enzyme uses up has the block cj - D lap, solved in the
-    Laplacian's modes (_Modes: fig3d's products, 0.05 ms a solve against 0.21 ms for its LU); a substrate's
-    block, with its rate's derivative, by its LU; one LU of the whole block where the reactions make a
+    Laplacian's modes (_Modes: fig3d's products, 0.066 ms a solve against 0.20 ms for its LU); a substrate's
+    block, with its rate's derivative, in the same modes refined against it while that derivative is under
+    MODES_RATIO of cj (_ModesRefined), else by its LU; one LU of the whole block where the reactions make a
     cycle."""
 
     def __init__(self, disc, cc, splu, cj=None):

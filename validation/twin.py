@@ -130,11 +130,9 @@ def lift_branch(n: int = 64, at: dict | None = None) -> dict:
     """The prescribed lift in 2D: fig2b's twin with no reactant and the lift scene's sheet (its excess density
     scales the weight and the buoyancy), the lift (lubrication.plate's, fullsim's [lift] Gaussian of 3 dx as
     its column integral) continued in lift.weights over BRANCHES["lift"]["range_2d"]."""
-    from types import SimpleNamespace
 
     from fullsim.scene import load_scene as load_3d
-    from lubrication.plate_shape import shape_of
-    from lubrication.plate_steady import SteadyFailed, continue_branch, flat_start
+    from lubrication.plate_steady import flat_start
 
     t0 = time.perf_counter()
     at = at or at_caption("fig2b", n)
@@ -153,18 +151,7 @@ def lift_branch(n: int = 64, at: dict | None = None) -> dict:
         return disc.with_model(sheet_weight=m.sheet_weight * s, sheet_buoyancy_over_C0=m.sheet_buoyancy_over_C0 * s,
                                lift=lam), c
 
-    try:
-        br = continue_branch(problem, flat_start(problem(lo)[0], c), lo, hi, param="lift.weights", ds=0.02,
-                             ds_max=0.05, max_points=400)
-    except SteadyFailed as e:
-        return {"window_2d": None, "folds_2d": None, "message_2d": str(e), "wall_s_2d": time.perf_counter() - t0}
-    labels = [shape_of(SimpleNamespace(x=disc.x, y=disc.y, h=h[None]), "fig2b", 0)["label"] for h in br.h]
-    stable = np.sign(br.dlam_ds) == np.sign(br.dlam_ds[0])
-    return {"window_2d": _window([(v, w) for v, w, f in zip(br.lam, labels, stable) if f], "dome"),
-            "folds_2d": [f["lam"] for f in br.folds], "status_2d": br.status, "message_2d": br.message,
-            "points_2d": [{"value": float(v), "label": w, "forward": bool(f), "h_max": float(h.max()),
-                           "h_min": float(h.min())} for v, w, f, h in zip(br.lam, labels, stable, br.h)],
-            "wall_s_2d": time.perf_counter() - t0}
+    return _continued(problem, disc, flat_start(problem(lo)[0], c), lo, hi, "lift.weights", t0)
 
 
 def sheet_load(scene: str = "fig2b", n: int = 64, results: Path = Path("docs/results"), at: dict | None = None) -> dict:
@@ -269,11 +256,9 @@ def branch_2d(name: str, n: int = 64, at: dict | None = None) -> dict:
       T is computed at 13 rates spaced evenly in log over the range, linear between them.
 
     Each point is named by fullsim.sheet.shape.classify on the 3D sheet's nodes."""
-    from types import SimpleNamespace
 
     from fullsim.scene import load_scene as load_3d
-    from lubrication.plate_shape import shape_of
-    from lubrication.plate_steady import SteadyFailed, chamber_field, continue_branch, flat_start
+    from lubrication.plate_steady import chamber_field, flat_start
 
     t0 = time.perf_counter()
     b = BRANCHES[name]
@@ -300,9 +285,19 @@ def branch_2d(name: str, n: int = 64, at: dict | None = None) -> dict:
             return disc.with_model(Q=m.Q * lam / base), (1 - a) * fields[k] + a * fields[k + 1]
 
     d0, c0 = problem(lo)
-    try:   # continue_branch starts from the steady sheet nearest the flat one
-        br = continue_branch(problem, flat_start(d0, c0), lo, hi, param=b["param"], ds=0.02, ds_max=0.05,
-                             max_points=400)
+    return _continued(problem, disc, flat_start(d0, c0), lo, hi, b["param"], t0)
+
+
+def _continued(problem, disc, u0, lo, hi, param, t0) -> dict:
+    """A 2D branch continued from the steady sheet nearest u0 over [lo, hi] (continue_branch), each point named
+    on fig2b's nodes, with its dome window over the points reached without a fold."""
+    from types import SimpleNamespace
+
+    from lubrication.plate_shape import shape_of
+    from lubrication.plate_steady import SteadyFailed, continue_branch
+
+    try:
+        br = continue_branch(problem, u0, lo, hi, param=param, ds=0.02, ds_max=0.05, max_points=400)
     except SteadyFailed as e:
         return {"window_2d": None, "folds_2d": None, "message_2d": str(e), "wall_s_2d": time.perf_counter() - t0}
     labels = [shape_of(SimpleNamespace(x=disc.x, y=disc.y, h=h[None]), "fig2b", 0)["label"] for h in br.h]
