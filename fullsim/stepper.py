@@ -190,7 +190,7 @@ def advance(nsteps, t0,
                     copy_into(F, fbase)
                 else:
                     copy_into(fbase, F)
-            kernel.spread_weighted(fnode, I0, W, F)               # the sheet's force
+            kernel.spread_weighted(fnode, I0, W, F, nblock)       # the sheet's force
         # 6. fluid
         fluid_kernel(fs, fd, rho1, u1, F1, nx, ny, nz, wp, wm, px, py, pz, nblock)
         fs, fd = fd, fs

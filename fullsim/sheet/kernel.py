@@ -105,39 +105,52 @@ def _weights(x, n, periodic, W, cells, p, d):
     t = x - 0.5 - floor(x - 0.5) in [0, 1) the cells lie at distances 1 + t, t, 1 - t, 2 - t, and phi
     of all four shares one root, sqrt(1 + 4 t - 4 t^2) (one sqrt instead of four; the weights then
     sum to 1 up to round-off).  On a periodic axis the indices wrap.  Else cells outside (0, n) are
-    dropped and the rest renormalised; a dropped cell's index is clamped into the box (its weight 0
-    adds +0.0)."""
+    dropped and the rest renormalised, and the support is shifted into the box: cells[p, d, :] are
+    always 4 consecutive cells inside it (a dropped cell's place taken by the next cell inside, at
+    weight 0), so the interpolation and spreading read and write 4 adjacent entries along z."""
     f = math.floor(x - 0.5)
     i0 = int(f) - 1
     t = (x - 0.5) - f
     q = math.sqrt(max(1.0 + 4.0 * t - 4.0 * t * t, 0.0))
-    W[p, d, 0] = (3.0 - 2.0 * t - q) / 8.0
-    W[p, d, 1] = (3.0 - 2.0 * t + q) / 8.0
-    W[p, d, 2] = (1.0 + 2.0 * t + q) / 8.0
-    W[p, d, 3] = (1.0 + 2.0 * t - q) / 8.0
+    w0 = (3.0 - 2.0 * t - q) / 8.0
+    w1 = (3.0 - 2.0 * t + q) / 8.0
+    w2 = (1.0 + 2.0 * t + q) / 8.0
+    w3 = (1.0 + 2.0 * t - q) / 8.0
     if periodic:
         for a in range(SUPPORT):
             cells[p, d, a] = (i0 + a) % n
-        return
-    if i0 >= 0 and i0 + SUPPORT <= n:
+    elif i0 < 0 or i0 + SUPPORT > n:
+        # drop the cells outside (0, n) and renormalise (the sum in the order w0 + w1 + w2 + w3)
+        w0 = w0 if 0 <= i0 < n else 0.0
+        w1 = w1 if 0 <= i0 + 1 < n else 0.0
+        w2 = w2 if 0 <= i0 + 2 < n else 0.0
+        w3 = w3 if 0 <= i0 + 3 < n else 0.0
+        s = w0 + w1 + w2 + w3
+        w0, w1, w2, w3 = w0 / s, w1 / s, w2 / s, w3 / s
+        if n < SUPPORT:            # an axis shorter than the support: indices clamped into it
+            for a in range(SUPPORT):
+                cells[p, d, a] = min(max(i0 + a, 0), n - 1)
+        else:
+            start = min(max(i0, 0), n - SUPPORT)
+            for _ in range(start - i0):     # the support starts at cell 0
+                w0, w1, w2, w3 = w1, w2, w3, 0.0
+            for _ in range(i0 - start):     # the support ends at cell n - 1
+                w0, w1, w2, w3 = 0.0, w0, w1, w2
+            for a in range(SUPPORT):
+                cells[p, d, a] = start + a
+    else:
         for a in range(SUPPORT):
             cells[p, d, a] = i0 + a
-        return
-    s = 0.0
-    for a in range(SUPPORT):
-        j = i0 + a
-        if not (0 <= j < n):
-            W[p, d, a] = 0.0
-        cells[p, d, a] = min(max(j, 0), n - 1)
-        s += W[p, d, a]
-    for a in range(SUPPORT):
-        W[p, d, a] /= s
+    W[p, d, 0] = w0
+    W[p, d, 1] = w1
+    W[p, d, 2] = w2
+    W[p, d, 3] = w3
 
 
 @numba.njit(cache=True, parallel=True)
 def node_weights(positions, nx, ny, nz, periodic, cells, W):
     """Kernel weights of every node, computed once and reused (interpolation, spreading, reactions):
-    cells[p, d, :] = the SUPPORT cell indices along axis d (wrapped on a periodic axis, clamped into the
+    cells[p, d, :] = the SUPPORT cell indices along axis d (wrapped on a periodic axis, shifted into the
     box at a wall), W[p, d, :] = their 1D weights.  periodic: (3,) booleans, the domain's axes."""
     for p in numba.prange(positions.shape[0]):
         _weights(positions[p, 0], nx, periodic[0], W, cells, p, 0)
@@ -148,7 +161,7 @@ def node_weights(positions, nx, ny, nz, periodic, cells, W):
 @numba.njit(cache=True)
 def interpolate_weighted(field, cells, W, out):
     """out[n, k] = field[k, nx, ny, nz] at the nodes whose cells and weights are cells, W (see node_weights).
-    Branch-free: a support cell outside the box has weight 0 and its index is clamped into the box,
+    Branch-free: a support cell outside the box has weight 0 and its place is taken by a cell inside,
     so its term adds +0.0, which leaves every sum bit for bit as if the term were skipped (a sum that
     starts at +0.0 never becomes -0.0).  The terms of each out[p, q] come in the cell order of
     interpolate_reference (the 3-component path, _interpolate3, sums them in another order)."""
@@ -174,45 +187,80 @@ def interpolate_weighted(field, cells, W, out):
     return out
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True, parallel=True, fastmath={"contract"})   # fused multiply-adds
 def _interpolate3(field, cells, W, out):
     """interpolate_weighted of a 3-component field (the velocity), the three sums side by side.  Each
-    sum adds the four z terms of a support row first, then the 16 row sums: four times shorter chains
-    of dependent additions than one running sum (the loop is bound by the addition's latency), the
-    same terms in another order (a round-off apart from interpolate_reference)."""
+    sum is taken along x and y first, into one partial sum per z cell of the support (wab f, 12
+    independent chains), and the four partial sums are weighted along z at the end: a multiplication
+    fewer per term than weighting each term by wab wz, and no chain of dependent additions longer than
+    16 (the loop is bound by the addition's latency).  The same terms as interpolate_reference in
+    another order (a round-off apart)."""
     _, nx, ny, nz = field.shape
     fl = field.reshape((3, nx * ny * nz))
     f0, f1, f2 = fl[0], fl[1], fl[2]
     for p in numba.prange(cells.shape[0]):   # each node's sums alone: the threads change no bit
-        z0, z1, z2, z3 = cells[p, 2, 0], cells[p, 2, 1], cells[p, 2, 2], cells[p, 2, 3]
+        z0 = cells[p, 2, 0]
+        # the z support as offsets from z0: 0, 1, 2, 3 unless it wraps across a periodic seam (then the
+        # loads below are no longer 4 adjacent entries, which the compiler turns into one vector load)
+        d1, d2, d3 = cells[p, 2, 1] - z0, cells[p, 2, 2] - z0, cells[p, 2, 3] - z0
+        s00 = s01 = s02 = s03 = 0.0
+        s10 = s11 = s12 = s13 = 0.0
+        s20 = s21 = s22 = s23 = 0.0
+        if d1 == 1 and d2 == 2 and d3 == 3:
+            for a in range(SUPPORT):
+                xb = cells[p, 0, a] * ny
+                wa = W[p, 0, a]
+                for b in range(SUPPORT):
+                    k = (xb + cells[p, 1, b]) * nz + z0
+                    wab = wa * W[p, 1, b]
+                    s00 += wab * f0[k]
+                    s01 += wab * f0[k + 1]
+                    s02 += wab * f0[k + 2]
+                    s03 += wab * f0[k + 3]
+                    s10 += wab * f1[k]
+                    s11 += wab * f1[k + 1]
+                    s12 += wab * f1[k + 2]
+                    s13 += wab * f1[k + 3]
+                    s20 += wab * f2[k]
+                    s21 += wab * f2[k + 1]
+                    s22 += wab * f2[k + 2]
+                    s23 += wab * f2[k + 3]
+        else:
+            for a in range(SUPPORT):
+                xb = cells[p, 0, a] * ny
+                wa = W[p, 0, a]
+                for b in range(SUPPORT):
+                    k = (xb + cells[p, 1, b]) * nz + z0
+                    wab = wa * W[p, 1, b]
+                    s00 += wab * f0[k]
+                    s01 += wab * f0[k + d1]
+                    s02 += wab * f0[k + d2]
+                    s03 += wab * f0[k + d3]
+                    s10 += wab * f1[k]
+                    s11 += wab * f1[k + d1]
+                    s12 += wab * f1[k + d2]
+                    s13 += wab * f1[k + d3]
+                    s20 += wab * f2[k]
+                    s21 += wab * f2[k + d1]
+                    s22 += wab * f2[k + d2]
+                    s23 += wab * f2[k + d3]
         w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
-        a0 = 0.0
-        a1 = 0.0
-        a2 = 0.0
-        for a in range(SUPPORT):
-            xb = cells[p, 0, a] * ny
-            wa = W[p, 0, a]
-            for b in range(SUPPORT):
-                k = (xb + cells[p, 1, b]) * nz
-                wab = wa * W[p, 1, b]
-                c0, c1, c2, c3 = wab * w0, wab * w1, wab * w2, wab * w3
-                a0 += (c0 * f0[k + z0] + c1 * f0[k + z1]) + (c2 * f0[k + z2] + c3 * f0[k + z3])
-                a1 += (c0 * f1[k + z0] + c1 * f1[k + z1]) + (c2 * f1[k + z2] + c3 * f1[k + z3])
-                a2 += (c0 * f2[k + z0] + c1 * f2[k + z1]) + (c2 * f2[k + z2] + c3 * f2[k + z3])
-        out[p, 0] = a0
-        out[p, 1] = a1
-        out[p, 2] = a2
+        out[p, 0] = (w0 * s00 + w1 * s01) + (w2 * s02 + w3 * s03)
+        out[p, 1] = (w0 * s10 + w1 * s11) + (w2 * s12 + w3 * s13)
+        out[p, 2] = (w0 * s20 + w1 * s21) + (w2 * s22 + w3 * s23)
     return out
 
 
 @numba.njit(cache=True)
-def spread_weighted(values, cells, W, out):
+def spread_weighted(values, cells, W, out, nslab=1):
     """Add values[n, k] of the nodes whose cells and weights are cells, W into out[k, nx, ny, nz] (node by node, so
     every cell receives the nodes' contributions in node order).  Branch-free as interpolate_weighted:
-    a support cell outside the box has weight 0 and receives its +0.0 at the clamped index."""
+    a support cell outside the box has weight 0 and its +0.0 goes to the cell that takes its place.
+    nslab: the parallel slabs of a 3-component spreading (the thread count; the result does not
+    depend on it)."""
     ncomp, nx, ny, nz = out.shape
     if ncomp == 3:
-        return _spread3(values, cells, W, out)
+        return _spread3(values, cells, W, out, nslab)
     for p in range(cells.shape[0]):
         z0, z1, z2, z3 = cells[p, 2, 0], cells[p, 2, 1], cells[p, 2, 2], cells[p, 2, 3]
         w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
@@ -231,61 +279,80 @@ def spread_weighted(values, cells, W, out):
     return out
 
 
-SPREAD_SLABS = 8   # x-slabs of the parallel spreading: a few per thread (not read from numba, which
-                   # would keep the driver out of the cache)
-
-
 @numba.njit(cache=True, parallel=True)
-def _spread3(values, cells, W, out):
+def _spread3(values, cells, W, out, nslab):
     """spread_weighted of 3 components (the force), the components inside the cell loop: every cell
-    still receives the nodes' contributions in node order (bit-identical), with the indices and
-    weights computed once for the three.  In parallel by slabs of x: each thread walks all nodes in
-    order and adds only into its own slab's cells, so no two threads write one cell and each cell's
-    sum keeps its order."""
-    _, nx, ny, nz = out.shape
-    nslab = min(nx, SPREAD_SLABS)
+    receives the nodes' contributions in node order, with the indices and weights computed once for
+    the three.  In parallel by nslab slabs of x over the nodes' supports: each thread walks all nodes
+    in order and adds only into its own slab's cells, so no two threads write one cell and each cell's
+    sum keeps its order (the same bits for any nslab)."""
+    nx = out.shape[1]
+    lo, hi = nx, 0
+    for p in range(cells.shape[0]):
+        for a in range(SUPPORT):
+            lo = min(lo, cells[p, 0, a])
+            hi = max(hi, cells[p, 0, a] + 1)
+    nslab = max(1, min(nslab, hi - lo))
     for s in numba.prange(nslab):
-        xlo = s * nx // nslab
-        xhi = (s + 1) * nx // nslab
-        _spread3_slab(values, cells, W, out, xlo, xhi)
+        _spread3_slab(values, cells, W, out, lo + s * (hi - lo) // nslab, lo + (s + 1) * (hi - lo) // nslab)
     return out
 
 
 @numba.njit(cache=True)
 def _spread3_slab(values, cells, W, out, xlo, xhi):
-    """_spread3 into the cells xlo <= x < xhi only."""
+    """_spread3 into the cells xlo <= x < xhi only.  Each term is wab v_q (a node's row) times wz, rounded
+    to the field's precision and added in it (one rounding fewer per entry in single precision)."""
     _, nx, ny, nz = out.shape
+    o = out.reshape((3, nx * ny * nz))
+    o0, o1, o2 = o[0], o[1], o[2]
+    T = o.dtype.type
     for p in range(cells.shape[0]):
         hit = False
         for a in range(SUPPORT):
             hit = hit or xlo <= cells[p, 0, a] < xhi
         if not hit:                      # the support misses the slab
             continue
-        z0, z1, z2, z3 = cells[p, 2, 0], cells[p, 2, 1], cells[p, 2, 2], cells[p, 2, 3]
+        z0 = cells[p, 2, 0]
         w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
         v0, v1, v2 = values[p, 0], values[p, 1], values[p, 2]
-        for a in range(SUPPORT):
-            x = cells[p, 0, a]
-            if x < xlo or x >= xhi:
-                continue
-            wa = W[p, 0, a]
-            for b in range(SUPPORT):
-                y = cells[p, 1, b]
-                wab = wa * W[p, 1, b]
-                c0, c1, c2, c3 = wab * w0, wab * w1, wab * w2, wab * w3
-                out[0, x, y, z0] += c0 * v0
-                out[0, x, y, z1] += c1 * v0
-                out[0, x, y, z2] += c2 * v0
-                out[0, x, y, z3] += c3 * v0
-                out[1, x, y, z0] += c0 * v1
-                out[1, x, y, z1] += c1 * v1
-                out[1, x, y, z2] += c2 * v1
-                out[1, x, y, z3] += c3 * v1
-                out[2, x, y, z0] += c0 * v2
-                out[2, x, y, z1] += c1 * v2
-                out[2, x, y, z2] += c2 * v2
-                out[2, x, y, z3] += c3 * v2
+        d1, d2, d3 = cells[p, 2, 1] - z0, cells[p, 2, 2] - z0, cells[p, 2, 3] - z0
+        if d1 == 1 and d2 == 2 and d3 == 3:   # 4 adjacent entries (no periodic seam): constant offsets
+            d1, d2, d3 = 1, 2, 3
+            for a in range(SUPPORT):
+                x = cells[p, 0, a]
+                if x < xlo or x >= xhi:
+                    continue
+                wa = W[p, 0, a]
+                for b in range(SUPPORT):
+                    _spread_row(o0, o1, o2, (x * ny + cells[p, 1, b]) * nz + z0, 1, 2, 3, wa * W[p, 1, b],
+                                v0, v1, v2, w0, w1, w2, w3, T)
+        else:
+            for a in range(SUPPORT):
+                x = cells[p, 0, a]
+                if x < xlo or x >= xhi:
+                    continue
+                wa = W[p, 0, a]
+                for b in range(SUPPORT):
+                    _spread_row(o0, o1, o2, (x * ny + cells[p, 1, b]) * nz + z0, d1, d2, d3, wa * W[p, 1, b],
+                                v0, v1, v2, w0, w1, w2, w3, T)
 
+
+@numba.njit(cache=True, inline="always")
+def _spread_row(o0, o1, o2, k, d1, d2, d3, wab, v0, v1, v2, w0, w1, w2, w3, T):
+    """One support row of a node (cells k, k + d1, k + d2, k + d3 of each component)."""
+    r0, r1, r2 = wab * v0, wab * v1, wab * v2
+    o0[k] += T(r0 * w0)
+    o0[k + d1] += T(r0 * w1)
+    o0[k + d2] += T(r0 * w2)
+    o0[k + d3] += T(r0 * w3)
+    o1[k] += T(r1 * w0)
+    o1[k + d1] += T(r1 * w1)
+    o1[k + d2] += T(r1 * w2)
+    o1[k + d3] += T(r1 * w3)
+    o2[k] += T(r2 * w0)
+    o2[k + d1] += T(r2 * w1)
+    o2[k + d2] += T(r2 * w2)
+    o2[k + d3] += T(r2 * w3)
 
 def weights_arrays(n):
     """Empty (cells, W) for n nodes: the cell indices and weights node_weights fills."""

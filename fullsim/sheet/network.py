@@ -333,7 +333,8 @@ def _steric_sorted(pos, box, periodic, eps, omega, r0, r0w, force):
     etot = 0.0
     k = 0
     for a in range(n):
-        while k < keys.size and keys[k] // n == a:
+        hi = (a + 1) * n
+        while k < keys.size and keys[k] < hi:
             b = keys[k] - a * n
             k += 1
             etot += _morse_pair(pos, a, b, eps, omega, r0, force)
@@ -383,7 +384,8 @@ def _steric_listed(pos, box, periodic, eps, omega, r0, r0w, force, ref, keys):
     etot = 0.0
     k = 0
     for a in range(n):
-        while k < lst.size and lst[k] // n == a:
+        hi = (a + 1) * n          # the keys of node a's pairs are a * n + b < (a + 1) * n: no division a pair
+        while k < lst.size and lst[k] < hi:
             b = lst[k] - a * n
             k += 1
             etot += _morse_pair(pos, a, b, eps, omega, r0, force)
@@ -391,28 +393,31 @@ def _steric_listed(pos, box, periodic, eps, omega, r0, r0w, force, ref, keys):
     return etot
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def sheet_forces(pos, bonds, rest, kappa_s, triplets, c, box, periodic, eps, omega, r0, r0w, weight, nbr_ref,
                  nbr_keys, f, es_node, eb_node, energies):
     """Node forces into f (n, 3) (zeroed first), per-node stretch / bend energies, and
     energies[:] = (stretch, bend, steric).  c = kappa_b / (2 b0); r0 node-node, r0w node-wall Morse r0;
-    weight along -z; nbr_ref, nbr_keys: the steric pair list (steric_list), updated here.  One thread:
-    with the pair list the three parts take 15-20 microseconds on a 16 x 16 sheet, less than two
-    threads' start and join cost them.  The elastic forces go into f (stretch, then bend), the steric
-    ones into their own array, added after."""
+    weight along -z; nbr_ref, nbr_keys: the steric pair list (steric_list), updated here.  Two tasks
+    side by side: the stretch into f, the bending and the steric terms into their own arrays (on a
+    16 x 16 sheet 7-8 microseconds against 7 + 3; a parallel region's start and join cost about 2.5),
+    added after: f = stretch + (bend + steric) - weight."""
     n = f.shape[0]
+    fb = np.zeros((n, 3))
     fs = np.zeros((n, 3))
-    f[:] = 0.0
-    es_node[:] = 0.0
-    eb_node[:] = 0.0
-    energies[0] = _stretch(pos, bonds, rest, kappa_s, f, es_node)
-    energies[1] = _bend(pos, triplets, c, f, eb_node)
-    energies[2] = _steric_listed(pos, box, periodic, eps, omega, r0, r0w, fs, nbr_ref, nbr_keys)
+    for task in numba.prange(2):
+        if task == 0:
+            f[:] = 0.0
+            es_node[:] = 0.0
+            energies[0] = _stretch(pos, bonds, rest, kappa_s, f, es_node)
+        else:
+            eb_node[:] = 0.0
+            energies[1] = _bend(pos, triplets, c, fb, eb_node)
+            energies[2] = _steric_listed(pos, box, periodic, eps, omega, r0, r0w, fs, nbr_ref, nbr_keys)
     for a in range(n):
-        f[a, 0] += fs[a, 0]
-        f[a, 1] += fs[a, 1]
-        f[a, 2] += fs[a, 2]
-        f[a, 2] -= weight
+        f[a, 0] += fb[a, 0] + fs[a, 0]
+        f[a, 1] += fb[a, 1] + fs[a, 1]
+        f[a, 2] += (fb[a, 2] + fs[a, 2]) - weight
 
 
 def make_sheet_forces(network, kappa_s, kappa_b, eps, omega, r0, box, weight, r0_wall=None, periodic=None):

@@ -66,14 +66,14 @@ def _species_loop(n, C, Cn, u, src, D, scheme, kinds, cw, inc, px, py, pz, buoya
 
 @njit(cache=True)
 def _ibm_loop(n, u, pos, I0, W, fnode, bonds, rest, kappa_s, triplets, cbend, box, periodic, eps, omega, r0, r0w,
-              weight, nbr_ref, nbr_keys, es, eb, energies, S):
+              weight, nbr_ref, nbr_keys, es, eb, energies, S, nblock):
     nx, ny, nz = u.shape[1], u.shape[2], u.shape[3]
     for _ in range(n):
         kernel.interpolate_weighted(u, I0, W, fnode)
         kernel.node_weights(pos, nx, ny, nz, periodic, I0, W)
         network.sheet_forces(pos, bonds, rest, kappa_s, triplets, cbend, box, periodic, eps, omega, r0, r0w, weight,
                              nbr_ref, nbr_keys, fnode, es, eb, energies)
-        kernel.spread_weighted(fnode, I0, W, S)
+        kernel.spread_weighted(fnode, I0, W, S, nblock)
 
 
 @njit(cache=True)
@@ -203,7 +203,7 @@ def _parts(sim, sheet, steps, repeats):
          to_conc) = sa[:33]
         S = np.zeros_like(sim.body_force)
         b = (sim.u, pos.copy(), I0, W, fnode, bonds, rest, kappa_s, triplets, cbend, box, periodic, eps, omega, r0,
-             r0w, weight, nbr_ref.copy(), nbr_keys.copy(), es, eb, energies, S)
+             r0w, weight, nbr_ref.copy(), nbr_keys.copy(), es, eb, energies, S, numba.get_num_threads())
         _ibm_loop(1, *b)
         parts["ibm"] = _median_time(lambda: _ibm_loop(n, *b), repeats) / n
         if sheet._react is not None:

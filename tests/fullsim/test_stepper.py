@@ -209,16 +209,16 @@ def _spread_serial(vals, I0, W, out):
         for q in range(3):
             for a in range(4):
                 for b in range(4):
-                    wab = W[p, 0, a] * W[p, 1, b]
+                    r = (W[p, 0, a] * W[p, 1, b]) * vals[p, q]
                     for c in range(4):
-                        out[q, I0[p, 0, a], I0[p, 1, b], I0[p, 2, c]] += (wab * W[p, 2, c]) * vals[p, q]
+                        out[q, I0[p, 0, a], I0[p, 1, b], I0[p, 2, c]] += r * W[p, 2, c]
     return out
 
 
 @pytest.mark.parametrize("threads", [1, 2])
 def test_spreading_by_slabs_keeps_every_cells_sum_in_node_order(threads):
     """The threads' x-slabs write disjoint cells and add in node order: bit-identical to the serial
-    loop, also for nodes next to the walls (clamped supports) and for any partition into slabs."""
+    loop, also for nodes next to the walls (supports shifted into the box) and for any partition into slabs."""
     rng = np.random.default_rng(7)
     shape = (11, 6, 5)
     n = 40

@@ -86,7 +86,8 @@ def test_node_outside_box_refused():
 def test_node_weights_equal_the_reference_phi_in_the_box_and_at_its_walls():
     """node_weights (one shared root per axis) against weights_1d (phi of each distance), for nodes
     anywhere in a 7-cell axis: the interior (the four weights sum to 1) and within 2 dx of a wall
-    (cells dropped, the rest renormalised)."""
+    (cells dropped, the rest renormalised).  The support is always 4 consecutive cells inside the
+    axis; each cell carries the reference's weight for it (0 for a cell the reference does not reach)."""
     from fullsim.sheet.kernel import weights_1d
 
     x = np.concatenate([np.linspace(0.05, 6.95, 301), [0.5, 1.0, 1.5, 2.0, 2.5, 3.5, 6.5]])
@@ -95,8 +96,26 @@ def test_node_weights_equal_the_reference_phi_in_the_box_and_at_its_walls():
     kernel.node_weights(pos, 7, 7, 7, kernel.NOT_PERIODIC, cells, W)
     for p, xp in enumerate(x):
         i0, w = weights_1d(xp, 7)
-        assert np.array_equal(cells[p, 0], np.clip(i0 + np.arange(4), 0, 6))   # cells outside: clamped, weight 0
-        np.testing.assert_allclose(W[p, 0], w, rtol=0, atol=4e-16)
+        assert cells[p, 0, 0] >= 0 and cells[p, 0, 3] <= 6
+        assert np.array_equal(cells[p, 0], cells[p, 0, 0] + np.arange(4))
+        ref = dict(zip(i0 + np.arange(4), w))
+        expected = [ref.get(j, 0.0) for j in cells[p, 0]]
+        np.testing.assert_allclose(W[p, 0], expected, rtol=0, atol=4e-16)
+        assert sum(ref[j] for j in ref if not 0 <= j < 7) == 0.0     # what the shift drops carries no weight
+
+
+def test_an_axis_shorter_than_the_support_keeps_its_weights():
+    """On an axis of 3 cells the support cannot be shifted inside it: the indices are clamped and the
+    weights still sum to 1, the interpolation of a constant exact and the spreading conservative."""
+    pos = np.array([[2.2, 0.7, 1.6], [3.1, 2.4, 0.4]])
+    field = np.full((1, 6, 3, 2), 2.5)
+    np.testing.assert_allclose(kernel.interpolate(field, pos), 2.5, rtol=0, atol=1e-14)
+    out = kernel.spread(np.array([[1.0], [2.0]]), pos, np.zeros((1, 6, 3, 2)))
+    assert out.sum() == pytest.approx(3.0, abs=1e-14)
+    np.testing.assert_allclose(kernel.interpolate(field * 0 + np.arange(6)[None, :, None, None] + 0.5,
+                                                  pos)[:, 0],
+                               kernel.interpolate_reference(field * 0 + np.arange(6)[None, :, None, None] + 0.5,
+                                                            pos)[:, 0], rtol=0, atol=1e-14)
 
 
 def test_a_periodic_axis_wraps_the_kernel():
