@@ -67,31 +67,50 @@ def node_rates_reference(conc_at_nodes, area, r_max, K_M):
     return area * r_max * c / (K_M + c)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath={"contract"})
 def react_weighted(conc, cells, W, nodes, sub, species, coeffs, area, r_max, K_M, to_conc, source):
     """Sample substrate, Michaelis-Menten rate, spread -rate / +yield*rate; returns mol/s total.
-    cells, W: the kernel's cells and weights of every node (kernel.node_weights)."""
+    cells, W: the kernel's cells and weights of every node (kernel.node_weights).  The substrate is summed
+    as the velocity is (kernel._interpolate3: one partial sum per z cell of the support, weighted along z
+    at the end), and each species' amount spread row by row in the source's precision (kernel._spread3)."""
+    _, nx, ny, nz = conc.shape
+    cs = conc[sub].reshape(nx * ny * nz)
+    src = source.reshape((source.shape[0], nx * ny * nz))
+    T = src.dtype.type
     total = 0.0
     for m in range(nodes.shape[0]):
         p = nodes[m]
-        c = 0.0
+        z0 = cells[p, 2, 0]
+        d1, d2, d3 = cells[p, 2, 1] - z0, cells[p, 2, 2] - z0, cells[p, 2, 3] - z0
+        w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
+        s0 = s1 = s2 = s3 = 0.0
         for a in range(kernel.SUPPORT):
+            xb = cells[p, 0, a] * ny
+            wa = W[p, 0, a]
             for b in range(kernel.SUPPORT):
-                for d in range(kernel.SUPPORT):
-                    w = W[p, 0, a] * W[p, 1, b] * W[p, 2, d]
-                    if w != 0.0:
-                        c += w * conc[sub, cells[p, 0, a], cells[p, 1, b], cells[p, 2, d]]
-        c = max(c, 0.0)
+                k = (xb + cells[p, 1, b]) * nz + z0
+                wab = wa * W[p, 1, b]
+                s0 += wab * cs[k]
+                s1 += wab * cs[k + d1]
+                s2 += wab * cs[k + d2]
+                s3 += wab * cs[k + d3]
+        c = max((w0 * s0 + w1 * s1) + (w2 * s2 + w3 * s3), 0.0)
         rate = area * r_max * c / (K_M + c)
         total += rate
         amount = rate * to_conc
-        for a in range(kernel.SUPPORT):
-            for b in range(kernel.SUPPORT):
-                for d in range(kernel.SUPPORT):
-                    w = W[p, 0, a] * W[p, 1, b] * W[p, 2, d]
-                    if w != 0.0:
-                        for q in range(species.shape[0]):
-                            source[species[q], cells[p, 0, a], cells[p, 1, b], cells[p, 2, d]] += coeffs[q] * w * amount
+        for q in range(species.shape[0]):
+            o = src[species[q]]
+            aq = coeffs[q] * amount
+            for a in range(kernel.SUPPORT):
+                xb = cells[p, 0, a] * ny
+                wa = W[p, 0, a]
+                for b in range(kernel.SUPPORT):
+                    k = (xb + cells[p, 1, b]) * nz + z0
+                    r = (wa * W[p, 1, b]) * aq
+                    o[k] += T(r * w0)
+                    o[k + d1] += T(r * w1)
+                    o[k + d2] += T(r * w2)
+                    o[k + d3] += T(r * w3)
     return total
 
 
