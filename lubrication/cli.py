@@ -184,12 +184,28 @@ def main(argv=None) -> int:
     d.add_argument("--to-3d", default=None, metavar="SCENE3D",
                    help="a plate scene: also write DIR/design-3d.toml, the 3D scene with the design painted on "
                         "its sheet")
+    c = sub.add_parser("design-check", help="a plate design's 3D run against its target; the re-aimed target",
+                       description="Read DIR/design.npz and the 3D run's snapshot at the design's time; write "
+                                   "DIR/check-3d.json (rms of the 3D and the plate against the target), "
+                                   "DIR/target-next.npz (the target re-aimed by the 3D's mismatch, the next "
+                                   "design's --target) and DIR/check-3d.png.")
+    c.add_argument("design", type=Path, help="the design's --out folder")
+    c.add_argument("run3d", type=Path, help="the folder of python -m fullsim run DIR/design-3d.toml")
+    c.add_argument("--target", type=Path, default=None,
+                   help="the user's target (.npz, h on the design's cells); default the design's own")
     args = ap.parse_args(argv)
 
     try:
         if args.cmd == "design":
             from .design_cli import main as design_main
             return design_main(args)
+        if args.cmd == "design-check":
+            from .design_check import check_3d
+            r = check_3d(args.design, args.run3d, args.target)
+            print(f"3D at {r['minutes']:g} min: rms {r['rms_3d']:.2%} of the target's signal (the plate's "
+                  f"{r['rms_plate']:.2%}, the mismatch 3D - plate {r['rms_mismatch']:.2%}); wrote "
+                  f"{args.design / 'check-3d.json'}, target-next.npz, check-3d.png")
+            return 0
         if args.cmd == "run":
             from chemomorph.io import check_out_dir
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 import json
 import sys
 
+import numpy as np
+
 from chemomorph.io import check_out_dir, write_text_atomic
 
 
@@ -104,6 +106,10 @@ def _plate(args, scene) -> int:
              **res.as_json(), **({"named": info, "success": success} if info else {})), indent=1) + "\n")
     write_text_atomic(args.out / "design.toml", plate_scene_toml(scene.config, res, f"{scene.name}-design"))
     plate_figure(d.x, d.y, target, h, res, args.out / "design.png")
+    if h is not None:     # for python -m lubrication design-check (the 3D run of the design against it)
+        np.savez(args.out / "design.npz", x=d.x, y=d.y, h=h, target=target,
+                 layout=str(scene.config.get("layout") or ""),
+                 t_end_minutes=float(scene.config.get("t_end_minutes", np.nan)), ceiling=float(model.ceiling))
     print(f"{len(res.patches)} of {nbx * nby} blocks painted" + (f", {res.free}" if res.free else "") +
           f": rms {res.rms:.3%} of the target's signal (relaxed {res.rms_relaxed:.3%}) in {res.wall_s:.1f} s "
           f"({res.evaluations} solves)" + (f"; {success}" if success else ""))

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["node_positions", "shape_of"]
+__all__ = ["node_positions", "plate_h_from_nodes", "shape_of"]
 
 
 def _sheet_nodes(layout: str):
@@ -42,6 +42,24 @@ def node_positions(sol, layout: str, k: int = -1):
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     h = f(np.stack([X.ravel() / nx, Y.ravel() / nx], axis=1))     # x/L with L = nx dx
     return np.stack([X.ravel(), Y.ravel(), h * h0_dx], axis=1), nodes, h0_dx, b0
+
+
+def plate_h_from_nodes(positions, layout: str, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The 3D sheet's heights as the plate's h~ on its cells (x, y in L): node_positions' inverse.  Each node
+    (i, j) is taken at its place in the flat sheet (its material point), its height z / h0 (z in dx above the
+    floor), interpolated bilinearly onto the cell centres (linearly extrapolated beyond the edge nodes).  The
+    node's drift in the plane is left out: the plate's h~ is a height over a fixed point of the floor."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    xs, ys, nx, h0_dx, (n_i, n_j), _ = _sheet_nodes(layout)
+    pos = np.asarray(positions, float)
+    if pos.shape != (n_i * n_j, 3):
+        raise ValueError(f"positions of shape {pos.shape}: {layout}'s sheet has {n_i} x {n_j} = {n_i * n_j} nodes "
+                         f"(expected ({n_i * n_j}, 3))")
+    f = RegularGridInterpolator((xs / nx, ys / nx), pos[:, 2].reshape(n_i, n_j) / h0_dx, method="linear",
+                                bounds_error=False, fill_value=None)
+    X, Y = np.meshgrid(np.asarray(x, float), np.asarray(y, float), indexing="ij")
+    return f(np.stack([X.ravel(), Y.ravel()], axis=1)).reshape(X.shape)
 
 
 def shape_of(sol, layout: str, k: int = -1) -> dict:
