@@ -181,6 +181,9 @@ def main(argv=None) -> int:
                    help="a plate scene: NB (NB x NB) or NBXxNBY blocks of the sheet, each a divisor of the 3D "
                         "sheet's nodes along its axis (default 4)")
     d.add_argument("--workers", type=int, default=1, help="a plate scene: Dask worker processes (default 1)")
+    d.add_argument("--halftone", action="store_true",
+                   help="a plate scene with a 3D layout: paint each block at a whole number of its nodes (the "
+                        "relaxation's fraction rounded, then single-node moves) instead of all or none")
     d.add_argument("--to-3d", default=None, metavar="SCENE3D",
                    help="a plate scene: also write DIR/design-3d.toml, the 3D scene with the design painted on "
                         "its sheet")

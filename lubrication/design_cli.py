@@ -89,12 +89,14 @@ def _plate(args, scene) -> int:
         raise ValueError(f"--maxiter = {args.maxiter}: must be >= 1")
     if not 0 <= args.goal < 1:
         raise ValueError(f"--goal = {args.goal}: allowed 0 <= goal < 1 (rms relative to the target's signal)")
-    problem = DesignPlate(model, n, t_end, target, (nbx, nby), scene.solver, args.workers, free, nodes)
+    problem = DesignPlate(model, n, t_end, target, (nbx, nby), scene.solver, args.workers, free, nodes,
+                          halftone=getattr(args, "halftone", False))
 
     def progress(stage, it, best):
         print(f"\r{stage} {it}: best rms {best:.4%}", end="", file=sys.stderr, flush=True)
 
-    res = problem.run(maxiter=args.maxiter, goal=args.goal, progress=progress)
+    height = info["height"] if (info and info["kind"] == "dome" and free) else None
+    res = problem.run(maxiter=args.maxiter, goal=args.goal, progress=progress, centre_height=height)
     print(file=sys.stderr)
     sol = solve_plate(problem.painted_model(sum(res.blocks, []), [
         (res.free[k] - lo) / (hi - lo) for k, (lo, hi) in free.items()]), n, [t_end], scene.solver)
@@ -104,13 +106,20 @@ def _plate(args, scene) -> int:
     write_text_atomic(args.out / "design.json", json.dumps(
         dict(scene=str(args.scene), target=str(args.target), n=n, t_end=t_end, blocks_shape=[nbx, nby],
              **res.as_json(), **({"named": info, "success": success} if info else {})), indent=1) + "\n")
-    write_text_atomic(args.out / "design.toml", plate_scene_toml(scene.config, res, f"{scene.name}-design"))
+    config = scene.config
+    if problem.halftone and any(0 < v < 1 for row in res.blocks for v in row):
+        # the painted nodes as patches: a grid fine enough to carry a node (two cells a side, the model's rule)
+        side = min(min(p[1] - p[0], p[3] - p[2]) for p in res.patches)
+        config = {**config, "n": max(n, int(np.ceil(2.0 / side / 16.0)) * 16)}
+    write_text_atomic(args.out / "design.toml", plate_scene_toml(config, res, f"{scene.name}-design"))
     plate_figure(d.x, d.y, target, h, res, args.out / "design.png")
     if h is not None:     # for python -m lubrication design-check (the 3D run of the design against it)
         np.savez(args.out / "design.npz", x=d.x, y=d.y, h=h, target=target,
                  layout=str(scene.config.get("layout") or ""),
                  t_end_minutes=float(scene.config.get("t_end_minutes", np.nan)), ceiling=float(model.ceiling))
-    print(f"{len(res.patches)} of {nbx * nby} blocks painted" + (f", {res.free}" if res.free else "") +
+    painted = (f"{len(res.patches)} of {nbx * nby} blocks painted" if not problem.halftone else
+               f"a halftone of {sum(map(sum, res.blocks)):.4g} of {nbx * nby} blocks in {len(res.patches)} patches")
+    print(painted + (f", {res.free}" if res.free else "") +
           f": rms {res.rms:.3%} of the target's signal (relaxed {res.rms_relaxed:.3%}) in {res.wall_s:.1f} s "
           f"({res.evaluations} solves)" + (f"; {success}" if success else ""))
     written = "design.toml, design.png"

@@ -17,8 +17,12 @@ The search, in three stages:
    forward differences (one solve an unknown, in parallel on Dask with --workers > 1), each step the bounded
    linear least-squares (scipy's lsq_linear) within the box, halved until the objective falls.
 2. The layout: the blocks whose f passes a threshold painted (the best of 0.3-0.7), then single-block flips
-   while one lowers the objective.
-3. The free keys refitted alone on the painted layout (the same Gauss-Newton).
+   while one lowers the objective.  With --halftone a block may carry any whole number m of its ki x kj nodes
+   (the relaxation's f rounded to m / (ki kj) is one more start, the moves then one node more or fewer in one
+   block, HALFTONE_SWEEPS sweeps); on the 3D sheet the m nodes are painted in dither_order, in the plate the
+   block carries m / (ki kj) of the rate (its cells do not resolve a node at the design's n).
+3. The free keys refitted alone on the painted layout (the same Gauss-Newton).  For a dome (dome:A) the first
+   free key is then set, alone, where the centre reaches A (Brent's method, where its bounds bracket A).
 
 The target: FILE.npz with ``h`` (nx, ny) on the sheet's cells (or a stack of which the last is taken), with
 ``x`` and ``y`` the sheet's cell centres, in the units ``lubrication run`` writes to solution.npz; its grid
@@ -36,8 +40,8 @@ import numpy as np
 from .design import FAILED, check_target_h
 from .plate import PlateModel, PlateReaction, PlateSpecies, Rect
 
-__all__ = ["DesignPlate", "PlateDesignResult", "block_rects", "load_plate_target", "named_target", "paint_3d",
-           "parse_blocks", "target_success"]
+__all__ = ["DesignPlate", "PlateDesignResult", "block_rects", "dither_order", "halftone_nodes", "load_plate_target",
+           "named_target", "node_rects", "paint_3d", "parse_blocks", "target_success"]
 
 
 
@@ -65,6 +69,60 @@ def block_rects(sheet: Rect, nbx: int, nby: int | None = None, nodes=None) -> li
     ys = np.linspace(sheet.y0, sheet.y1, nby + 1)
     return [Rect(float(xs[i]), float(xs[i + 1]), float(ys[j]), float(ys[j + 1]))
             for i in range(nbx) for j in range(nby)]
+
+
+def dither_order(ki: int, kj: int) -> list[tuple[int, int]]:
+    """The ki x kj nodes of a block in the order a halftone paints them: each next node the one farthest
+    from those already painted (ties by index), so that m of them spread over the block (2 x 2: a diagonal
+    pair at 2 of 4)."""
+    cells = [(a, b) for a in range(ki) for b in range(kj)]
+    order = [cells[0]]
+    rest = cells[1:]
+    while rest:
+        far = max(rest, key=lambda c: (min((c[0] - o[0]) ** 2 + (c[1] - o[1]) ** 2 for o in order), -cells.index(c)))
+        order.append(far)
+        rest.remove(far)
+    return order
+
+
+def halftone_nodes(levels, ki: int, kj: int) -> np.ndarray:
+    """The (nbx ki) x (nby kj) node mask of blocks painted at levels[bx][by] in [0, 1]: in each block the
+    first round(level ki kj) nodes of dither_order."""
+    lv = np.asarray(levels, float)
+    nbx, nby = lv.shape
+    order = dither_order(ki, kj)
+    mask = np.zeros((nbx * ki, nby * kj), int)
+    for bx in range(nbx):
+        for by in range(nby):
+            for a, b in order[:int(round(lv[bx, by] * ki * kj))]:
+                mask[bx * ki + a, by * kj + b] = 1
+    return mask
+
+
+def node_rects(sheet: Rect, mask, blocks=None) -> list[Rect]:
+    """The painted nodes of a node mask as rectangles of the sheet (node (i, j) of n_i x n_j owns the i-th and
+    j-th equal strips, as lubrication.plate_scene reads a 3D layout); with blocks (nbx, nby) a wholly painted
+    block is one rectangle."""
+    mask = np.asarray(mask, int)
+    n_i, n_j = mask.shape
+    xs = np.linspace(sheet.x0, sheet.x1, n_i + 1)
+    ys = np.linspace(sheet.y0, sheet.y1, n_j + 1)
+    done = np.zeros_like(mask)
+    out = []
+    if blocks is not None:
+        ki, kj = n_i // blocks[0], n_j // blocks[1]
+        for bx in range(blocks[0]):
+            for by in range(blocks[1]):
+                sl = (slice(bx * ki, bx * ki + ki), slice(by * kj, by * kj + kj))
+                if mask[sl].all():
+                    out.append(Rect(float(xs[bx * ki]), float(xs[bx * ki + ki]), float(ys[by * kj]),
+                                    float(ys[by * kj + kj])))
+                    done[sl] = 1
+    for i in range(n_i):
+        for j in range(n_j):
+            if mask[i, j] and not done[i, j]:
+                out.append(Rect(float(xs[i]), float(xs[i + 1]), float(ys[j]), float(ys[j + 1])))
+    return out
 
 
 def named_target(spec: str, x: np.ndarray, y: np.ndarray, sheet: Rect, ceiling: float = np.inf
@@ -152,7 +210,7 @@ def load_plate_target(path, x_sheet: np.ndarray, y_sheet: np.ndarray, ceiling: f
 
 @dataclass
 class PlateDesignResult:
-    blocks: list            # nb x nb of 0 / 1: the painted layout, rows along x
+    blocks: list            # nbx x nby of 0 / 1 (a halftone: m / (ki kj)): the painted layout, rows along x
     fractions: list         # nb x nb: the relaxation's fractions
     patches: list           # the painted blocks as [x0, x1, y0, y1]
     rms: float
@@ -171,6 +229,7 @@ class PlateDesignResult:
 # the relaxation's fractions are painted where they pass one of these (the best start of the flips): 1/2 for
 # a relaxation that lands on whole blocks, the others for a graded one
 PAINT_THRESHOLDS = (0.5, 0.3, 0.4, 0.6, 0.7)
+HALFTONE_SWEEPS = 3     # sweeps of the halftone's single-node moves (2 nb solves a sweep)
 
 
 def _solve_h(args):
@@ -186,7 +245,7 @@ class DesignPlate:
     hi)} are model numbers searched with the blocks (parse_free's, lubrication.design)."""
 
     def __init__(self, model: PlateModel, n: int, t_end: float, target: np.ndarray, blocks=(4, 4), options=None,
-                 workers: int = 1, free=None, nodes=None):
+                 workers: int = 1, free=None, nodes=None, halftone: bool = False):
         if model.species:
             raise ValueError("design: the plate scene has several species; the block design takes a scene with one "
                              "reactant (its D, Q, c_ini and K_M)")
@@ -196,6 +255,10 @@ class DesignPlate:
         self.nbx, self.nby = (blocks, blocks) if isinstance(blocks, int) else tuple(blocks)
         self.rects = block_rects(model.sheet, self.nbx, self.nby, nodes)
         self.nodes = nodes
+        if halftone and nodes is None:
+            raise ValueError("--halftone: the plate scene has no 3D layout, so its blocks have no nodes to paint")
+        self.halftone = bool(halftone)
+        self.kij = (nodes[0] // self.nbx, nodes[1] // self.nby) if nodes is not None else (1, 1)
         self.free = dict(free or {})
         self.target = np.asarray(target, float)
         self.signal = float(np.sqrt(np.mean((self.target - 1.0) ** 2)))
@@ -217,8 +280,20 @@ class DesignPlate:
         return m.replace(species=species, reactions=reactions, patches=())
 
     def painted_model(self, b, u=()) -> PlateModel:
-        """The blocks with b_k = 1 as the scene's patches (the one-reactant model; the free keys at u)."""
-        return self.model.replace(patches=tuple(r for bk, r in zip(b, self.rects) if bk), **self.free_values(u))
+        """The blocks with b_k = 1 as the scene's patches (the one-reactant model; the free keys at u).  With
+        halftone a block at a level m / (ki kj) carries m of its nodes (dither_order's on the 3D sheet); the
+        plate, whose cells do not resolve a node at the design's n, takes it as the block at m / (ki kj) of the
+        rate (relaxed_model)."""
+        b = np.asarray(b, float)
+        if self.halftone and np.any((b > 0) & (b < 1)):
+            return self.relaxed_model(b, u)
+        return self.model.replace(patches=tuple(r for bk, r in zip(b, self.rects) if bk >= 0.5),
+                                  **self.free_values(u))
+
+    def node_patches(self, b) -> list[Rect]:
+        """The painted nodes of layout b as the sheet's rectangles (whole blocks as one)."""
+        mask = halftone_nodes(np.asarray(b, float).reshape(self.nbx, self.nby), *self.kij)
+        return node_rects(self.model.sheet, mask, (self.nbx, self.nby))
 
     def rms(self, h) -> float:
         if h is None:
@@ -270,7 +345,55 @@ class DesignPlate:
                 progress(stage, it, best)
         return z, h, best, message
 
-    def run(self, maxiter: int = 8, goal: float = 1e-3, step: float = 0.05, progress=None) -> PlateDesignResult:
+    def _node_moves(self, b) -> list:
+        """Every layout one node more or fewer in one block than b (levels in whole nodes of ki kj)."""
+        levels = self.kij[0] * self.kij[1]
+        m = np.round(np.asarray(b) * levels).astype(int)
+        out = []
+        for k in range(m.size):
+            for d in (1, -1):
+                if 0 <= m[k] + d <= levels:
+                    mm = m.copy()
+                    mm[k] += d
+                    out.append(mm / levels)
+        return out
+
+    def _centre(self, h) -> float:
+        i, j = h.shape[0] // 2, h.shape[1] // 2
+        return float(h[i - 1:i + 1, j - 1:j + 1].mean())
+
+    def _to_height(self, b, u, score, height, history, message):
+        """The first free key alone on [0, 1] of its bounds, by Brent's method on centre(h) - height (the
+        painted layout b): returns (u, rms, message); u unchanged where the bounds do not bracket it."""
+        from scipy.optimize import brentq
+
+        def gap(v):
+            uu = np.array(u, float)
+            uu[0] = v
+            h = self._solve_all([self.painted_model(b, uu)])[0]
+            if h is None:
+                raise RuntimeError(f"design: the painted layout does not solve at the free key's {v:.4g} of its "
+                                   "bounds")
+            return self._centre(h) - height, h
+
+        lo, hi = gap(0.0)[0], gap(1.0)[0]
+        key = next(iter(self.free))
+        if lo * hi > 0:
+            history.append({"stage": "height", "iteration": 0, "rms": score, "bracketed": False})
+            return u, score, message + f"; height: {key} within its bounds does not bring the centre to {height:g}"
+        v = brentq(lambda vv: gap(vv)[0], 0.0, 1.0, xtol=1e-6)
+        uu = np.array(u, float)
+        uu[0] = v
+        rms = self.rms(gap(v)[1])
+        history.append({"stage": "height", "iteration": 1, "rms": rms, "bracketed": True})
+        return uu, rms, message + f"; height: {key} set so that the centre is at {height:g}"
+
+    def run(self, maxiter: int = 8, goal: float = 1e-3, step: float = 0.05, progress=None,
+            centre_height: float | None = None) -> PlateDesignResult:
+        """The three stages (module docstring).  centre_height: a dome's asked centre h~ (dome:A): after the
+        free keys' refit the first free key is moved, alone, to the value at which the painted layout's centre
+        (target_success's, the mean of the 4 middle cells) is at that height, where its bounds bracket it
+        (the layout makes the shape, the drive its height); the rms is then the sheet's at that value."""
         t0 = time.perf_counter()
         nb, nf = self.nb, len(self.free)
         z = np.full(nb + nf, 0.5)         # [block fractions, free keys on [0, 1] of their bounds]
@@ -290,13 +413,19 @@ class DesignPlate:
         f, u = z[:nb], z[nb:]
         # the layout: paint the blocks whose f passes a threshold (the best of PAINT_THRESHOLDS), then flip single
         # blocks while one lowers the objective
-        starts = [(f >= th).astype(int) for th in PAINT_THRESHOLDS]
+        starts = [(f >= th).astype(float) for th in PAINT_THRESHOLDS]
+        if self.halftone:    # and the relaxation's own fractions, each to the nearest whole number of nodes
+            levels = self.kij[0] * self.kij[1]
+            starts.append(np.round(f * levels) / levels)
         scores = [self.rms(hk) for hk in self._solve_all([self.painted_model(bk, u) for bk in starts])]
         k = int(np.argmin(scores))
         b, score = starts[k], scores[k]
-        history.append({"stage": "paint", "iteration": 0, "rms": score, "threshold": PAINT_THRESHOLDS[k]})
-        for sweep in range(1, nb + 1):
-            flips = [np.where(np.arange(nb) == k, 1 - b, b) for k in range(nb)]
+        history.append({"stage": "paint", "iteration": 0, "rms": score,
+                        "threshold": PAINT_THRESHOLDS[k] if k < len(PAINT_THRESHOLDS) else "halftone"})
+        for sweep in range(1, (HALFTONE_SWEEPS if self.halftone else nb) + 1):
+            # single-block moves: a flip (0 / 1), or with halftone one node more or fewer in a block
+            flips = [np.where(np.arange(nb) == k, 1 - b, b) for k in range(nb)] if not self.halftone else \
+                self._node_moves(b)
             scores = [self.rms(hk) for hk in self._solve_all([self.painted_model(fb, u) for fb in flips])]
             k = int(np.argmin(scores))
             if scores[k] >= score:
@@ -310,10 +439,13 @@ class DesignPlate:
             if hb is not None:
                 u, _, score, _ = self._gauss_newton(lambda uu: self.painted_model(b, uu), u, hb, score, "free", 6,
                                                     0.02, history)
+            if centre_height is not None:
+                u, score, message = self._to_height(b, u, score, centre_height, history, message)
         return PlateDesignResult(
-            blocks=b.reshape(self.nbx, self.nby).tolist(),
+            blocks=(b if self.halftone else b.astype(int)).reshape(self.nbx, self.nby).tolist(),
             fractions=np.round(f, 6).reshape(self.nbx, self.nby).tolist(),
-            patches=[[r.x0, r.x1, r.y0, r.y1] for bk, r in zip(b, self.rects) if bk], rms=score,
+            patches=[[r.x0, r.x1, r.y0, r.y1] for r in (self.node_patches(b) if self.halftone else
+                                                          self.painted_model(b, u).patches)], rms=score,
             rms_relaxed=rms_relaxed, wall_s=time.perf_counter() - t0, evaluations=self.evaluations,
             history=history, message=message, free=self.free_values(u))
 
@@ -326,8 +458,8 @@ def plate_scene_toml(config: dict, res: PlateDesignResult, name: str) -> str:
 
 def paint_3d(scene3d: str, res: PlateDesignResult, enzyme: str) -> str:
     """The 3D scene `scene3d` (a built-in name or a TOML path) with its sheet's patches replaced by the design's
-    painted blocks of `enzyme`, each (n_i / nbx) x (n_j / nby) of the sheet's nodes: the scene's text otherwise as
-    it is."""
+    painted blocks of `enzyme`, each (n_i / nbx) x (n_j / nby) of the sheet's nodes (a halftone's block at a level
+    m / (ki kj): its first m nodes of dither_order, one patch each): the scene's text otherwise as it is."""
     import re
 
     from fullsim.scene import load_scene as load_3d
@@ -343,14 +475,21 @@ def paint_3d(scene3d: str, res: PlateDesignResult, enzyme: str) -> str:
     text = resolve_path(scene3d).read_text()
     # drop every [[sheet.patch]] table: from its header to the next table header or the end
     kept = re.sub(r"^\[\[sheet\.patch\]\][^\n]*\n(?:(?!\[)[^\n]*\n?)*", "", text, flags=re.M).rstrip() + "\n"
-    painted = [(i, j) for i in range(nbx) for j in range(nby) if res.blocks[i][j]]
+    lv = np.asarray(res.blocks, float)
+    whole = [(i, j) for i in range(nbx) for j in range(nby) if lv[i, j] >= 1.0 - 1e-9]
+    order = dither_order(ki, kj)
+    partial = [(i * ki + a, j * kj + b) for i in range(nbx) for j in range(nby) if (i, j) not in whole
+               for a, b in order[:int(round(lv[i, j] * ki * kj))]]
     head = (f"# {scene3d} with its sheet's patches replaced by a design (python -m lubrication design --to-3d): "
             f"the comments below describe the scene's own layout\n")
-    lines = [head + kept, f"# the design's {len(painted)} of {nbx} x {nby} blocks ({ki} x {kj} nodes each), painted "
-                          f"by python -m lubrication design --to-3d"]
-    for i, j in painted:
+    lines = [head + kept, f"# the design's {len(whole)} whole blocks of {nbx} x {nby} ({ki} x {kj} nodes each)"
+                          + (f" and {len(partial)} single nodes of its halftone" if partial else "")
+                          + ", painted by python -m lubrication design --to-3d"]
+    for i, j in whole:
         lines += ["", "[[sheet.patch]]", f'enzyme = "{enzyme}"', f"i = [{i * ki}, {i * ki + ki - 1}]",
                   f"j = [{j * kj}, {j * kj + kj - 1}]"]
+    for a, b in partial:
+        lines += ["", "[[sheet.patch]]", f'enzyme = "{enzyme}"', f"i = [{a}, {a}]", f"j = [{b}, {b}]"]
     return "\n".join(lines) + "\n"
 
 

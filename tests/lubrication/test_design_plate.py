@@ -144,3 +144,89 @@ def test_named_targets_pass_their_own_test_and_a_flat_sheet_fails_it():
             named_target(bad, d.x, d.y, sc.model.sheet)
     with pytest.raises(ValueError, match="outside the chamber"):
         named_target(f"dome:{sc.model.ceiling + 1}", d.x, d.y, sc.model.sheet, sc.model.ceiling)
+
+
+def test_the_dither_order_spreads_the_painted_nodes():
+    """dither_order paints a 2 x 2 block on a diagonal at 2 of 4, visits every node once, and each next node
+    of a 4 x 4 block is at least as far from the painted ones as any node left (farthest-point order)."""
+    from lubrication.design_plate import dither_order
+
+    assert dither_order(2, 2)[:2] == [(0, 0), (1, 1)]
+    for ki, kj in ((2, 2), (4, 4), (5, 8), (1, 3)):
+        order = dither_order(ki, kj)
+        assert sorted(order) == [(a, b) for a in range(ki) for b in range(kj)]
+    order = dither_order(4, 4)
+    for m in range(1, 16):
+        done = order[:m]
+
+        def d(c, done=done):
+            return min((c[0] - o[0]) ** 2 + (c[1] - o[1]) ** 2 for o in done)
+        assert d(order[m]) == max(d(c) for c in order[m:])
+
+
+def test_a_halftone_paints_its_levels_node_for_node_in_both_models(tmp_path):
+    """A halftone layout: the node mask has round(level x nodes) nodes in each block, its rectangles cover
+    exactly the painted nodes' area (whole blocks merged), and paint_3d writes the same nodes into the 3D scene
+    (read back by fullsim, node for node)."""
+    from lubrication.design_plate import PlateDesignResult, halftone_nodes, node_rects, paint_3d
+    from lubrication.plate_shape import _sheet_nodes
+
+    sc = _scene()
+    nodes = _sheet_nodes(sc.config["layout"])[4]
+    levels = np.array([[0.0, 0.25, 0.5, 1.0], [0.75, 1.0, 0.0, 0.25], [0.5, 0.5, 0.5, 0.5], [1.0, 0.0, 0.0, 0.75]])
+    ki, kj = nodes[0] // 4, nodes[1] // 4
+    mask = halftone_nodes(levels, ki, kj)
+    counts = mask.reshape(4, ki, 4, kj).sum(axis=(1, 3))
+    np.testing.assert_array_equal(counts, np.round(levels * ki * kj))
+    sheet = sc.model.sheet
+    rects = node_rects(sheet, mask, (4, 4))
+    node_area = (sheet.x1 - sheet.x0) * (sheet.y1 - sheet.y0) / mask.size
+    assert sum((r.x1 - r.x0) * (r.y1 - r.y0) for r in rects) == pytest.approx(mask.sum() * node_area, rel=1e-12)
+    res = PlateDesignResult(blocks=levels.tolist(), fractions=levels.tolist(), patches=[], rms=0.0, rms_relaxed=0.0,
+                            wall_s=0.0, evaluations=0)
+    path = tmp_path / "d3.toml"
+    path.write_text(paint_3d("fig2b", res, "CAT"))
+    from fullsim.scene import load_scene as load_3d
+    cfg = load_3d(str(path))
+    painted = np.zeros(nodes, int)
+    for p in cfg["sheet"]["patch"]:
+        painted[p["i"][0]:p["i"][1] + 1, p["j"][0]:p["j"][1] + 1] = 1
+    np.testing.assert_array_equal(painted, mask)
+
+
+def test_the_halftone_model_is_the_block_rates_and_whole_blocks_the_painted_layout():
+    """With halftone a block at a fraction of its nodes is the block at that fraction of the rate; a layout of
+    whole blocks stays the painted one (the same residuals as without halftone)."""
+    from lubrication.plate_shape import _sheet_nodes
+
+    sc = _scene()
+    nodes = _sheet_nodes(sc.config["layout"])[4]
+    d = DesignPlate(sc.model, N, sc.times[-1], np.full((1, 1), 1.1), 2, sc.solver, nodes=nodes, halftone=True)
+    plain = DesignPlate(sc.model, N, sc.times[-1], np.full((1, 1), 1.1), 2, sc.solver, nodes=nodes)
+    whole = [1, 0, 0, 1]
+    assert d.painted_model(whole).patches == plain.painted_model(whole).patches
+    part = np.array([0.25, 0.0, 1.0, 0.5])
+    m = d.painted_model(part)
+    assert [r.Q for r in m.reactions] == pytest.approx([sc.model.Q * f for f in part], rel=1e-12)
+    with pytest.raises(ValueError, match="--halftone: the plate scene has no 3D layout"):
+        DesignPlate(sc.model, N, sc.times[-1], np.full((1, 1), 1.1), 2, sc.solver, halftone=True)
+
+
+def test_the_height_stage_puts_the_centre_at_the_asked_height_or_says_it_cannot():
+    """_to_height moves the first free key alone: for a height between the centre's at its two bounds the
+    painted layout's centre lands on it (Brent, to 1e-6 of the key's range); for one outside, the key stays and
+    the message says so."""
+    sc = _scene()
+    d = DesignPlate(sc.model, N, sc.times[-1], np.full((1, 1), 1.1), 2, sc.solver, free={"Q": (0.05, 1.0)})
+    b = np.array([1.0, 1.0, 1.0, 1.0])
+    ends = [d._centre(solve_plate(d.painted_model(b, [v]), N, [sc.times[-1]], sc.solver).h[-1]) for v in (0.0, 1.0)]
+    assert ends[0] != ends[1]
+    want = ends[0] + 0.37 * (ends[1] - ends[0])
+    u, rms, msg = d._to_height(b, np.array([0.5]), 1.0, want, [], "m")
+    got = d._centre(solve_plate(d.painted_model(b, u), N, [sc.times[-1]], sc.solver).h[-1])
+    assert abs(got - want) < 1e-5 * abs(ends[1] - ends[0]) + 1e-12
+    assert "set so that the centre is at" in msg and rms == pytest.approx(d.rms(
+        solve_plate(d.painted_model(b, u), N, [sc.times[-1]], sc.solver).h[-1]))
+    far = ends[1] + 10 * (ends[1] - ends[0])
+    u2, _, msg2 = d._to_height(b, np.array([0.5]), 1.0, far, [], "m")
+    assert u2[0] == 0.5 and "does not bring the centre" in msg2
