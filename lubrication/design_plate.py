@@ -276,8 +276,9 @@ class DesignPlate:
         m = self.model.replace(**self.free_values(u))
         species = (PlateSpecies("reactant", D=m.D, weight=1.0, cini_over_C0=m.cini_over_C0),)
         reactions = tuple(PlateReaction(substrate=0, Q=float(m.Q * fk), KM_over_C0=m.KM_over_C0, patches=(r,),
-                                        name=f"block{k}") for k, (fk, r) in enumerate(zip(f, self.rects)))
-        return m.replace(species=species, reactions=reactions, patches=())
+                                        masks=m.masks, name=f"block{k}")     # the scene's masks on every block
+                          for k, (fk, r) in enumerate(zip(f, self.rects)))
+        return m.replace(species=species, reactions=reactions, patches=(), masks=())
 
     def painted_model(self, b, u=()) -> PlateModel:
         """The blocks with b_k = 1 as the scene's patches (the one-reactant model; the free keys at u).  With
@@ -439,7 +440,7 @@ class DesignPlate:
             if hb is not None:
                 u, _, score, _ = self._gauss_newton(lambda uu: self.painted_model(b, uu), u, hb, score, "free", 6,
                                                     0.02, history)
-            if centre_height is not None:
+            if centre_height is not None and hb is not None:
                 u, score, message = self._to_height(b, u, score, centre_height, history, message)
         return PlateDesignResult(
             blocks=(b if self.halftone else b.astype(int)).reshape(self.nbx, self.nby).tolist(),

@@ -252,7 +252,7 @@ def _interpolate3(field, cells, W, out):
 
 
 @numba.njit(cache=True)
-def spread_weighted(values, cells, W, out, nslab=1):
+def spread_weighted(values, cells, W, out, nslab=2):
     """Add values[n, k] of the nodes whose cells and weights are cells, W into out[k, nx, ny, nz] (node by node, so
     every cell receives the nodes' contributions in node order).  Branch-free as interpolate_weighted:
     a support cell outside the box has weight 0 and its +0.0 goes to the cell that takes its place.

@@ -30,12 +30,19 @@ def _write(path, **arrays):
     return path
 
 
-def test_the_relaxation_at_whole_blocks_is_the_painted_layout():
+@pytest.mark.parametrize("masked", [False, True])
+def test_the_relaxation_at_whole_blocks_is_the_painted_layout(masked):
     """One reaction per block at f = 0 or 1 of the rate is the one-reactant model with those blocks as its patches:
-    the residuals agree to round-off at a random state (the two stages search the same model)."""
+    the residuals agree to round-off at a random state (the two stages search the same model), also where the
+    scene masks part of the sheet (the mask applies to every block's reaction as to the painted patches)."""
     sc = _scene()
     blocks = [1, 0, 0, 1]
-    d = DesignPlate(sc.model, N, sc.times[-1], np.full((1, 1), 1.1), 2, sc.solver)
+    model = sc.model
+    if masked:
+        sh = model.sheet
+        mask = lubrication.Rect(sh.x0, 0.5 * (sh.x0 + sh.x1), sh.y0, sh.y0 + 0.3 * (sh.y1 - sh.y0))
+        model = model.replace(masks=(mask,))
+    d = DesignPlate(model, N, sc.times[-1], np.full((1, 1), 1.1), 2, sc.solver)
     a, b = PlateDiscretisation(d.relaxed_model(np.array(blocks, float)), N), PlateDiscretisation(
         d.painted_model(blocks), N)
     rng = np.random.default_rng(0)
