@@ -187,6 +187,21 @@ def interpolate_weighted(field, cells, W, out):
     return out
 
 
+@numba.njit(cache=True, inline="always", fastmath={"contract"})
+def row_sums(f, k, d1, d2, d3, wab, s0, s1, s2, s3):
+    """One support row of a node added into its four z partial sums: s_c += wab f[k + d_c] (d0 = 0)."""
+    return s0 + wab * f[k], s1 + wab * f[k + d1], s2 + wab * f[k + d2], s3 + wab * f[k + d3]
+
+
+@numba.njit(cache=True, inline="always")
+def add_row(o, k, d1, d2, d3, r, w0, w1, w2, w3, T):
+    """r wz_c added to the support row's four entries of o, each rounded to o's precision T first."""
+    o[k] += T(r * w0)
+    o[k + d1] += T(r * w1)
+    o[k + d2] += T(r * w2)
+    o[k + d3] += T(r * w3)
+
+
 @numba.njit(cache=True, parallel=True, fastmath={"contract"})   # fused multiply-adds
 def _interpolate3(field, cells, W, out):
     """interpolate_weighted of a 3-component field (the velocity), the three sums side by side.  Each
@@ -207,24 +222,16 @@ def _interpolate3(field, cells, W, out):
         s10 = s11 = s12 = s13 = 0.0
         s20 = s21 = s22 = s23 = 0.0
         if d1 == 1 and d2 == 2 and d3 == 3:
+            # constant offsets (row_sums inlined): 4 adjacent loads, about 20 % faster single-threaded
             for a in range(SUPPORT):
                 xb = cells[p, 0, a] * ny
                 wa = W[p, 0, a]
                 for b in range(SUPPORT):
                     k = (xb + cells[p, 1, b]) * nz + z0
                     wab = wa * W[p, 1, b]
-                    s00 += wab * f0[k]
-                    s01 += wab * f0[k + 1]
-                    s02 += wab * f0[k + 2]
-                    s03 += wab * f0[k + 3]
-                    s10 += wab * f1[k]
-                    s11 += wab * f1[k + 1]
-                    s12 += wab * f1[k + 2]
-                    s13 += wab * f1[k + 3]
-                    s20 += wab * f2[k]
-                    s21 += wab * f2[k + 1]
-                    s22 += wab * f2[k + 2]
-                    s23 += wab * f2[k + 3]
+                    s00, s01, s02, s03 = row_sums(f0, k, 1, 2, 3, wab, s00, s01, s02, s03)
+                    s10, s11, s12, s13 = row_sums(f1, k, 1, 2, 3, wab, s10, s11, s12, s13)
+                    s20, s21, s22, s23 = row_sums(f2, k, 1, 2, 3, wab, s20, s21, s22, s23)
         else:
             for a in range(SUPPORT):
                 xb = cells[p, 0, a] * ny
@@ -232,18 +239,9 @@ def _interpolate3(field, cells, W, out):
                 for b in range(SUPPORT):
                     k = (xb + cells[p, 1, b]) * nz + z0
                     wab = wa * W[p, 1, b]
-                    s00 += wab * f0[k]
-                    s01 += wab * f0[k + d1]
-                    s02 += wab * f0[k + d2]
-                    s03 += wab * f0[k + d3]
-                    s10 += wab * f1[k]
-                    s11 += wab * f1[k + d1]
-                    s12 += wab * f1[k + d2]
-                    s13 += wab * f1[k + d3]
-                    s20 += wab * f2[k]
-                    s21 += wab * f2[k + d1]
-                    s22 += wab * f2[k + d2]
-                    s23 += wab * f2[k + d3]
+                    s00, s01, s02, s03 = row_sums(f0, k, d1, d2, d3, wab, s00, s01, s02, s03)
+                    s10, s11, s12, s13 = row_sums(f1, k, d1, d2, d3, wab, s10, s11, s12, s13)
+                    s20, s21, s22, s23 = row_sums(f2, k, d1, d2, d3, wab, s20, s21, s22, s23)
         w0, w1, w2, w3 = W[p, 2, 0], W[p, 2, 1], W[p, 2, 2], W[p, 2, 3]
         out[p, 0] = (w0 * s00 + w1 * s01) + (w2 * s02 + w3 * s03)
         out[p, 1] = (w0 * s10 + w1 * s11) + (w2 * s12 + w3 * s13)
@@ -317,7 +315,6 @@ def _spread3_slab(values, cells, W, out, xlo, xhi):
         v0, v1, v2 = values[p, 0], values[p, 1], values[p, 2]
         d1, d2, d3 = cells[p, 2, 1] - z0, cells[p, 2, 2] - z0, cells[p, 2, 3] - z0
         if d1 == 1 and d2 == 2 and d3 == 3:   # 4 adjacent entries (no periodic seam): constant offsets
-            d1, d2, d3 = 1, 2, 3
             for a in range(SUPPORT):
                 x = cells[p, 0, a]
                 if x < xlo or x >= xhi:
@@ -340,19 +337,9 @@ def _spread3_slab(values, cells, W, out, xlo, xhi):
 @numba.njit(cache=True, inline="always")
 def _spread_row(o0, o1, o2, k, d1, d2, d3, wab, v0, v1, v2, w0, w1, w2, w3, T):
     """One support row of a node (cells k, k + d1, k + d2, k + d3 of each component)."""
-    r0, r1, r2 = wab * v0, wab * v1, wab * v2
-    o0[k] += T(r0 * w0)
-    o0[k + d1] += T(r0 * w1)
-    o0[k + d2] += T(r0 * w2)
-    o0[k + d3] += T(r0 * w3)
-    o1[k] += T(r1 * w0)
-    o1[k + d1] += T(r1 * w1)
-    o1[k + d2] += T(r1 * w2)
-    o1[k + d3] += T(r1 * w3)
-    o2[k] += T(r2 * w0)
-    o2[k + d1] += T(r2 * w1)
-    o2[k + d2] += T(r2 * w2)
-    o2[k + d3] += T(r2 * w3)
+    add_row(o0, k, d1, d2, d3, wab * v0, w0, w1, w2, w3, T)
+    add_row(o1, k, d1, d2, d3, wab * v1, w0, w1, w2, w3, T)
+    add_row(o2, k, d1, d2, d3, wab * v2, w0, w1, w2, w3, T)
 
 def weights_arrays(n):
     """Empty (cells, W) for n nodes: the cell indices and weights node_weights fills."""

@@ -90,10 +90,7 @@ def react_weighted(conc, cells, W, nodes, sub, species, coeffs, area, r_max, K_M
             for b in range(kernel.SUPPORT):
                 k = (xb + cells[p, 1, b]) * nz + z0
                 wab = wa * W[p, 1, b]
-                s0 += wab * cs[k]
-                s1 += wab * cs[k + d1]
-                s2 += wab * cs[k + d2]
-                s3 += wab * cs[k + d3]
+                s0, s1, s2, s3 = kernel.row_sums(cs, k, d1, d2, d3, wab, s0, s1, s2, s3)
         c = max((w0 * s0 + w1 * s1) + (w2 * s2 + w3 * s3), 0.0)
         rate = area * r_max * c / (K_M + c)
         total += rate
@@ -106,11 +103,7 @@ def react_weighted(conc, cells, W, nodes, sub, species, coeffs, area, r_max, K_M
                 wa = W[p, 0, a]
                 for b in range(kernel.SUPPORT):
                     k = (xb + cells[p, 1, b]) * nz + z0
-                    r = (wa * W[p, 1, b]) * aq
-                    o[k] += T(r * w0)
-                    o[k + d1] += T(r * w1)
-                    o[k + d2] += T(r * w2)
-                    o[k + d3] += T(r * w3)
+                    kernel.add_row(o, k, d1, d2, d3, (wa * W[p, 1, b]) * aq, w0, w1, w2, w3, T)
     return total
 
 
