@@ -29,12 +29,6 @@ def rms_rel(h, target) -> float:
     return float(np.sqrt(np.mean((np.asarray(h) - target) ** 2)) / np.sqrt(np.mean((np.asarray(target) - 1.0) ** 2)))
 
 
-def _centre(h) -> float:
-    """The mean of the 4 middle cells (lubrication.design_plate.target_success's centre)."""
-    i, j = h.shape[0] // 2, h.shape[1] // 2
-    return float(h[i - 1:i + 1, j - 1:j + 1].mean())
-
-
 def _snapshot(run_dir: Path, minutes: float) -> Path:
     path = Path(run_dir) / f"snapshot_{minutes:08.2f}min.npz"
     if not path.exists():
@@ -63,6 +57,7 @@ def check_3d(design_dir, run_dir, original=None) -> dict:
     if t.shape != c.shape:
         raise ValueError(f"design-check --target {original}: h of shape {t.shape}, the design's cells are {c.shape}")
     snap = _snapshot(run_dir, minutes)
+    from .design_plate import centre_h
     from .plate_shape import plate_h_from_nodes
     f = plate_h_from_nodes(np.load(snap)["positions"], layout, x, y)
     mismatch = f - c
@@ -73,7 +68,7 @@ def check_3d(design_dir, run_dir, original=None) -> dict:
            "target": str(original) if original is not None else "the design's own",
            "rms_3d": rms_rel(f, t), "rms_plate": rms_rel(c, t), "rms_plate_to_aim": rms_rel(c, aimed),
            "rms_mismatch": float(np.sqrt(np.mean(mismatch ** 2)) / np.sqrt(np.mean((t - 1.0) ** 2))),
-           "centre_3d": _centre(f), "centre_target": _centre(t), "centre_plate": _centre(c),
+           "centre_3d": centre_h(f), "centre_target": centre_h(t), "centre_plate": centre_h(c),
            "next_target_cells_clipped": clipped}
     np.savez(design_dir / "target-next.npz", h=nxt, x=x, y=y)
     write_text_atomic(design_dir / "check-3d.json", json.dumps(out, indent=1) + "\n")

@@ -41,7 +41,7 @@ from .design import FAILED, check_target_h
 from .plate import PlateModel, PlateReaction, PlateSpecies, Rect
 
 __all__ = ["DesignPlate", "PlateDesignResult", "block_rects", "dither_order", "halftone_nodes", "load_plate_target",
-           "named_target", "node_rects", "paint_3d", "parse_blocks", "target_success"]
+           "centre_h", "named_target", "node_rects", "paint_3d", "parse_blocks", "target_success"]
 
 
 
@@ -165,11 +165,17 @@ def _named_field(spec, x, y, sheet):
                      f"(0 < |A| < 1) or wave:N:A (N >= 1 crests, 0 < A < 1), or give FILE.npz")
 
 
+def centre_h(h: np.ndarray) -> float:
+    """The sheet's centre: the mean of its 4 middle cells."""
+    i, j = h.shape[0] // 2, h.shape[1] // 2
+    return float(h[i - 1:i + 1, j - 1:j + 1].mean())
+
+
 def target_success(info: dict, h: np.ndarray, target: np.ndarray) -> dict:
     """How close a design comes to a named target, by the measure named_target gives."""
     i, j = h.shape[0] // 2, h.shape[1] // 2
     if info["kind"] == "dome":
-        centre = float(h[i - 1:i + 1, j - 1:j + 1].mean())
+        centre = centre_h(h)
         err = abs(centre - info["height"]) / abs(info["height"] - 1)
         return {"centre_h": centre, "rise_error": err, "met": bool(err <= 0.02)}
     if info["kind"] == "saddle":
@@ -359,23 +365,22 @@ class DesignPlate:
                     out.append(mm / levels)
         return out
 
-    def _centre(self, h) -> float:
-        i, j = h.shape[0] // 2, h.shape[1] // 2
-        return float(h[i - 1:i + 1, j - 1:j + 1].mean())
-
     def _to_height(self, b, u, score, height, history, message):
         """The first free key alone on [0, 1] of its bounds, by Brent's method on centre(h) - height (the
         painted layout b): returns (u, rms, message); u unchanged where the bounds do not bracket it."""
         from scipy.optimize import brentq
 
+        solved = {}     # v -> h: brentq evaluates the two ends again, and the root is taken from here
+
         def gap(v):
-            uu = np.array(u, float)
-            uu[0] = v
-            h = self._solve_all([self.painted_model(b, uu)])[0]
-            if h is None:
+            if v not in solved:
+                uu = np.array(u, float)
+                uu[0] = v
+                solved[v] = self._solve_all([self.painted_model(b, uu)])[0]
+            if solved[v] is None:
                 raise RuntimeError(f"design: the painted layout does not solve at the free key's {v:.4g} of its "
                                    "bounds")
-            return self._centre(h) - height, h
+            return centre_h(solved[v]) - height, solved[v]
 
         lo, hi = gap(0.0)[0], gap(1.0)[0]
         key = next(iter(self.free))

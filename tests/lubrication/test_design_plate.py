@@ -7,7 +7,7 @@ import pytest
 
 import lubrication
 from lubrication.cli import main
-from lubrication.design_plate import DesignPlate, block_rects, load_plate_target
+from lubrication.design_plate import DesignPlate, block_rects, centre_h, load_plate_target
 from lubrication.plate_discretisation import PlateDiscretisation
 from lubrication.plate_solver import solve_plate
 
@@ -226,11 +226,11 @@ def test_the_height_stage_puts_the_centre_at_the_asked_height_or_says_it_cannot(
     sc = _scene()
     d = DesignPlate(sc.model, N, sc.times[-1], np.full((1, 1), 1.1), 2, sc.solver, free={"Q": (0.05, 1.0)})
     b = np.array([1.0, 1.0, 1.0, 1.0])
-    ends = [d._centre(solve_plate(d.painted_model(b, [v]), N, [sc.times[-1]], sc.solver).h[-1]) for v in (0.0, 1.0)]
+    ends = [centre_h(solve_plate(d.painted_model(b, [v]), N, [sc.times[-1]], sc.solver).h[-1]) for v in (0.0, 1.0)]
     assert ends[0] != ends[1]
     want = ends[0] + 0.37 * (ends[1] - ends[0])
     u, rms, msg = d._to_height(b, np.array([0.5]), 1.0, want, [], "m")
-    got = d._centre(solve_plate(d.painted_model(b, u), N, [sc.times[-1]], sc.solver).h[-1])
+    got = centre_h(solve_plate(d.painted_model(b, u), N, [sc.times[-1]], sc.solver).h[-1])
     assert abs(got - want) < 1e-5 * abs(ends[1] - ends[0]) + 1e-12
     assert "set so that the centre is at" in msg and rms == pytest.approx(d.rms(
         solve_plate(d.painted_model(b, u), N, [sc.times[-1]], sc.solver).h[-1]))
